@@ -33,7 +33,7 @@ double cm(float m) { return 100.0 * static_cast<double>(m); }
 void print_stance(const Skeleton& skeleton, const Stance& stance) {
   std::vector<Transform> model(static_cast<size_t>(skeleton.joint_count()));
   local_to_model(skeleton, stance.pose, model);
-  const Vec3 com = center_of_mass(skeleton, model, stance.sole);
+  const Vec3 com = center_of_mass(BodyModel::build(skeleton).value(), model);
   const float knee =
       angles_from_rotation(Role::kShinL, stance.pose.rotations[index_of(Role::kShinL)]).flex;
   std::printf(

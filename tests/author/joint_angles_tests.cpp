@@ -7,7 +7,7 @@
 #include <vector>
 
 #include "editor_tools/lib/author/curve.h"
-#include "editor_tools/lib/author/joint_angles.h"
+#include "runtime/anim/joint_angles.h"
 #include "runtime/anim/clip.h"
 #include "runtime/anim/pose.h"
 #include "runtime/anim/skeleton.h"

@@ -17,6 +17,7 @@ constexpr float kDt = 1.0f / 60.0f;
 struct Fixture {
   Skeleton skeleton = authoring_skeleton();
   SoleModel sole = sole_model_for(skeleton);
+  BodyModel body = BodyModel::build(skeleton).value();
   Pose stance = [this] {
     auto src = parse_stance_source(R"({ "pelvis": { "knee_flex": 10 },
         "feet": { "width": 0.19, "forward": -0.03, "toe_out": 7 },
@@ -49,7 +50,7 @@ TEST_SUITE("author") {
     Fixture fx;
     std::vector<Transform> m(kRoleCount);
     local_to_model(fx.skeleton, fx.stance, m);
-    const Vec3 com = center_of_mass(fx.skeleton, m, fx.sole);
+    const Vec3 com = center_of_mass(fx.body, m);
     // Standing COM height is ~0.55-0.57 of body height (Winter 2009; de Leva 1996).
     CHECK(com.y() > 0.53f * kAuthorHeight);
     CHECK(com.y() < 0.59f * kAuthorHeight);
@@ -58,7 +59,7 @@ TEST_SUITE("author") {
     CHECK(flags[1][0]);
     CHECK(flags[1][1]);
     const SupportMeasure s =
-        support_margin(fx.skeleton, model_frames(fx.skeleton, fx.still(3)), flags, fx.sole);
+        support_margin(fx.body, model_frames(fx.skeleton, fx.still(3)), flags, fx.sole);
     CHECK(s.frames_checked == 3);
     CHECK(s.min_margin_m > 0.05f);
   }

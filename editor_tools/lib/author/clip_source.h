@@ -14,7 +14,7 @@
 #include <string_view>
 #include <vector>
 
-#include "editor_tools/lib/author/joint_angles.h"
+#include "runtime/anim/joint_angles.h"
 #include "runtime/anim/clip_tags.h"
 #include "runtime/anim/humanoid.h"
 #include "runtime/core/result.h"

@@ -1,11 +1,11 @@
 // SPDX-License-Identifier: MIT
-#include "editor_tools/lib/author/joint_angles.h"
+#include "runtime/anim/joint_angles.h"
 
 #include <array>
 #include <cmath>
 #include <numbers>
 
-namespace flinch::tools {
+namespace flinch {
 namespace {
 
 constexpr float kDegToRad = std::numbers::pi_v<float> / 180.0f;
@@ -165,4 +165,4 @@ bool is_ik_driven(Role role) {
          role == Role::kShinR;
 }
 
-}  // namespace flinch::tools
+}  // namespace flinch

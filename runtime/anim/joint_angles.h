@@ -26,7 +26,7 @@
 #include "runtime/anim/humanoid.h"
 #include "runtime/anim/math.h"
 
-namespace flinch::tools {
+namespace flinch {
 
 enum class AngleChannel : uint8_t { kFlex, kTwist, kSide };
 inline constexpr int kAngleChannelCount = 3;
@@ -76,4 +76,4 @@ JointAngles anatomical_angles(Role role, const Quat& local);
 /// True for the thighs and shins, which leg IK drives from the feet and the pelvis.
 bool is_ik_driven(Role role);
 
-}  // namespace flinch::tools
+}  // namespace flinch
