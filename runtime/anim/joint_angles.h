@@ -20,8 +20,6 @@
 #include <optional>
 #include <string_view>
 
-// clip_tags.h before math.h: GCC's -Wshadow flags Direction::kLeft when it is declared after
-// math.h's kLeft, and every author header starts with this one.
 #include "runtime/anim/clip_tags.h"
 #include "runtime/anim/humanoid.h"
 #include "runtime/anim/math.h"

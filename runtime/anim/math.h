@@ -14,7 +14,9 @@ using Quat = Eigen::Quaternionf;
 
 inline const Vec3 kUp{0.0f, 1.0f, 0.0f};
 inline const Vec3 kForward{0.0f, 0.0f, 1.0f};
-inline const Vec3 kLeft{1.0f, 0.0f, 0.0f};
+// The character's left (+X). Named kAxisLeft, not kLeft, so that it never shadows
+// Direction::kLeft (clip_tags.h) under -Wshadow.
+inline const Vec3 kAxisLeft{1.0f, 0.0f, 0.0f};
 
 /// A rigid transform: rotate, then translate.
 struct Transform {

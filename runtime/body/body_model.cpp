@@ -315,8 +315,8 @@ ModelSegment model_segment(const BindGeometry& g, Segment s) {
 Quat principal_frame(const Vec3& long_axis) {
   const Vec3 y = long_axis.normalized();
   Vec3 x, z;
-  if (std::abs(y.dot(kLeft)) < 0.7f) {
-    x = (kLeft - kLeft.dot(y) * y).normalized();
+  if (std::abs(y.dot(kAxisLeft)) < 0.7f) {
+    x = (kAxisLeft - kAxisLeft.dot(y) * y).normalized();
     z = x.cross(y);
   } else {
     z = (kForward - kForward.dot(y) * y).normalized();

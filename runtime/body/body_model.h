@@ -11,7 +11,6 @@
 #include <span>
 #include <string_view>
 
-// clip.h before math.h: its Direction::kLeft, seen after math.h's kLeft, trips -Wshadow.
 #include "runtime/anim/clip.h"
 #include "runtime/anim/humanoid.h"
 #include "runtime/anim/math.h"

@@ -89,7 +89,7 @@ RawClip idle_clip(const Vec3& pelvis) {
   for (int f = 0; f < c.frame_count(); ++f) {
     // Frame 9 repeats frame 0: a loop's last frame equals its first.
     const float phase = 2.0f * std::numbers::pi_v<float> * static_cast<float>(f % 9) / 9.0f;
-    set_rotation(c, f, Role::kSpine, stable_rotation(kLeft, 0.03f * std::sin(phase)));
+    set_rotation(c, f, Role::kSpine, stable_rotation(kAxisLeft, 0.03f * std::sin(phase)));
     set_rotation(c, f, Role::kHead, stable_rotation(kUp, 0.05f * std::sin(phase + 1.0f)));
     c.root_translations[static_cast<size_t>(f)].y() += 0.005f * std::cos(phase);
   }
@@ -101,13 +101,13 @@ RawClip duck_clip(const Vec3& pelvis) {
   c.tags = {Region::kHead, Direction::kFront, Intensity::kMild, "duck", 0.3f, true, false};
   for (int f = 0; f < c.frame_count(); ++f) {
     const float u = std::sin(std::numbers::pi_v<float> * static_cast<float>(f) / 6.0f);
-    set_rotation(c, f, Role::kSpine, stable_rotation(kLeft, 0.35f * u));
-    set_rotation(c, f, Role::kChest, stable_rotation(kLeft, 0.25f * u));
-    set_rotation(c, f, Role::kNeck, stable_rotation(kLeft, 0.30f * u));
-    set_rotation(c, f, Role::kThighL, stable_rotation(kLeft, -0.40f * u));
-    set_rotation(c, f, Role::kThighR, stable_rotation(kLeft, -0.40f * u));
-    set_rotation(c, f, Role::kShinL, stable_rotation(kLeft, 0.80f * u));
-    set_rotation(c, f, Role::kShinR, stable_rotation(kLeft, 0.80f * u));
+    set_rotation(c, f, Role::kSpine, stable_rotation(kAxisLeft, 0.35f * u));
+    set_rotation(c, f, Role::kChest, stable_rotation(kAxisLeft, 0.25f * u));
+    set_rotation(c, f, Role::kNeck, stable_rotation(kAxisLeft, 0.30f * u));
+    set_rotation(c, f, Role::kThighL, stable_rotation(kAxisLeft, -0.40f * u));
+    set_rotation(c, f, Role::kThighR, stable_rotation(kAxisLeft, -0.40f * u));
+    set_rotation(c, f, Role::kShinL, stable_rotation(kAxisLeft, 0.80f * u));
+    set_rotation(c, f, Role::kShinR, stable_rotation(kAxisLeft, 0.80f * u));
     c.root_translations[static_cast<size_t>(f)] += Vec3(0.0f, -0.12f * u, -0.03f * u);
   }
   return c;
@@ -119,9 +119,9 @@ RawClip leg_lift_clip(const Vec3& pelvis) {
             false};
   for (int f = 0; f < c.frame_count(); ++f) {
     const float u = static_cast<float>(f) / 3.0f;
-    set_rotation(c, f, Role::kThighL, stable_rotation(kLeft, -1.0f * u));
-    set_rotation(c, f, Role::kShinL, stable_rotation(kLeft, 1.3f * u));
-    set_rotation(c, f, Role::kFootL, stable_rotation(kLeft, -0.3f * u));
+    set_rotation(c, f, Role::kThighL, stable_rotation(kAxisLeft, -1.0f * u));
+    set_rotation(c, f, Role::kShinL, stable_rotation(kAxisLeft, 1.3f * u));
+    set_rotation(c, f, Role::kFootL, stable_rotation(kAxisLeft, -0.3f * u));
     c.root_translations[static_cast<size_t>(f)].x() -= 0.02f * u;
   }
   return c;
@@ -294,9 +294,9 @@ TEST_SUITE("io") {
     CHECK(pelvis_y == doctest::Approx(0.55f * 1.75f).epsilon(1e-6));
     CHECK(duck.root_translation(3).y() == doctest::Approx(pelvis_y - 0.12f).epsilon(1e-6));
     const Quat spine = duck.frame_rotations(3)[at(Role::kSpine)];
-    CHECK(spine.angularDistance(Quat(Eigen::AngleAxisf(0.35f, kLeft))) < 1e-4f);
+    CHECK(spine.angularDistance(Quat(Eigen::AngleAxisf(0.35f, kAxisLeft))) < 1e-4f);
     const Quat thigh = lift.frame_rotations(3)[at(Role::kThighL)];
-    CHECK(thigh.angularDistance(Quat(Eigen::AngleAxisf(-1.0f, kLeft))) < 1e-4f);
+    CHECK(thigh.angularDistance(Quat(Eigen::AngleAxisf(-1.0f, kAxisLeft))) < 1e-4f);
     // And every value against the generator.
     for (int i = 0; i < 3; ++i) {
       const Clip& a = loaded->clip(i);

@@ -47,7 +47,7 @@ RawClip bending_clip(int frames, float bend, float slide) {
     c.root_translations.push_back(s.bind_local(0).translation + Vec3(slide * t, 0.0f, 0.0f));
     for (Role r : all_roles()) {
       Quat q = Quat::Identity();
-      if (r == Role::kSpine || r == Role::kChest) q = about(kLeft, 0.5f * a);
+      if (r == Role::kSpine || r == Role::kChest) q = about(kAxisLeft, 0.5f * a);
       if (r == Role::kUpperArmL) q = about(kForward, -1.35f);
       if (r == Role::kUpperArmR) q = about(kForward, 1.35f);
       c.rotations.push_back(q);

@@ -8,6 +8,7 @@
 
 #include "editor_tools/lib/author/curve.h"
 #include "runtime/anim/ik.h"
+#include "runtime/anim/leg_ik.h"
 
 namespace flinch::tools {
 namespace {
@@ -16,8 +17,6 @@ constexpr float kDegToRad = std::numbers::pi_v<float> / 180.0f;
 // A leg whose foot stays further than this from its target is an authoring error: the planted
 // foot would visibly lift or slide. The IK itself stops 0.1 % (< 1 mm) short of a straight leg.
 constexpr float kMaxReachError = 0.001f;
-// Knee bend the IK starts each solve from, so the knee always bends forward along the foot.
-constexpr float kSeedKneeBend = 5.0f;
 // A swing spends its first and last 15 % going up and coming down with no horizontal travel: the
 // foot clears the floor before it moves and is placed, not slid, when it lands.
 constexpr float kSwingLead = 0.15f;
@@ -35,14 +34,6 @@ std::string seconds(float t) {
 
 const char* foot_name(int side) { return side == kLeftFoot ? "left" : "right"; }
 
-struct LegRoles {
-  Role thigh, shin, foot, toe;
-};
-LegRoles leg_roles(int side) {
-  if (side == kLeftFoot) return {Role::kThighL, Role::kShinL, Role::kFootL, Role::kToeL};
-  return {Role::kThighR, Role::kShinR, Role::kFootR, Role::kToeR};
-}
-
 // Toe-out is an anatomical angle: +Y (toward +X) on the left foot, -Y on the right.
 Quat foot_heading(int side, float toe_out_deg) {
   const float sign = side == kLeftFoot ? 1.0f : -1.0f;
@@ -56,25 +47,14 @@ struct FootState {
   float air = 0.0f;                  // 0 on the floor .. 1 high enough to take keyed angles
 };
 
-// Solves one leg: the thigh is seeded facing the foot's heading with the knee slightly bent, so
-// the knee points over the toes; two-bone IK then puts the ankle on its target, and the foot
-// joint is set so that the foot is level (or takes its keyed air pose). Returns the reach error.
+// Solves one leg for a foot state: the ankle over the foot's ground point at the sole's height,
+// the foot level on the floor (or taking its keyed air pose as it rises). Returns the reach error.
 float solve_leg(const Skeleton& skeleton, int side, const FootState& state, const Quat& air_pose,
                 const SoleModel& sole, Pose& pose, std::vector<Transform>& model) {
-  const LegRoles leg = leg_roles(side);
   const Quat heading = foot_heading(side, state.toe_out);
-  const Quat pelvis = model[at(Role::kPelvis)].rotation;
-  pose.rotations[at(leg.thigh)] = (pelvis.conjugate() * heading).normalized();
-  pose.rotations[at(leg.shin)] = Quat(Eigen::AngleAxisf(kSeedKneeBend * kDegToRad, Vec3::UnitX()));
-  update_model_from(skeleton, pose, index_of(leg.thigh), model);
   const Vec3 target = state.ankle_ground + Vec3(0.0f, sole.foot_height, 0.0f);
-  const TwoBoneChain chain{index_of(leg.thigh), index_of(leg.shin), index_of(leg.foot)};
-  const float error = solve_two_bone_ik(skeleton, chain, target, heading * kForward, pose, model);
   const Quat foot_world = heading * Quat::Identity().slerp(state.air, air_pose);
-  pose.rotations[at(leg.foot)] =
-      (model[at(leg.shin)].rotation.conjugate() * foot_world).normalized();
-  update_model_from(skeleton, pose, index_of(leg.foot), model);
-  return error;
+  return flinch::solve_leg(skeleton, side, target, foot_world, heading, pose, model);
 }
 
 // ---- channels -----------------------------------------------------------------------------------

@@ -12,8 +12,6 @@
 #include <string>
 #include <vector>
 
-// clip.h stays before the headers that include math.h: clip_tags.h's Direction::kLeft would
-// otherwise shadow math.h's kLeft under -Wshadow.
 #include "runtime/anim/clip.h"
 #include "runtime/anim/joint_aliases.h"
 #include "runtime/anim/library.h"
