@@ -5,6 +5,7 @@
 #if FLINCH_HAVE_TOOLS
 #include <doctest/doctest.h>
 
+#include <optional>
 #include <set>
 #include <string>
 #include <vector>
@@ -73,7 +74,53 @@ TEST_SUITE("author") {
       ++sources;
       CHECK_MESSAGE(names.count(c.name + "_mirror") == 1, c.name << " has no mirror");
     }
-    CHECK(sources >= 6);
+    CHECK(sources >= 60);
+    CHECK(raw.clips.size() >= 121);  // 60 sources, 60 mirrors and the idle
+  }
+
+  TEST_CASE("coverage: every direction x region cell, both intensities per region, the vocabulary") {
+    std::set<std::pair<Region, Direction>> cells;
+    std::set<std::pair<Region, Intensity>> intensities;
+    std::set<std::pair<std::string, Region>> actions;
+    std::set<std::pair<Region, Direction>> source_cells;
+    for (const RawClip& c : library().library.clips) {
+      if (c.tags.is_idle) continue;
+      cells.insert({c.tags.region, c.tags.direction});
+      intensities.insert({c.tags.region, c.tags.intensity});
+      actions.insert({c.tags.action, c.tags.region});
+      if (!c.name.ends_with("_mirror")) source_cells.insert({c.tags.region, c.tags.direction});
+    }
+    constexpr Region kRegions[] = {Region::kHead, Region::kTrunk, Region::kPelvis, Region::kLegs};
+    constexpr Direction kDirections[] = {
+        Direction::kFront, Direction::kFrontLeft, Direction::kLeft,  Direction::kBackLeft,
+        Direction::kBack,  Direction::kBackRight, Direction::kRight, Direction::kFrontRight};
+    for (Region r : kRegions) {
+      for (Direction d : kDirections) {
+        CAPTURE(static_cast<int>(r));
+        CAPTURE(static_cast<int>(d));
+        CHECK(cells.count({r, d}) == 1);
+      }
+      CHECK(intensities.count({r, Intensity::kMild}) == 1);
+      CHECK(intensities.count({r, Intensity::kExaggerated}) == 1);
+    }
+    // The sources alone already come from the front, the back and both sides of every region,
+    // so no cell depends on mirrors only for its front-back coverage.
+    for (Region r : kRegions) {
+      CHECK(source_cells.count({r, Direction::kFront}) == 1);
+      CHECK(source_cells.count({r, Direction::kBack}) == 1);
+    }
+    auto has = [&](const std::string& action, std::optional<Region> region = std::nullopt) {
+      for (const auto& [a, r] : actions) {
+        if (a == action && (!region || r == *region)) return true;
+      }
+      return false;
+    };
+    for (const char* action : {"duck", "lean", "twist", "side_step", "back_step", "hip_shift",
+                               "leg_lift", "hop"}) {
+      CHECK_MESSAGE(has(action), "no clip of action " << action);
+    }
+    CHECK_MESSAGE(has("arm_block", Region::kHead), "no arm block for the face");
+    CHECK_MESSAGE(has("arm_block", Region::kTrunk), "no arm block for the chest");
   }
 
   TEST_CASE("every clip: planted feet slide at most 5 mm, no sole more than 1 cm underground") {
