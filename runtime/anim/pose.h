@@ -34,11 +34,14 @@ void local_to_model(const Skeleton& skeleton, const Pose& pose, std::span<Transf
 /// a, b and out must have the same joint count; out may alias a or b.
 void blend_poses(const Pose& a, const Pose& b, float t, Pose& out);
 
-/// Ease-in/ease-out weight: 0 at u <= 0, 1 at u >= 1, zero slope at both ends (smoothstep).
+/// Ease-in/ease-out weight: 0 at u <= 0, 1 at u >= 1, with zero slope *and* zero curvature at
+/// both ends (the quintic "smootherstep" 6u^5 - 15u^4 + 10u^3). A cubic smoothstep has zero slope
+/// too, but its acceleration jumps at the ends: a blend starting or ending with it kicks every
+/// joint that the two motions place differently.
 inline float ease_in_out(float u) {
   if (u <= 0.0f) return 0.0f;
   if (u >= 1.0f) return 1.0f;
-  return u * u * (3.0f - 2.0f * u);
+  return u * u * u * (u * (6.0f * u - 15.0f) + 10.0f);
 }
 
 }  // namespace flinch
