@@ -1,0 +1,362 @@
+// SPDX-License-Identifier: MIT
+#include "runtime/physics/ragdoll.h"
+
+#include <btBulletDynamicsCommon.h>
+
+#include <algorithm>
+#include <cmath>
+#include <numbers>
+
+#include "runtime/anim/joint_angles.h"
+#include "runtime/anim/pose.h"
+#include "runtime/quality/range_of_motion.h"
+
+namespace flinch {
+namespace {
+
+constexpr float kDegToRad = std::numbers::pi_v<float> / 180.0f;
+
+btVector3 bt(const Vec3& v) { return btVector3(v.x(), v.y(), v.z()); }
+Vec3 from_bt(const btVector3& v) { return Vec3(v.x(), v.y(), v.z()); }
+btQuaternion bt(const Quat& q) { return btQuaternion(q.x(), q.y(), q.z(), q.w()); }
+Quat from_bt(const btQuaternion& q) { return Quat(q.w(), q.x(), q.y(), q.z()); }
+btTransform bt(const Transform& t) { return btTransform(bt(t.rotation), bt(t.translation)); }
+Transform from_bt(const btTransform& t) {
+  return {from_bt(t.getRotation()).normalized(), from_bt(t.getOrigin())};
+}
+
+// Rotation vector (axis * angle) of q, the short way round.
+Vec3 rotation_vector(const Quat& q_in) {
+  const Quat q = q_in.w() < 0.0f ? Quat(-q_in.w(), -q_in.x(), -q_in.y(), -q_in.z()) : q_in;
+  const Eigen::AngleAxisf aa(q);
+  return aa.angle() * aa.axis();
+}
+
+// The segment's body frame (centre of mass, principal axes) in its joint's frame.
+Transform body_frame(const BodySegment& s) { return {s.inertia_rotation, s.com}; }
+
+Transform body_world(const BodySegment& s, std::span<const Transform> joint_model) {
+  return joint_model[static_cast<size_t>(index_of(s.joint))] * body_frame(s);
+}
+
+// Rotation taking X, Y, Z onto the joint's flex, twist and side axes, so that the constraint's
+// three angles are (roughly, Euler XYZ) the clip format's channels and the range-of-motion table
+// applies to them.
+Quat channel_frame(Role role) {
+  const JointAxes& a = joint_axes(role);
+  Eigen::Matrix3f m;
+  m.col(0) = a.flex;
+  m.col(1) = a.twist;
+  m.col(2) = a.side;
+  if (m.determinant() < 0.0f) m.col(2) = -m.col(2);
+  return Quat(m).normalized();
+}
+
+}  // namespace
+
+std::array<JointGain, kSegmentCount> RagdollDef::default_joint_gains() {
+  std::array<JointGain, kSegmentCount> g{};
+  auto set = [&](Segment s, float strength) {
+    g[static_cast<size_t>(index_of(s))] = JointGain{0.8f, strength};
+  };
+  // Peak joint torques of adults, roughly (Anderson et al. 2007, Kulig et al. 1984): hips and
+  // trunk several hundred N·m, knees ~250, shoulders ~100-150, elbows ~80, ankles ~150, neck
+  // ~50, wrists ~20.
+  set(Segment::kPelvis, 0.0f);
+  set(Segment::kAbdomen, 400.0f);
+  set(Segment::kChest, 400.0f);
+  set(Segment::kHead, 60.0f);
+  for (Segment s : {Segment::kUpperArmL, Segment::kUpperArmR}) set(s, 150.0f);
+  for (Segment s : {Segment::kForearmL, Segment::kForearmR}) set(s, 90.0f);
+  for (Segment s : {Segment::kHandL, Segment::kHandR}) set(s, 25.0f);
+  for (Segment s : {Segment::kThighL, Segment::kThighR}) set(s, 400.0f);
+  for (Segment s : {Segment::kShinL, Segment::kShinR}) set(s, 300.0f);
+  for (Segment s : {Segment::kFootL, Segment::kFootR}) set(s, 150.0f);
+  return g;
+}
+
+Segment parent_segment(Segment s) {
+  switch (s) {
+    case Segment::kAbdomen:
+    case Segment::kThighL:
+    case Segment::kThighR:
+      return Segment::kPelvis;
+    case Segment::kChest:
+      return Segment::kAbdomen;
+    case Segment::kHead:
+    case Segment::kUpperArmL:
+    case Segment::kUpperArmR:
+      return Segment::kChest;
+    case Segment::kForearmL:
+      return Segment::kUpperArmL;
+    case Segment::kForearmR:
+      return Segment::kUpperArmR;
+    case Segment::kHandL:
+      return Segment::kForearmL;
+    case Segment::kHandR:
+      return Segment::kForearmR;
+    case Segment::kShinL:
+      return Segment::kThighL;
+    case Segment::kShinR:
+      return Segment::kThighR;
+    case Segment::kFootL:
+      return Segment::kShinL;
+    case Segment::kFootR:
+      return Segment::kShinR;
+    case Segment::kPelvis:
+      break;
+  }
+  return Segment::kPelvis;
+}
+
+Ragdoll::Ragdoll(PhysicsWorld& world, const BodyModel& body, const RagdollDef& def)
+    : world_(world), body_model_(body), def_(def) {}
+
+Ragdoll::~Ragdoll() {
+  btDiscreteDynamicsWorld& w = world_.bullet();
+  for (auto& j : joints_) {
+    if (j) w.removeConstraint(j.get());
+  }
+  for (auto& b : bodies_) {
+    if (b) w.removeRigidBody(b.get());
+  }
+}
+
+Result<std::unique_ptr<Ragdoll>> Ragdoll::build(PhysicsWorld& world, const Skeleton& skeleton,
+                                                const BodyModel& body, const RagdollDef& def,
+                                                std::span<const Transform> joint_model,
+                                                std::span<const Transform> previous) {
+  if (skeleton.joint_count() != kRoleCount || joint_model.size() < kRoleCount ||
+      previous.size() < kRoleCount) {
+    return Error{ErrorCode::kInvalidArgument, "ragdoll: needs the canonical skeleton's transforms"};
+  }
+  for (size_t j = 0; j < kRoleCount; ++j) {
+    if (!is_finite(joint_model[j].translation) || !is_finite(joint_model[j].rotation) ||
+        !is_finite(previous[j].translation) || !is_finite(previous[j].rotation)) {
+      return Error{ErrorCode::kInvalidArgument, "ragdoll: joint '" +
+                                                    std::string(role_name(static_cast<Role>(j))) +
+                                                    "' has a non-finite start transform"};
+    }
+  }
+  std::unique_ptr<Ragdoll> r(new Ragdoll(world, body, def));
+  const float dt = world.step_size();
+
+  for (Segment s : all_segments()) {
+    const size_t i = static_cast<size_t>(index_of(s));
+    const BodySegment& seg = body.segment(s);
+    r->capsules_[i] =
+        std::make_unique<btCapsuleShape>(seg.capsule.radius, 2.0f * seg.capsule.half_length);
+    r->shapes_[i] = std::make_unique<btCompoundShape>();
+    const Transform local =
+        body_frame(seg).inverse() * Transform{seg.capsule.rotation, seg.capsule.center};
+    r->shapes_[i]->addChildShape(bt(local), r->capsules_[i].get());
+    const Transform start = body_world(seg, joint_model);
+    const Transform before = body_world(seg, previous);
+    btRigidBody::btRigidBodyConstructionInfo info(seg.mass, nullptr, r->shapes_[i].get(),
+                                                  bt(seg.inertia));
+    info.m_startWorldTransform = bt(start);
+    info.m_friction = 0.8f;
+    info.m_restitution = 1.0f;  // Bullet multiplies restitutions: the ball's own one decides.
+    r->bodies_[i] = std::make_unique<btRigidBody>(info);
+    btRigidBody& b = *r->bodies_[i];
+    b.setActivationState(DISABLE_DEACTIVATION);
+    b.setLinearVelocity(bt(Vec3((start.translation - before.translation) / dt)));
+    b.setAngularVelocity(
+        bt(Vec3(rotation_vector(start.rotation * before.rotation.conjugate()) / dt)));
+    world.register_segment_body(&b, static_cast<int>(i));
+    world.bullet().addRigidBody(&b, kGroupCharacter, kGroupGround | kGroupThreat);
+    b.setGravity(btVector3(0, 0, 0));  // compensated: see the header
+    r->target_[i] = start;
+    r->previous_target_[i] = before;
+  }
+
+  for (Segment s : all_segments()) {
+    if (s == Segment::kPelvis) continue;
+    const size_t c = static_cast<size_t>(index_of(s));
+    const Segment ps = parent_segment(s);
+    const size_t p = static_cast<size_t>(index_of(ps));
+    const BodySegment& cs = body.segment(s);
+    const BodySegment& pseg = body.segment(ps);
+    // The pivot is the child's joint where the start pose has it, seen from the parent body:
+    // the ragdoll has no clavicle and no separate neck, so a raised shoulder or a bent neck at
+    // the start is folded into where the shoulder and head hang from the chest.
+    const Transform parent_start = body_world(pseg, joint_model);
+    const Vec3 pivot_world = joint_model[static_cast<size_t>(index_of(cs.joint))].translation;
+    r->pivot_in_parent_[c] = parent_start.inverse().apply(pivot_world);
+    r->pivot_in_child_[c] = body_frame(cs).inverse().apply(Vec3::Zero());
+    const Quat axes = channel_frame(cs.joint);
+    // Frame A: the child's joint frame at its anatomical zero, in the parent body (the rotation
+    // part relative to the parent's joint frame, where canonical rest frames are all aligned).
+    const Transform frame_a{
+        (pseg.inertia_rotation.conjugate() * anatomical_neutral(cs.joint) * axes).normalized(),
+        r->pivot_in_parent_[c]};
+    const Transform frame_b{(cs.inertia_rotation.conjugate() * axes).normalized(),
+                            r->pivot_in_child_[c]};
+    auto joint = std::make_unique<btGeneric6DofSpring2Constraint>(*r->bodies_[p], *r->bodies_[c],
+                                                                  bt(frame_a), bt(frame_b), RO_XYZ);
+    // Range of motion, widened by the margin (more for joints that stand in for two: the
+    // shoulder carries the clavicle, the head the neck).
+    const RomLimits& rom = s == Segment::kHead ? rom_limits(Role::kNeck) : rom_limits(cs.joint);
+    float margin = def.limit_margin_deg;
+    if (s == Segment::kHead || s == Segment::kUpperArmL || s == Segment::kUpperArmR)
+      margin += 30.0f;
+    const float pi = std::numbers::pi_v<float>;
+    auto clampx = [&](float deg) { return std::clamp(deg * kDegToRad, -pi + 0.05f, pi - 0.05f); };
+    auto clampy = [&](float deg) {
+      return std::clamp(deg * kDegToRad, -0.5f * pi + 0.05f, 0.5f * pi - 0.05f);
+    };
+    if (!def.joint_limits) {
+      world.bullet().addConstraint(joint.get(), true);
+      r->joints_[c] = std::move(joint);
+      continue;
+    }
+    // Bullet measures the angles of frame B as seen turning back to frame A: measured, a knee
+    // bent +10 degrees reads -10 about X. The limits are therefore the table's, negated.
+    joint->setAngularLowerLimit(btVector3(clampx(-rom.flex_max - margin),
+                                          clampy(-rom.twist_max - margin),
+                                          clampx(-rom.side_max - margin)));
+    joint->setAngularUpperLimit(btVector3(clampx(-rom.flex_min + margin),
+                                          clampy(-rom.twist_min + margin),
+                                          clampx(-rom.side_min + margin)));
+    world.bullet().addConstraint(joint.get(), true);
+    r->joints_[c] = std::move(joint);
+  }
+  return r;
+}
+
+void Ragdoll::soften(float scale) { gain_scale_ = std::clamp(scale, 0.0f, 1.0f); }
+
+void Ragdoll::track(std::span<const Transform> target_joint_model) {
+  const float dt = world_.step_size();
+  if (world_.ledger().contact && !saw_contact_) {
+    saw_contact_ = true;
+    soften(def_.impact_gain_scale);
+  } else if (gain_scale_ < 1.0f) {
+    gain_scale_ = std::min(1.0f, gain_scale_ + (1.0f - def_.impact_gain_scale) * dt /
+                                                   std::max(def_.recovery_time, dt));
+  }
+  for (Segment s : all_segments()) {
+    const size_t i = static_cast<size_t>(index_of(s));
+    previous_target_[i] = target_[i];
+    target_[i] = body_world(body_model_.segment(s), target_joint_model);
+  }
+  servo_root(gain_scale_);
+  for (Segment s : all_segments()) {
+    if (s != Segment::kPelvis) servo_joint(static_cast<size_t>(index_of(s)), gain_scale_);
+  }
+}
+
+void Ragdoll::servo_root(float scale) {
+  // The root is held by moving the whole body as one rigid piece toward the target pelvis: every
+  // body gets its share (m_i (dv + dw x r_i), I_i dw) of one rigid velocity change, so that the
+  // hold strains no joint (an impulse on the pelvis alone would have to drag 70 kg through the
+  // hip and spine constraints in one step and open them).
+  const float dt = world_.step_size();
+  btRigidBody& pelvis = *bodies_[0];
+  const Vec3 x = from_bt(pelvis.getCenterOfMassPosition());
+  const Transform& t = target_[0];
+  const Transform& t0 = previous_target_[0];
+  const Vec3 v_target = (t.translation - t0.translation) / dt;
+  const Vec3 w_target = rotation_vector(t.rotation * t0.rotation.conjugate()) / dt;
+  const Quat q = from_bt(pelvis.getOrientation()).normalized();
+  const Vec3 dv = def_.root_servo * (v_target + (t.translation - x) / def_.servo_time -
+                                     from_bt(pelvis.getLinearVelocity()));
+  const Vec3 dw =
+      def_.root_servo * (w_target + rotation_vector(t.rotation * q.conjugate()) / def_.servo_time -
+                         from_bt(pelvis.getAngularVelocity()));
+  float mass = 0.0f;
+  for (const auto& b : bodies_) mass += 1.0f / b->getInvMass();
+  // Strength: the force and torque the hold may spend this step, scaled on impact.
+  const float force = mass * dv.norm() / dt;
+  const float limit_scale = std::min(1.0f, def_.root_force * scale / std::max(force, 1e-6f));
+  const float torque_proxy = mass * 0.1f * dw.norm() / dt;  // ~ whole-body inertia about the pelvis
+  const float turn_scale = std::min(1.0f, def_.root_torque * scale / std::max(torque_proxy, 1e-6f));
+  for (const auto& b : bodies_) {
+    const float m = 1.0f / b->getInvMass();
+    const Vec3 r = from_bt(b->getCenterOfMassPosition()) - x;
+    const btMatrix3x3& inv = b->getInvInertiaTensorWorld();
+    Eigen::Matrix3f inv_e;
+    for (int a = 0; a < 3; ++a) {
+      for (int c = 0; c < 3; ++c) inv_e(a, c) = inv[a][c];
+    }
+    const Vec3 w = turn_scale * dw;
+    b->applyCentralImpulse(bt(Vec3(m * (limit_scale * dv + w.cross(r)))));
+    b->applyTorqueImpulse(bt(Vec3(inv_e.inverse() * w)));
+  }
+}
+
+void Ragdoll::servo_joint(size_t c, float scale) {
+  // The joint's own motors, solved by Bullet together with the joint and contact constraints:
+  // each Euler axis of the constraint is driven at the target's rate plus the angle error over
+  // servo_time, with at most the joint's strength.
+  const float dt = world_.step_size();
+  const size_t p = static_cast<size_t>(index_of(parent_segment(segment_at(static_cast<int>(c)))));
+  btGeneric6DofSpring2Constraint& joint = *joints_[c];
+  joint.calculateTransforms();
+  const auto target_angles = [&](const std::array<Transform, kSegmentCount>& t) {
+    const btMatrix3x3 a = (bt(t[p]) * joint.getFrameOffsetA()).getBasis();
+    const btMatrix3x3 b = (bt(t[c]) * joint.getFrameOffsetB()).getBasis();
+    btVector3 xyz;
+    btGeneric6DofSpring2Constraint::matrixToEulerXYZ(a.transpose() * b, xyz);
+    return xyz;
+  };
+  const btVector3 now = target_angles(target_);
+  const btVector3 before = target_angles(previous_target_);
+  const float pi = std::numbers::pi_v<float>;
+  const auto wrap = [&](float x) { return std::remainder(x, 2.0f * pi); };
+  const JointGain& gain = def_.joints[c];
+  for (int axis = 0; axis < 3; ++axis) {
+    const float error = wrap(now[axis] - joint.getAngle(axis));
+    const float rate = wrap(now[axis] - before[axis]) / dt;
+    joint.enableMotor(3 + axis, true);
+    joint.setTargetVelocity(3 + axis, rate + gain.servo * error / def_.servo_time);
+    joint.setMaxMotorForce(3 + axis, gain.strength * std::max(scale, 0.05f));
+  }
+}
+
+Transform Ragdoll::body_transform(Segment s) const {
+  return from_bt(bodies_[static_cast<size_t>(index_of(s))]->getWorldTransform());
+}
+
+float Ragdoll::joint_error(Segment s) const {
+  if (s == Segment::kPelvis) {
+    return body_transform(s).rotation.angularDistance(target_[0].rotation);
+  }
+  const size_t c = static_cast<size_t>(index_of(s));
+  const size_t p = static_cast<size_t>(index_of(parent_segment(s)));
+  const Quat rel =
+      body_transform(parent_segment(s)).rotation.conjugate() * body_transform(s).rotation;
+  const Quat rel_target = target_[p].rotation.conjugate() * target_[c].rotation;
+  return rel.angularDistance(rel_target);
+}
+
+float Ragdoll::joint_gap(Segment s) const {
+  if (s == Segment::kPelvis) return 0.0f;
+  const size_t c = static_cast<size_t>(index_of(s));
+  const Transform tp = body_transform(parent_segment(s));
+  const Transform tc = body_transform(s);
+  return (tp.apply(pivot_in_parent_[c]) - tc.apply(pivot_in_child_[c])).norm();
+}
+
+float Ragdoll::max_angular_speed() const {
+  float m = 0.0f;
+  for (const auto& b : bodies_) m = std::max(m, from_bt(b->getAngularVelocity()).norm());
+  return m;
+}
+
+float Ragdoll::max_linear_speed() const {
+  float m = 0.0f;
+  for (const auto& b : bodies_) m = std::max(m, from_bt(b->getLinearVelocity()).norm());
+  return m;
+}
+
+bool Ragdoll::finite() const {
+  for (const auto& b : bodies_) {
+    const Transform t = from_bt(b->getWorldTransform());
+    if (!is_finite(t.translation) || !is_finite(t.rotation)) return false;
+    if (!from_bt(b->getLinearVelocity()).allFinite()) return false;
+  }
+  return true;
+}
+
+}  // namespace flinch

@@ -1,0 +1,112 @@
+// SPDX-License-Identifier: MIT
+// A Bullet world for one simulation: a ground plane, a fixed time step, the threat bodies (balls)
+// and the impulse ledger that records what the threats did to the character. One world per
+// simulation and per thread: Bullet's solver keeps warm-start data and pair-cache order, so a
+// fresh world is what makes a what-if bit-for-bit reproducible (engineering facts §1.7).
+#pragma once
+
+#include <array>
+#include <memory>
+#include <vector>
+
+#include "runtime/anim/math.h"
+#include "runtime/body/body_model.h"
+#include "runtime/core/result.h"
+
+class btBroadphaseInterface;
+class btCollisionDispatcher;
+class btDefaultCollisionConfiguration;
+class btDiscreteDynamicsWorld;
+class btRigidBody;
+class btSequentialImpulseConstraintSolver;
+class btCollisionShape;
+
+namespace flinch {
+
+/// A thrown ball. [Units: kg, m, m/s]
+struct ThreatDef {
+  float mass = 0.45f;        ///< [Limit: 0.01..20]
+  float radius = 0.11f;      ///< [Limit: 0.01..0.5]
+  float restitution = 0.6f;  ///< [Limit: 0..1]
+  Vec3 position = Vec3::Zero();
+  Vec3 velocity = Vec3::Zero();
+
+  Status validate() const;
+};
+
+/// What the threats did to each body segment: impulse received from threat contacts only (never
+/// from the ground, never from the character itself), with the first contact.
+struct ImpulseLedger {
+  ImpulseLedger() { impulse.fill(Vec3::Zero()); }  // Eigen vectors do not zero themselves
+
+  std::array<Vec3, kSegmentCount> impulse;  ///< Sum of impulses on each segment. [Units: N·s]
+  bool contact = false;
+  float first_contact_time = -1.0f;  ///< Seconds since the world started. [Units: s]
+  Vec3 first_contact_point = Vec3::Zero();
+  int first_contact_segment = -1;  ///< index_of(Segment), -1 when no contact.
+
+  /// Magnitude of a segment's impulse. [Units: N·s]
+  float magnitude(int segment) const { return impulse[static_cast<size_t>(segment)].norm(); }
+  float total_magnitude() const;
+};
+
+/// Collision groups: the character does not collide with itself (its joints hold it together and
+/// self contacts never count), threats collide with the character and the ground.
+enum CollisionGroup : int {
+  kGroupGround = 1 << 0,
+  kGroupCharacter = 1 << 1,
+  kGroupThreat = 1 << 2,
+};
+
+class PhysicsWorld {
+ public:
+  /// `step` is the fixed time step (default 1/240 s).
+  explicit PhysicsWorld(float step = 1.0f / 240.0f);
+  ~PhysicsWorld();
+  PhysicsWorld(const PhysicsWorld&) = delete;
+  PhysicsWorld& operator=(const PhysicsWorld&) = delete;
+
+  float step_size() const { return step_; }
+  float time() const { return time_; }
+  btDiscreteDynamicsWorld& bullet() { return *world_; }
+
+  /// Adds a ball; CCD is on so that a 30 m/s throw does not pass through a forearm in one step.
+  /// Returns its index. Fails on an invalid def.
+  Result<int> add_threat(const ThreatDef& def);
+  Vec3 threat_position(int threat) const;
+  Vec3 threat_velocity(int threat) const;
+
+  /// Registers a character body so that contacts with it are booked to `segment`.
+  void register_segment_body(btRigidBody* body, int segment);
+
+  /// One fixed step; books threat contacts into the ledger.
+  void step();
+
+  const ImpulseLedger& ledger() const { return ledger_; }
+
+ private:
+  void book_contacts();
+
+  float step_;
+  float time_ = 0.0f;
+  std::unique_ptr<btDefaultCollisionConfiguration> config_;
+  std::unique_ptr<btCollisionDispatcher> dispatcher_;
+  std::unique_ptr<btBroadphaseInterface> broadphase_;
+  std::unique_ptr<btSequentialImpulseConstraintSolver> solver_;
+  std::unique_ptr<btDiscreteDynamicsWorld> world_;
+  std::unique_ptr<btCollisionShape> ground_shape_;
+  std::unique_ptr<btRigidBody> ground_;
+  struct Threat {
+    std::unique_ptr<btCollisionShape> shape;
+    std::unique_ptr<btRigidBody> body;
+  };
+  std::vector<Threat> threats_;
+  ImpulseLedger ledger_;
+};
+
+/// User-index tags on Bullet objects: segment bodies carry their segment index, threats and the
+/// ground these values.
+inline constexpr int kGroundTag = -1;
+inline constexpr int kThreatTagBase = 1000;
+
+}  // namespace flinch

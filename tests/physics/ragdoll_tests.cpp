@@ -1,0 +1,292 @@
+// SPDX-License-Identifier: MIT
+// The Bullet ragdoll and its tracking controller (issue 5): tracking error over every library
+// clip, stability under random impacts, joint separation, determinism.
+#include <btBulletDynamicsCommon.h>
+#include <doctest/doctest.h>
+
+#include <cmath>
+#include <cstring>
+#include <filesystem>
+#include <fstream>
+#include <numbers>
+#include <vector>
+
+#include "runtime/io/library_archive.h"
+#include "runtime/physics/ragdoll.h"
+
+namespace flinch {
+namespace {
+
+constexpr float kStep = 1.0f / 240.0f;
+
+struct Fixture {
+  Library library;
+  BodyModel body;
+};
+
+const Fixture& fixture() {
+  static const Fixture f = [] {
+    std::ifstream in(std::filesystem::path(FLINCH_SOURCE_DIR) / "assets/default.flib",
+                     std::ios::binary);
+    std::vector<char> chars((std::istreambuf_iterator<char>(in)), {});
+    std::vector<std::byte> bytes(chars.size());
+    std::memcpy(bytes.data(), chars.data(), chars.size());
+    auto lib = load_library(bytes);
+    REQUIRE_MESSAGE(lib.ok(), lib.error().message);
+    BodyModel body = BodyModel::build(lib->skeleton()).value();
+    return Fixture{std::move(lib).value(), body};
+  }();
+  return f;
+}
+
+std::vector<Transform> fk(const Skeleton& skeleton, const Clip& clip, float t) {
+  Pose pose(skeleton.joint_count());
+  clip.sample(t, pose);
+  std::vector<Transform> model(static_cast<size_t>(skeleton.joint_count()));
+  local_to_model(skeleton, pose, model);
+  return model;
+}
+
+struct TrackResult {
+  double rms_deg = 0.0;
+  double worst_deg = 0.0;
+  double worst_gap_m = 0.0;
+};
+
+TrackResult track_clip(const Fixture& fx, const Clip& clip) {
+  const Skeleton& skeleton = fx.library.skeleton();
+  PhysicsWorld world(kStep);
+  auto ragdoll = Ragdoll::build(world, skeleton, fx.body, RagdollDef{}, fk(skeleton, clip, 0.0f),
+                                fk(skeleton, clip, -kStep));
+  REQUIRE_MESSAGE(ragdoll.ok(), ragdoll.error().message);
+  TrackResult r;
+  double sum = 0.0;
+  long count = 0;
+  const int steps = static_cast<int>(std::ceil(clip.duration() / kStep));
+  for (int i = 1; i <= steps; ++i) {
+    (*ragdoll)->track(fk(skeleton, clip, static_cast<float>(i) * kStep));
+    world.step();
+    for (Segment s : all_segments()) {
+      const double e = (*ragdoll)->joint_error(s) * 180.0 / std::numbers::pi;
+      sum += e * e;
+      ++count;
+      r.worst_deg = std::max(r.worst_deg, e);
+      r.worst_gap_m = std::max(r.worst_gap_m, static_cast<double>((*ragdoll)->joint_gap(s)));
+    }
+  }
+  r.rms_deg = std::sqrt(sum / static_cast<double>(count));
+  return r;
+}
+
+}  // namespace
+
+TEST_SUITE("physics") {
+  TEST_CASE("tracking: with no threat, RMS joint-angle error <= 3 degrees on every clip") {
+    const Fixture& fx = fixture();
+    double worst_rms = 0.0, worst = 0.0, gap = 0.0;
+    for (const Clip& clip : fx.library.clips()) {
+      CAPTURE(std::string(clip.name()));
+      const TrackResult r = track_clip(fx, clip);
+      CHECK(r.rms_deg <= 3.0);
+      worst_rms = std::max(worst_rms, r.rms_deg);
+      worst = std::max(worst, r.worst_deg);
+      gap = std::max(gap, r.worst_gap_m);
+    }
+    MESSAGE("tracking over " << fx.library.clip_count() << " clips: worst clip RMS " << worst_rms
+                             << " deg, worst single joint " << worst << " deg, joint gap "
+                             << 1000.0 * gap << " mm");
+  }
+}
+
+}  // namespace flinch
+
+namespace flinch {
+namespace {
+
+// A ragdoll standing in the idle at `phase`, tracking it, with one ball; returns the ledger and
+// whether the run stayed sane (finite, bounded speeds, joints together).
+struct ImpactRun {
+  ImpulseLedger ledger;
+  bool finite = true;
+  float max_angular_speed = 0.0f;
+  float max_linear_speed = 0.0f;
+  float max_gap = 0.0f;
+  int gap_segment = -1;
+  float gap_time = 0.0f;
+};
+
+ImpactRun run_impact(const Fixture& fx, const Clip& clip, float start, const ThreatDef& ball,
+                     float duration) {
+  const Skeleton& skeleton = fx.library.skeleton();
+  PhysicsWorld world(kStep);
+  auto ragdoll = Ragdoll::build(world, skeleton, fx.body, RagdollDef{}, fk(skeleton, clip, start),
+                                fk(skeleton, clip, start - kStep));
+  REQUIRE(ragdoll.ok());
+  REQUIRE(world.add_threat(ball).ok());
+  ImpactRun r;
+  const int steps = static_cast<int>(std::lround(duration / kStep));
+  for (int i = 1; i <= steps; ++i) {
+    (*ragdoll)->track(fk(skeleton, clip, start + static_cast<float>(i) * kStep));
+    world.step();
+    r.finite = r.finite && (*ragdoll)->finite();
+    r.max_angular_speed = std::max(r.max_angular_speed, (*ragdoll)->max_angular_speed());
+    r.max_linear_speed = std::max(r.max_linear_speed, (*ragdoll)->max_linear_speed());
+    for (Segment s : all_segments()) {
+      const float gap = (*ragdoll)->joint_gap(s);
+      if (gap > r.max_gap) {
+        r.max_gap = gap;
+        r.gap_segment = index_of(s);
+        r.gap_time = static_cast<float>(i) * kStep;
+      }
+    }
+  }
+  r.ledger = world.ledger();
+  return r;
+}
+
+// Distance from p to the nearest capsule surface of the body in `pose` (negative inside).
+float clearance(const BodyModel& body, std::span<const Transform> pose, const Vec3& p) {
+  std::array<Transform, kSegmentCount> frames;
+  segment_transforms(body, pose, frames);
+  float best = 1e9f;
+  for (Segment s : all_segments()) {
+    const Capsule& c = body.segment(s).capsule;
+    const Transform& f = frames[static_cast<size_t>(index_of(s))];
+    const Vec3 a = f.apply(Vec3(0.0f, -c.half_length, 0.0f));
+    const Vec3 b = f.apply(Vec3(0.0f, c.half_length, 0.0f));
+    const Vec3 ab = b - a;
+    const float t = std::clamp((p - a).dot(ab) / std::max(ab.squaredNorm(), 1e-9f), 0.0f, 1.0f);
+    best = std::min(best, (p - (a + t * ab)).norm() - c.radius);
+  }
+  return best;
+}
+
+// A small counter-based generator (splitmix64), so that impact k is the same on every machine.
+struct Rng {
+  uint64_t state;
+  uint64_t next() {
+    uint64_t z = (state += 0x9E3779B97F4A7C15ull);
+    z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ull;
+    z = (z ^ (z >> 27)) * 0x94D049BB133111EBull;
+    return z ^ (z >> 31);
+  }
+  float uniform(float lo, float hi) {
+    return lo + (hi - lo) * static_cast<float>(next() >> 40) / static_cast<float>(1ull << 24);
+  }
+};
+
+}  // namespace
+
+TEST_SUITE("physics") {
+  TEST_CASE("sanity: a ball against a fixed body gets m v (1 + e)") {
+    for (float e : {0.0f, 0.5f, 0.9f}) {
+      for (float speed : {6.0f, 12.0f, 25.0f}) {
+        PhysicsWorld world(kStep);
+        world.bullet().setGravity(btVector3(0, 0, 0));  // the ball flies straight at the wall
+        btBoxShape wall(btVector3(0.05f, 1.0f, 1.0f));
+        btRigidBody::btRigidBodyConstructionInfo info(0, nullptr, &wall);
+        info.m_startWorldTransform.setIdentity();
+        info.m_startWorldTransform.setOrigin(btVector3(0, 1.2f, 0));
+        info.m_restitution = 1.0f;
+        btRigidBody body(info);
+        world.register_segment_body(&body, index_of(Segment::kChest));
+        world.bullet().addRigidBody(&body, kGroupCharacter, kGroupThreat);
+        ThreatDef ball;
+        ball.mass = 0.45f;
+        ball.radius = 0.11f;
+        ball.restitution = e;
+        ball.position = Vec3(-0.6f, 1.2f, 0.0f);
+        ball.velocity = Vec3(speed, 0.0f, 0.0f);
+        REQUIRE(world.add_threat(ball).ok());
+        for (int i = 0; i < 240; ++i) world.step();
+        world.bullet().removeRigidBody(&body);
+        const float expected = ball.mass * speed * (1.0f + e);
+        CAPTURE(e);
+        CAPTURE(speed);
+        CHECK(world.ledger().contact);
+        CHECK(world.ledger().first_contact_segment == index_of(Segment::kChest));
+        CHECK(world.ledger().total_magnitude() == doctest::Approx(expected).epsilon(0.05));
+      }
+    }
+  }
+
+  TEST_CASE("sanity: a ball that misses and a character with no threat give zero") {
+    const Fixture& fx = fixture();
+    const Clip& idle = fx.library.clip(fx.library.idle_index());
+    ThreatDef miss;
+    miss.position = Vec3(2.0f, 1.0f, 2.0f);
+    miss.velocity = Vec3(0.0f, 0.0f, -8.0f);  // passes 2 m to the character's left
+    const ImpactRun r = run_impact(fx, idle, 0.0f, miss, 1.0f);
+    CHECK(!r.ledger.contact);
+    CHECK(r.ledger.total_magnitude() == 0.0f);
+    // Standing with no threat at all (the ball is far away and still, on the floor).
+    ThreatDef resting;
+    resting.position = Vec3(20.0f, 0.11f, 20.0f);
+    const ImpactRun still = run_impact(fx, idle, 2.0f, resting, 1.0f);
+    CHECK(!still.ledger.contact);
+    CHECK(still.ledger.total_magnitude() == 0.0f);
+  }
+
+  TEST_CASE("stability: random impacts up to 30 m/s at every body part") {
+    const Fixture& fx = fixture();
+#if defined(FLINCH_SANITIZED_TESTS)
+    const int impacts = 500;  // the release suite runs all 10,000; this build is ~20x slower
+#else
+    const int impacts = 10000;
+#endif
+    const Skeleton& skeleton = fx.library.skeleton();
+    Rng rng{12345};
+    int hits = 0;
+    float worst_w = 0.0f, worst_v = 0.0f, worst_gap = 0.0f;
+    for (int k = 0; k < impacts; ++k) {
+      const Clip& clip = fx.library.clip(
+          static_cast<int>(rng.next() % static_cast<uint64_t>(fx.library.clip_count())));
+      const float start = rng.uniform(0.0f, std::min(clip.duration(), 0.6f));
+      const Segment target = segment_at(static_cast<int>(rng.next() % kSegmentCount));
+      const std::vector<Transform> pose = fk(skeleton, clip, start);
+      const Vec3 aim = pose[static_cast<size_t>(index_of(fx.body.segment(target).joint))].apply(
+          fx.body.segment(target).com);
+      const float azimuth = rng.uniform(0.0f, 2.0f * std::numbers::pi_v<float>);
+      const float elevation = rng.uniform(-0.4f, 0.6f);
+      const Vec3 from(std::cos(azimuth) * std::cos(elevation), std::sin(elevation),
+                      std::sin(azimuth) * std::cos(elevation));
+      ThreatDef ball;
+      ball.mass = rng.uniform(0.05f, 1.0f);  // a tennis ball to a heavy medicine-size ball
+      ball.radius = rng.uniform(0.04f, 0.15f);
+      ball.restitution = rng.uniform(0.0f, 0.9f);
+      const float speed = rng.uniform(1.0f, 30.0f);
+      ball.position = aim + from * std::max(0.35f, 0.05f * speed);
+      // It starts in the open: never inside or touching a limb (an arm block can cover the aim).
+      while (clearance(fx.body, pose, ball.position) < ball.radius + 0.02f)
+        ball.position += 0.05f * from;
+      if (ball.position.y() < ball.radius) ball.position.y() = ball.radius;
+      ball.velocity = (aim - ball.position).normalized() * speed;
+      const ImpactRun r = run_impact(fx, clip, start, ball, 0.2f);
+      hits += r.ledger.contact ? 1 : 0;
+      worst_w = std::max(worst_w, r.max_angular_speed);
+      worst_v = std::max(worst_v, r.max_linear_speed);
+      worst_gap = std::max(worst_gap, r.max_gap);
+      // Bounds: an explosion grows without limit; a hand struck at 30 m/s may spin at ~100 rad/s
+      // but nothing may outrun 250 rad/s or the ball's own top speed (plus margin), and joints stay
+      // within 3 cm (limb capsules overlap their joints by half a radius, 2-3 cm, so a stretch
+      // that small stays inside the body and the joint pulls itself back).
+      if (!r.finite || r.max_angular_speed > 250.0f || r.max_linear_speed > 40.0f ||
+          r.max_gap > 0.03f) {
+        FAIL_CHECK("impact " << k << " on " << segment_name(target) << " at " << speed
+                             << " m/s: finite " << r.finite << ", angular " << r.max_angular_speed
+                             << " rad/s, linear " << r.max_linear_speed << " m/s, gap " << r.max_gap
+                             << " m at " << segment_name(segment_at(std::max(r.gap_segment, 0)))
+                             << " at " << r.gap_time << " s, ball " << ball.mass << " kg r "
+                             << ball.radius << ", first contact " << r.ledger.first_contact_time
+                             << " s on " << r.ledger.first_contact_segment << ", clip "
+                             << clip.name() << " at " << start);
+      }
+    }
+    MESSAGE(impacts << " impacts, " << hits << " hit: worst body angular speed " << worst_w
+                    << " rad/s, linear " << worst_v << " m/s, joint gap " << 1000.0f * worst_gap
+                    << " mm");
+    CHECK(hits > impacts * 9 / 10);
+  }
+}
+
+}  // namespace flinch
