@@ -240,6 +240,18 @@ void Ragdoll::track(std::span<const Transform> target_joint_model) {
     previous_target_[i] = target_[i];
     target_[i] = body_world(body_model_.segment(s), target_joint_model);
   }
+  // The shoulders and the head hang from the chest where the animation's clavicles and neck put
+  // them: the ragdoll has neither, so their pivots follow the target (kinematic clavicles).
+  for (Segment s : {Segment::kUpperArmL, Segment::kUpperArmR, Segment::kHead}) {
+    const size_t c = static_cast<size_t>(index_of(s));
+    const size_t p = static_cast<size_t>(index_of(parent_segment(s)));
+    const Vec3 joint =
+        target_joint_model[static_cast<size_t>(index_of(body_model_.segment(s).joint))].translation;
+    pivot_in_parent_[c] = target_[p].inverse().apply(joint);
+    btTransform frame_a = joints_[c]->getFrameOffsetA();
+    frame_a.setOrigin(bt(pivot_in_parent_[c]));
+    joints_[c]->setFrames(frame_a, joints_[c]->getFrameOffsetB());
+  }
   servo_root(gain_scale_);
   for (Segment s : all_segments()) {
     if (s != Segment::kPelvis) servo_joint(static_cast<size_t>(index_of(s)), gain_scale_);

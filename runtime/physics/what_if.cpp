@@ -1,0 +1,218 @@
+// SPDX-License-Identifier: MIT
+#include "runtime/physics/what_if.h"
+
+#include <algorithm>
+#include <cmath>
+#include <optional>
+#include <string>
+
+namespace flinch {
+namespace {
+
+constexpr float kGravity = 9.81f;
+// Ball against the floor in the sweep: Bullet multiplies restitutions (ground 0.5).
+constexpr float kGroundRestitution = 0.5f;
+// The whole body fits in a sphere of this radius around the pelvis (arms up, a long step); the
+// sweep looks at capsules only when the ball comes this close.
+constexpr float kBodyReach = 1.4f;
+
+// The candidate's motion as a function of time: a transition into the clip, or the idle.
+class MotionStream {
+ public:
+  MotionStream(const WhatIfContext& c, const Scenario& s, const Candidate& candidate,
+               SynthesisScratch& scratch)
+      : context_(c), scratch_(scratch), idle_(&c.library->clip(c.library->idle_index())) {
+    source_ = ClipPlayback{idle_, s.start_phase, 1.0f, Transform::identity()};
+    if (candidate.clip != Candidate::kKeepIdling) {
+      TransitionTiming timing = c.timing;
+      timing.apex_at = s.impact_time;
+      auto tr = Transition::plan(c.rig(), source_, c.library->clip(candidate.clip), 0.0f, timing,
+                                 scratch_);
+      if (tr.ok())
+        transition_.emplace(std::move(tr).value());
+      else
+        error_ = tr.error();
+    }
+  }
+  const std::optional<Error>& error() const { return error_; }
+
+  // Model-space FK at time t into `model`.
+  void model_at(float t, Pose& pose, std::span<Transform> model) const {
+    if (transition_) {
+      transition_->evaluate(t, scratch_, pose);
+    } else {
+      idle_->sample(source_.clip_time(t), pose);
+    }
+    local_to_model(context_.library->skeleton(), pose, model);
+  }
+
+ private:
+  const WhatIfContext& context_;
+  SynthesisScratch& scratch_;
+  const Clip* idle_;
+  ClipPlayback source_;
+  std::optional<Transition> transition_;
+  std::optional<Error> error_;
+};
+
+// The ball's flight with gravity and floor bounces, as the sweep predicts it.
+struct Flight {
+  Vec3 position, velocity;
+  float radius, restitution;
+  void advance(float dt) {
+    velocity.y() -= kGravity * dt;
+    position += velocity * dt;
+    if (position.y() < radius && velocity.y() < 0.0f) {
+      position.y() = radius;
+      velocity.y() = -velocity.y() * restitution * kGroundRestitution;
+    }
+  }
+};
+
+float capsule_clearance(const BodyModel& body, std::span<const Transform> model, const Vec3& p) {
+  std::array<Transform, kSegmentCount> frames;
+  segment_transforms(body, model, frames);
+  float best = 1e9f;
+  for (Segment s : all_segments()) {
+    const Capsule& c = body.segment(s).capsule;
+    const Transform& f = frames[static_cast<size_t>(index_of(s))];
+    const Vec3 a = f.apply(Vec3(0.0f, -c.half_length, 0.0f));
+    const Vec3 b = f.apply(Vec3(0.0f, c.half_length, 0.0f));
+    const Vec3 ab = b - a;
+    const float t = std::clamp((p - a).dot(ab) / std::max(ab.squaredNorm(), 1e-9f), 0.0f, 1.0f);
+    best = std::min(best, (p - (a + t * ab)).norm() - c.radius);
+  }
+  return best;
+}
+
+Status validate(const WhatIfContext& c, const Scenario& s, const Candidate& candidate) {
+  if (c.library == nullptr || c.body == nullptr || c.library->idle_index() < 0) {
+    return Error{ErrorCode::kInvalidArgument, "what-if: the context has no library with an idle"};
+  }
+  if (Status st = s.ball.validate(); !st.ok()) return st.error();
+  if (!std::isfinite(s.start_phase) || !std::isfinite(s.impact_time) ||
+      !std::isfinite(s.duration) || s.duration < 0.05f || s.duration > 10.0f) {
+    return Error{
+        ErrorCode::kInvalidArgument,
+        "what-if: scenario start phase, impact time and duration (0.05..10 s) must be finite"};
+  }
+  if (candidate.clip != Candidate::kKeepIdling &&
+      (candidate.clip < 0 || candidate.clip >= c.library->clip_count() ||
+       c.library->clip(candidate.clip).tags().is_idle)) {
+    return Error{ErrorCode::kInvalidArgument, "what-if: candidate clip " +
+                                                  std::to_string(candidate.clip) +
+                                                  " is not a non-idle clip of the library"};
+  }
+  return {};
+}
+
+}  // namespace
+
+Result<WhatIfContext> make_what_if_context(const Library& library, const BodyModel& body) {
+  if (library.idle_index() < 0) {
+    return Error{ErrorCode::kInvalidArgument, "what-if: the library has no idle clip"};
+  }
+  WhatIfContext c;
+  c.library = &library;
+  c.body = &body;
+  for (const Clip& clip : library.clips()) {
+    c.clip_work.push_back(clip_work(body, library.skeleton(), clip));
+  }
+  return c;
+}
+
+Result<WhatIfResult> simulate(const WhatIfContext& c, const Scenario& s, const Candidate& candidate,
+                              const WhatIfOptions& options) {
+  if (Status st = validate(c, s, candidate); !st.ok()) return st.error();
+  const Skeleton& skeleton = c.library->skeleton();
+  const int joints = skeleton.joint_count();
+  SynthesisScratch scratch(joints);
+  MotionStream motion(c, s, candidate, scratch);
+  if (motion.error()) return *motion.error();
+
+  WhatIfResult r;
+  // The effort: the clip's own work, or the idle's for the time simulated.
+  if (candidate.clip == Candidate::kKeepIdling) {
+    const int idle = c.library->idle_index();
+    const float share = s.duration / std::max(c.library->clip(idle).duration(), 1e-3f);
+    for (size_t i = 0; i < kSegmentCount; ++i) {
+      r.work[i] = share * c.clip_work[static_cast<size_t>(idle)][i];
+    }
+  } else {
+    r.work = c.clip_work[static_cast<size_t>(candidate.clip)];
+  }
+
+  Pose pose(joints);
+  std::vector<Transform> model(static_cast<size_t>(joints)), previous(static_cast<size_t>(joints));
+  const int steps = static_cast<int>(std::lround(s.duration / c.step));
+
+  // Fast path: where could the ball first touch the body?
+  int first_step = 0;
+  if (options.fast_path) {
+    Flight flight{s.ball.position, s.ball.velocity, s.ball.radius, s.ball.restitution};
+    int earliest = -1;
+    int first_bounce = -1;
+    for (int k = 0; k <= steps && earliest < 0; ++k) {
+      const float t = static_cast<float>(k) * c.step;
+      if (k > 0) {
+        const float vy = flight.velocity.y();
+        flight.advance(c.step);
+        if (first_bounce < 0 && vy < 0.0f && flight.velocity.y() > 0.0f) first_bounce = k;
+      }
+      // The ball moves up to |v| dt between samples: widen the margin by that much.
+      const float reach = options.sweep_margin + s.ball.radius + flight.velocity.norm() * c.step;
+      motion.model_at(t, pose, model);
+      if ((flight.position - model[0].translation).norm() > kBodyReach + reach) continue;
+      if (capsule_clearance(*c.body, model, flight.position) <= reach) earliest = k;
+    }
+    if (earliest < 0) {
+      r.damage = damage(c.vulnerability, r.impulse, r.work, c.damage);
+      return r;  // no contact possible: no physics
+    }
+    int start = earliest - static_cast<int>(std::lround(options.lead_time / c.step));
+    // A bounce the sweep only approximates: start before it.
+    if (first_bounce >= 0 && first_bounce <= earliest) {
+      start =
+          std::min(start, first_bounce - static_cast<int>(std::lround(options.lead_time / c.step)));
+    }
+    first_step = std::max(0, start);
+  }
+
+  // Physics from first_step: the ball where its own flight has it then, the ragdoll on the
+  // synthesised motion.
+  PhysicsWorld world(c.step);
+  ThreatDef ball = s.ball;
+  if (first_step > 0) {
+    // The ball flies free until then (the start is before any bounce): step it the way Bullet
+    // integrates it (velocity first, then position) so that both paths agree to float rounding.
+    Flight flight{s.ball.position, s.ball.velocity, s.ball.radius, s.ball.restitution};
+    for (int k = 0; k < first_step; ++k) flight.advance(c.step);
+    ball.position = flight.position;
+    ball.velocity = flight.velocity;
+  }
+  const float t_start = static_cast<float>(first_step) * c.step;
+  motion.model_at(t_start - c.step, pose, previous);
+  motion.model_at(t_start, pose, model);
+  auto ragdoll = Ragdoll::build(world, skeleton, *c.body, c.ragdoll, model, previous);
+  if (!ragdoll.ok()) return ragdoll.error();
+  if (auto added = world.add_threat(ball); !added.ok()) return added.error();
+  r.simulated = true;
+  r.physics_start = t_start;
+  for (int k = first_step + 1; k <= steps; ++k) {
+    motion.model_at(static_cast<float>(k) * c.step, pose, model);
+    (*ragdoll)->track(model);
+    world.step();
+    ++r.physics_steps;
+  }
+  r.ledger = world.ledger();
+  for (size_t i = 0; i < kSegmentCount; ++i) r.impulse[i] = r.ledger.impulse[i].norm();
+  r.contact = r.ledger.contact;
+  r.contact_segment = r.ledger.first_contact_segment;
+  r.contact_time = r.ledger.contact ? r.ledger.first_contact_time + t_start : -1.0f;
+  r.damage = damage(c.vulnerability, r.impulse, r.work, c.damage);
+  const std::array<float, kSegmentCount> no_work{};
+  r.impact_damage = damage(c.vulnerability, r.impulse, no_work, c.damage);
+  return r;
+}
+
+}  // namespace flinch

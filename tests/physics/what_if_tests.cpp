@@ -1,0 +1,243 @@
+// SPDX-License-Identifier: MIT
+// What-if simulations (issue 5): determinism across runs and threads, the damage metric's
+// sanity, bad input, and the fast path's agreement with full simulation.
+#include <doctest/doctest.h>
+
+#include <cmath>
+#include <cstdlib>
+#include <cstring>
+#include <filesystem>
+#include <fstream>
+#include <numbers>
+#include <thread>
+#include <vector>
+
+#include "runtime/io/library_archive.h"
+#include "runtime/physics/what_if.h"
+
+namespace flinch {
+namespace {
+
+struct Fixture {
+  Library library;
+  BodyModel body;
+  WhatIfContext context;
+};
+
+const Fixture& fixture() {
+  static const Fixture* f = [] {
+    std::ifstream in(std::filesystem::path(FLINCH_SOURCE_DIR) / "assets/default.flib",
+                     std::ios::binary);
+    std::vector<char> chars((std::istreambuf_iterator<char>(in)), {});
+    std::vector<std::byte> bytes(chars.size());
+    std::memcpy(bytes.data(), chars.data(), chars.size());
+    auto lib = load_library(bytes);
+    REQUIRE_MESSAGE(lib.ok(), lib.error().message);
+    BodyModel body = BodyModel::build(lib->skeleton()).value();
+    // Leaked on purpose: the context points into the library and body, so they never move.
+    auto* out = new Fixture{std::move(lib).value(), body, {}};
+    auto ctx = make_what_if_context(out->library, out->body);
+    REQUIRE(ctx.ok());
+    out->context = std::move(ctx).value();
+    return out;
+  }();
+  return *f;
+}
+
+int find_clip(const Library& lib, std::string_view name) {
+  for (int i = 0; i < lib.clip_count(); ++i) {
+    if (lib.clip(i).name() == name) return i;
+  }
+  FAIL("no clip " << name);
+  return -1;
+}
+
+// A ball thrown from `distance` at `height`, from the direction `azimuth` (0 = in front), aimed
+// at `target` with a horizontal `offset` to its side, at `speed`.
+Scenario throw_at(const Vec3& target, float azimuth, float distance, float speed, float offset,
+                  float mass = 0.45f) {
+  Scenario s;
+  const Vec3 dir(std::sin(azimuth), 0.0f, std::cos(azimuth));
+  const Vec3 side(dir.z(), 0.0f, -dir.x());
+  s.ball.mass = mass;
+  s.ball.position = target + distance * dir;
+  const Vec3 aim = target + offset * side;
+  // Aim so that gravity brings it onto the aim point: v = d / t + g t / 2 upward.
+  const float t = distance / speed;
+  s.ball.velocity = (aim - s.ball.position) / t + Vec3(0.0f, 0.5f * 9.81f * t, 0.0f);
+  s.impact_time = t;
+  s.duration = std::min(t + 0.5f, 2.5f);
+  return s;
+}
+
+struct Rng {
+  uint64_t state;
+  uint64_t next() {
+    uint64_t z = (state += 0x9E3779B97F4A7C15ull);
+    z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ull;
+    z = (z ^ (z >> 27)) * 0x94D049BB133111EBull;
+    return z ^ (z >> 31);
+  }
+  float uniform(float lo, float hi) {
+    return lo + (hi - lo) * static_cast<float>(next() >> 40) / static_cast<float>(1ull << 24);
+  }
+};
+
+bool same_ledger(const ImpulseLedger& a, const ImpulseLedger& b) {
+  for (size_t i = 0; i < kSegmentCount; ++i) {
+    if (std::memcmp(a.impulse[i].data(), b.impulse[i].data(), 3 * sizeof(float)) != 0) return false;
+  }
+  return a.contact == b.contact && a.first_contact_segment == b.first_contact_segment &&
+         std::memcmp(&a.first_contact_time, &b.first_contact_time, sizeof(float)) == 0 &&
+         std::memcmp(a.first_contact_point.data(), b.first_contact_point.data(),
+                     3 * sizeof(float)) == 0;
+}
+
+}  // namespace
+
+TEST_SUITE("physics") {
+  TEST_CASE("what-if: a ball at the face of an idling character hits the head") {
+    const Fixture& fx = fixture();
+    // Seen 6 m away at 9 m/s: 0.67 s to impact, time enough for the duck to reach its apex.
+    const Scenario s = throw_at(Vec3(0.0f, 1.62f, 0.0f), 0.0f, 6.0f, 9.0f, 0.0f);
+    auto idle = simulate(fx.context, s, Candidate{});
+    REQUIRE_MESSAGE(idle.ok(), idle.error().message);
+    CHECK(idle->contact);
+    CHECK(idle->contact_segment == index_of(Segment::kHead));
+    CHECK(idle->impulse[static_cast<size_t>(index_of(Segment::kHead))] > 1.0f);
+    CHECK(idle->damage > 1.0f);
+    // A deep duck gets the head out of the way: far less damage.
+    auto duck =
+        simulate(fx.context, s, Candidate{find_clip(fx.library, "duck_head_front_exaggerated")});
+    REQUIRE(duck.ok());
+    MESSAGE("head-on ball: idle damage " << idle->damage << ", exaggerated duck " << duck->damage);
+    CHECK(duck->damage < idle->damage);
+  }
+
+  TEST_CASE(
+      "what-if: a ball that misses does no damage; keep idling costs only the idle's effort") {
+    const Fixture& fx = fixture();
+    const Scenario miss = throw_at(Vec3(0.0f, 1.2f, 0.0f), 0.5f, 4.0f, 10.0f, 1.5f);
+    for (bool fast : {false, true}) {
+      auto r = simulate(fx.context, miss, Candidate{}, WhatIfOptions{fast});
+      REQUIRE(r.ok());
+      CHECK(!r->contact);
+      CHECK(r->impact_damage == 0.0f);
+      float effort = 0.0f;
+      for (size_t i = 0; i < kSegmentCount; ++i) {
+        effort += fx.context.damage.brawn * r->work[i] / fx.context.damage.reference_speed;
+      }
+      CHECK(r->damage == doctest::Approx(effort));
+      if (fast) CHECK(!r->simulated);  // the sweep proved it: no physics ran
+    }
+  }
+
+  TEST_CASE(
+      "what-if: the same scenario gives a bit-identical ledger, repeated and on two threads") {
+    const Fixture& fx = fixture();
+    const Scenario s = throw_at(Vec3(0.1f, 1.1f, 0.0f), 0.8f, 3.0f, 15.0f, 0.0f);
+    const Candidate block{find_clip(fx.library, "arm_block_trunk_front_mild")};
+    const WhatIfOptions full{false};
+    auto a = simulate(fx.context, s, block, full);
+    auto b = simulate(fx.context, s, block, full);
+    REQUIRE(a.ok());
+    REQUIRE(b.ok());
+    CHECK(a->contact);
+    CHECK(same_ledger(a->ledger, b->ledger));
+    std::optional<WhatIfResult> c, d;
+    std::thread t1([&] { c = simulate(fx.context, s, block, full).value(); });
+    std::thread t2([&] { d = simulate(fx.context, s, block, full).value(); });
+    t1.join();
+    t2.join();
+    CHECK(same_ledger(a->ledger, c->ledger));
+    CHECK(same_ledger(a->ledger, d->ledger));
+  }
+
+  TEST_CASE("what-if: bad scenarios and candidates are refused with a message") {
+    const Fixture& fx = fixture();
+    Scenario s = throw_at(Vec3(0.0f, 1.2f, 0.0f), 0.0f, 3.0f, 10.0f, 0.0f);
+    Scenario nan = s;
+    nan.ball.velocity.x() = std::numeric_limits<float>::quiet_NaN();
+    auto r = simulate(fx.context, nan, Candidate{});
+    REQUIRE(!r.ok());
+    CHECK(r.error().message.find("finite") != std::string::npos);
+    auto bad_clip = simulate(fx.context, s, Candidate{fx.library.clip_count() + 3});
+    REQUIRE(!bad_clip.ok());
+    CHECK(bad_clip.error().message.find("candidate clip") != std::string::npos);
+    auto idle_clip = simulate(fx.context, s, Candidate{fx.library.idle_index()});
+    CHECK(!idle_clip.ok());
+    Scenario heavy = s;
+    heavy.ball.mass = 500.0f;
+    CHECK(!simulate(fx.context, heavy, Candidate{}).ok());
+  }
+
+  TEST_CASE("fast path: agrees with full simulation on random scenario x candidate pairs") {
+    const Fixture& fx = fixture();
+#if defined(FLINCH_SANITIZED_TESTS)
+    const int pairs = 60;  // the release suite runs 2,000
+#else
+    const int pairs = 2000;
+#endif
+    Rng rng{2026};
+    int full_contacts = 0, skipped = 0, missed = 0;
+    double worst_abs = 0.0, sum_abs = 0.0, sum_damage = 0.0;
+    int outside = 0;
+    const char* only = std::getenv("FLINCH_PAIR");
+    for (int k = 0; k < pairs; ++k) {
+      const Vec3 target(rng.uniform(-0.25f, 0.25f), rng.uniform(0.1f, 1.8f),
+                        rng.uniform(-0.15f, 0.15f));
+      const float azimuth = rng.uniform(0.0f, 2.0f * std::numbers::pi_v<float>);
+      const float offset = rng.uniform(0.0f, 1.0f) < 0.3f ? rng.uniform(-1.2f, 1.2f) : 0.0f;
+      Scenario s = throw_at(target, azimuth, rng.uniform(1.5f, 5.0f), rng.uniform(4.0f, 25.0f),
+                            offset, rng.uniform(0.1f, 1.0f));
+      s.start_phase = rng.uniform(0.0f, 8.0f);
+      Candidate candidate;
+      if (rng.uniform(0.0f, 1.0f) < 0.8f) {
+        do {
+          candidate.clip =
+              static_cast<int>(rng.next() % static_cast<uint64_t>(fx.library.clip_count()));
+        } while (fx.library.clip(candidate.clip).tags().is_idle);
+      }
+      if (only != nullptr && k != std::atoi(only)) continue;
+      auto full = simulate(fx.context, s, candidate, WhatIfOptions{false});
+      auto fast = simulate(fx.context, s, candidate, WhatIfOptions{true});
+      REQUIRE(full.ok());
+      REQUIRE(fast.ok());
+      const float full_total = full->ledger.total_magnitude();
+      if (full->contact) ++full_contacts;
+      if (!fast->simulated) ++skipped;
+      // Never "no contact" where the full simulation has a real one.
+      if (full_total > 0.05f && !fast->contact) {
+        ++missed;
+        FAIL_CHECK("pair " << k << ": full has " << full_total << " N s at " << full->contact_time
+                           << " s on segment " << full->contact_segment
+                           << ", fast path none; ball at " << s.ball.position.transpose() << " v "
+                           << s.ball.velocity.transpose() << " r " << s.ball.radius
+                           << ", candidate " << candidate.clip);
+      }
+      const double diff = std::abs(static_cast<double>(fast->damage - full->damage));
+      sum_abs += diff;
+      worst_abs = std::max(worst_abs, diff);
+      // Tolerance (docs/decisions.md, fast path): within 10 % of the damage plus 0.1 (a glancing
+      // touch of a forearm) on at least 99.5 % of the pairs, and a mean difference under 1 % of
+      // the mean damage. Not every pair: a contact is chaotic (a ball that grazes a moving arm
+      // can end on either side of it when the ragdoll differs by a float rounding), and the
+      // fast path's ragdoll starts later, so it differs by more than rounding.
+      if (diff > 0.1 * std::max(full->damage, fast->damage) + 0.1) {
+        ++outside;
+        MESSAGE("pair " << k << " outside the tolerance: full " << full->damage << ", fast "
+                        << fast->damage);
+      }
+      sum_damage += full->damage;
+    }
+    MESSAGE(pairs << " pairs: " << full_contacts << " with contact, fast path skipped physics in "
+                  << skipped << ", missed " << missed << "; damage difference mean "
+                  << sum_abs / pairs << ", worst " << worst_abs << ", outside the tolerance "
+                  << outside);
+    CHECK(missed == 0);
+    CHECK(outside * 200 <= pairs);
+    CHECK(sum_abs <= 0.01 * sum_damage);
+  }
+}
+
+}  // namespace flinch
