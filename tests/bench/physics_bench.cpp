@@ -1,0 +1,127 @@
+// SPDX-License-Identifier: MIT
+// Physics costs (issue 5): a ragdoll step (passive, and tracking the idle), and what-if
+// simulations per core-second with and without the fast path. Anchors: Bullet's own Ragdolls
+// benchmark, about 28-33 us per passive 11-body ragdoll per step; the paper, about 0.22 CPU-s
+// per what-if in 2007.
+#include <benchmark/benchmark.h>
+
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <cstring>
+#include <fstream>
+#include <iterator>
+#include <numbers>
+#include <vector>
+
+#include "runtime/io/library_archive.h"
+#include "runtime/physics/what_if.h"
+
+namespace flinch {
+namespace {
+
+struct Setup {
+  Library library;
+  BodyModel body;
+  WhatIfContext context;
+  std::vector<Scenario> scenarios;
+  std::vector<Candidate> candidates;
+};
+
+const Setup& setup() {
+  static const Setup* s = [] {
+    std::ifstream in(FLINCH_SOURCE_DIR "/assets/default.flib", std::ios::binary);
+    std::vector<char> chars((std::istreambuf_iterator<char>(in)), {});
+    std::vector<std::byte> bytes(chars.size());
+    std::memcpy(bytes.data(), chars.data(), chars.size());
+    auto lib = load_library(bytes);
+    if (!lib.ok()) {
+      std::fprintf(stderr, "physics_bench: %s\n", lib.error().message.c_str());
+      std::abort();
+    }
+    BodyModel body = BodyModel::build(lib->skeleton()).value();
+    auto* out = new Setup{std::move(lib).value(), body, {}, {}, {}};
+    out->context = make_what_if_context(out->library, out->body).value();
+    // 64 throws around the character at every height, a quarter of them wide; each paired with
+    // a clip (or the idle) in turn.
+    for (int k = 0; k < 64; ++k) {
+      const float azimuth = 2.0f * std::numbers::pi_v<float> * static_cast<float>(k) / 64.0f;
+      const float height = 0.2f + 1.6f * static_cast<float>((k * 37) % 64) / 64.0f;
+      const float distance = 2.0f + static_cast<float>(k % 5) * 0.6f;
+      const float speed = 6.0f + static_cast<float>((k * 11) % 7) * 3.0f;
+      const float offset = k % 4 == 0 ? 0.9f : 0.0f;
+      Scenario sc;
+      const Vec3 dir(std::sin(azimuth), 0.0f, std::cos(azimuth));
+      const Vec3 target(0.0f, height, 0.0f);
+      sc.ball.position = target + distance * dir;
+      const float t = distance / speed;
+      const Vec3 aim = target + offset * Vec3(dir.z(), 0.0f, -dir.x());
+      sc.ball.velocity = (aim - sc.ball.position) / t + Vec3(0.0f, 0.5f * 9.81f * t, 0.0f);
+      sc.impact_time = t;
+      sc.duration = t + 0.5f;
+      sc.start_phase = static_cast<float>(k) * 0.125f;
+      out->scenarios.push_back(sc);
+      Candidate c;
+      c.clip = k % 3 == 0 ? Candidate::kKeepIdling : 1 + (k * 7) % (out->library.clip_count() - 1);
+      out->candidates.push_back(c);
+    }
+    return out;
+  }();
+  return *s;
+}
+
+std::vector<Transform> idle_fk(const Setup& s, float t) {
+  const Clip& idle = s.library.clip(s.library.idle_index());
+  Pose pose(s.library.skeleton().joint_count());
+  idle.sample(t, pose);
+  std::vector<Transform> model(pose.rotations.size());
+  local_to_model(s.library.skeleton(), pose, model);
+  return model;
+}
+
+void BM_RagdollStepPassive(benchmark::State& state) {
+  const Setup& s = setup();
+  PhysicsWorld world;
+  auto ragdoll = Ragdoll::build(world, s.library.skeleton(), s.body, RagdollDef{}, idle_fk(s, 0.0f),
+                                idle_fk(s, 0.0f))
+                     .value();
+  for (auto _ : state) world.step();  // no tracking: the 16 bodies fall and pile up on the floor
+}
+BENCHMARK(BM_RagdollStepPassive)->Unit(benchmark::kMicrosecond);
+
+void BM_RagdollStepTracking(benchmark::State& state) {
+  const Setup& s = setup();
+  PhysicsWorld world;
+  auto ragdoll = Ragdoll::build(world, s.library.skeleton(), s.body, RagdollDef{}, idle_fk(s, 0.0f),
+                                idle_fk(s, 0.0f))
+                     .value();
+  const std::vector<Transform> target = idle_fk(s, 0.5f);
+  for (auto _ : state) {
+    ragdoll->track(target);
+    world.step();
+  }
+}
+BENCHMARK(BM_RagdollStepTracking)->Unit(benchmark::kMicrosecond);
+
+void what_if(benchmark::State& state, bool fast) {
+  const Setup& s = setup();
+  size_t next = 0;
+  double simulated = 0.0, runs = 0.0;
+  for (auto _ : state) {
+    auto r = simulate(s.context, s.scenarios[next], s.candidates[next], WhatIfOptions{fast});
+    benchmark::DoNotOptimize(r);
+    simulated += r->simulated ? 1.0 : 0.0;
+    runs += 1.0;
+    next = (next + 1) % s.scenarios.size();
+  }
+  state.SetItemsProcessed(state.iterations());  // items/s = what-ifs per core-second
+  state.counters["physics_share"] = simulated / runs;
+}
+
+void BM_WhatIfFull(benchmark::State& state) { what_if(state, false); }
+void BM_WhatIfFastPath(benchmark::State& state) { what_if(state, true); }
+BENCHMARK(BM_WhatIfFull)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_WhatIfFastPath)->Unit(benchmark::kMillisecond);
+
+}  // namespace
+}  // namespace flinch
