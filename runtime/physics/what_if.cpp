@@ -131,14 +131,9 @@ Result<WhatIfResult> simulate(const WhatIfContext& c, const Scenario& s, const C
   if (motion.error()) return *motion.error();
 
   WhatIfResult r;
-  // The effort: the clip's own work, or the idle's for the time simulated.
-  if (candidate.clip == Candidate::kKeepIdling) {
-    const int idle = c.library->idle_index();
-    const float share = s.duration / std::max(c.library->clip(idle).duration(), 1e-3f);
-    for (size_t i = 0; i < kSegmentCount; ++i) {
-      r.work[i] = share * c.clip_work[static_cast<size_t>(idle)][i];
-    }
-  } else {
+  // The effort: the clip's own work. Keeping idling costs nothing: the character idles anyway,
+  // and the effort term weighs what an anticipation costs beyond that.
+  if (candidate.clip != Candidate::kKeepIdling) {
     r.work = c.clip_work[static_cast<size_t>(candidate.clip)];
   }
 

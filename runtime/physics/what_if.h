@@ -67,9 +67,10 @@ struct WhatIfOptions {
 struct WhatIfResult {
   ImpulseLedger ledger;
   std::array<float, kSegmentCount> impulse{};  ///< |I_i| per segment. [Units: N·s]
-  std::array<float, kSegmentCount> work{};     ///< W_i the candidate costs. [Units: J]
-  float damage = 0.0f;                         ///< Eq. 1: impact and effort.
-  float impact_damage = 0.0f;                  ///< The impact part alone, sum (1 - h) v_i |I_i|.
+  std::array<float, kSegmentCount>
+      work{};                  ///< W_i the candidate costs (0 to keep idling). [Units: J]
+  float damage = 0.0f;         ///< Eq. 1: impact and effort.
+  float impact_damage = 0.0f;  ///< The impact part alone, sum (1 - h) v_i |I_i|.
   bool contact = false;
   int contact_segment = -1;
   float contact_time = -1.0f;  ///< Since t = 0. [Units: s]

@@ -233,6 +233,35 @@ TEST_SUITE("physics") {
     CHECK(still.ledger.total_magnitude() == 0.0f);
   }
 
+  TEST_CASE("tracking: gains drop on the first threat contact and ramp back") {
+    const Fixture& fx = fixture();
+    const Skeleton& skeleton = fx.library.skeleton();
+    const Clip& idle = fx.library.clip(fx.library.idle_index());
+    PhysicsWorld world(kStep);
+    const RagdollDef def;
+    auto ragdoll = Ragdoll::build(world, skeleton, fx.body, def, fk(skeleton, idle, 0.0f),
+                                  fk(skeleton, idle, -kStep));
+    REQUIRE(ragdoll.ok());
+    ThreatDef ball;
+    ball.position = Vec3(0.0f, 1.2f, 1.0f);
+    ball.velocity = Vec3(0.0f, 0.0f, -10.0f);
+    REQUIRE(world.add_threat(ball).ok());
+    float lowest = 1.0f, contact_time = -1.0f, recovered_at = -1.0f;
+    for (int i = 1; i <= 240; ++i) {
+      (*ragdoll)->track(fk(skeleton, idle, static_cast<float>(i) * kStep));
+      world.step();
+      lowest = std::min(lowest, (*ragdoll)->gain_scale());
+      if (world.ledger().contact && contact_time < 0.0f) contact_time = world.time();
+      if (contact_time >= 0.0f && lowest < 1.0f && (*ragdoll)->gain_scale() >= 1.0f &&
+          recovered_at < 0.0f) {
+        recovered_at = world.time();
+      }
+    }
+    REQUIRE(contact_time > 0.0f);
+    CHECK(lowest == doctest::Approx(def.impact_gain_scale));
+    CHECK(recovered_at - contact_time == doctest::Approx(def.recovery_time).epsilon(0.05));
+  }
+
   TEST_CASE("stability: random impacts up to 30 m/s at every body part") {
     const Fixture& fx = fixture();
 #if defined(FLINCH_SANITIZED_TESTS)

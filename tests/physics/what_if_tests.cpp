@@ -123,11 +123,7 @@ TEST_SUITE("physics") {
       REQUIRE(r.ok());
       CHECK(!r->contact);
       CHECK(r->impact_damage == 0.0f);
-      float effort = 0.0f;
-      for (size_t i = 0; i < kSegmentCount; ++i) {
-        effort += fx.context.damage.brawn * r->work[i] / fx.context.damage.reference_speed;
-      }
-      CHECK(r->damage == doctest::Approx(effort));
+      CHECK(r->damage == 0.0f);        // and keeping idling costs no effort
       if (fast) CHECK(!r->simulated);  // the sweep proved it: no physics ran
     }
   }
