@@ -1,0 +1,77 @@
+// SPDX-License-Identifier: MIT
+// The runtime evaluator of the trained selector: a multi-class C-SVC with the polynomial kernel
+// (gamma x.y + coef0)^degree, one-vs-one voting exactly as libsvm's svm_predict does it, over
+// support vectors held in one contiguous array, with the feature scaling stored beside them.
+// Built from a ClassifierDef (what the bake writes into the .fcls archive); predicting allocates
+// nothing (the caller owns a ClassifierScratch).
+#pragma once
+
+#include <cstdint>
+#include <span>
+#include <string>
+#include <vector>
+
+#include "runtime/core/result.h"
+
+namespace flinch {
+
+/// Linear map of each feature to [-1, 1] from its training range: x' = -1 + 2 (x - lo) / (hi - lo);
+/// a feature that never varied (hi == lo) maps to 0.
+struct FeatureScaling {
+  std::vector<double> lo, hi;
+  double apply(size_t feature, double x) const;
+};
+
+struct PolyKernel {
+  double gamma = 1.0;
+  double coef0 = 0.0;
+  int degree = 3;  ///< [Limit: 1..10]
+};
+
+/// Everything a classifier is made of, in libsvm's layout: class c's support vectors are rows
+/// [start_c, start_c + count_c) of `support_vectors` (row-major, feature_count wide, already
+/// scaled); `coefficients` holds (classes - 1) rows of sv_count; `rho` one value per class pair
+/// (0,1), (0,2), ... (1,2), ...; `labels` the class labels in libsvm's order.
+struct ClassifierDef {
+  std::vector<std::string> feature_names;
+  FeatureScaling scaling;
+  PolyKernel kernel;
+  std::vector<int32_t> labels;
+  std::vector<int32_t> class_sv_counts;
+  std::vector<double> support_vectors;
+  std::vector<double> coefficients;
+  std::vector<double> rho;
+
+  /// Every size consistent, every number finite, degree within [1, 10], at least two classes.
+  Status validate() const;
+};
+
+/// Per-thread working memory for predict().
+struct ClassifierScratch {
+  std::vector<double> scaled, kernel, decision;
+  std::vector<int> votes;
+};
+
+class Classifier {
+ public:
+  static Result<Classifier> build(ClassifierDef def);
+
+  int feature_count() const { return static_cast<int>(def_.feature_names.size()); }
+  int class_count() const { return static_cast<int>(def_.labels.size()); }
+  int sv_count() const { return sv_count_; }
+  const ClassifierDef& def() const { return def_; }
+
+  /// Scratch sized for this classifier.
+  ClassifierScratch make_scratch() const;
+
+  /// The label for unscaled `features` (feature_count values). Allocates nothing.
+  int32_t predict(std::span<const double> features, ClassifierScratch& scratch) const;
+
+ private:
+  explicit Classifier(ClassifierDef def);
+  ClassifierDef def_;
+  int sv_count_ = 0;
+  std::vector<int> class_start_;
+};
+
+}  // namespace flinch

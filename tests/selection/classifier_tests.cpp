@@ -1,0 +1,123 @@
+// SPDX-License-Identifier: MIT
+// The runtime SVM evaluator (issue 6, item 4): label-identical to libsvm's svm_predict on
+// held-out queries, and it refuses malformed models.
+#include <doctest/doctest.h>
+
+#include <cmath>
+#include <limits>
+#include <vector>
+
+#include "runtime/selection/classifier.h"
+#if FLINCH_HAVE_TOOLS
+#include "editor_tools/lib/train/svm_training.h"
+#endif
+
+namespace flinch {
+namespace {
+
+struct Rng {
+  uint64_t state;
+  uint64_t next() {
+    uint64_t z = (state += 0x9E3779B97F4A7C15ull);
+    z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ull;
+    z = (z ^ (z >> 27)) * 0x94D049BB133111EBull;
+    return z ^ (z >> 31);
+  }
+  double uniform(double lo, double hi) {
+    return lo + (hi - lo) * static_cast<double>(next() >> 11) / static_cast<double>(1ull << 53);
+  }
+};
+
+// Points in 6 features whose class (5 labels, not contiguous) depends nonlinearly on them, with
+// overlap so that the margin is soft.
+void make_data(Rng& rng, int n, std::vector<std::vector<double>>& x, std::vector<int32_t>& y) {
+  const int32_t labels[] = {-1, 3, 7, 12, 40};
+  for (int i = 0; i < n; ++i) {
+    std::vector<double> row(6);
+    for (double& v : row) v = rng.uniform(-3.0, 5.0);
+    row[5] = 2.5;  // a feature that never varies
+    const double score =
+        row[0] * row[1] - 0.5 * row[2] * row[2] + row[3] + 0.8 * rng.uniform(-1, 1);
+    const int c = score < -4 ? 0 : score < 0 ? 1 : score < 3 ? 2 : score < 8 ? 3 : 4;
+    x.push_back(row);
+    y.push_back(labels[c]);
+  }
+}
+
+}  // namespace
+
+TEST_SUITE("selection") {
+#if FLINCH_HAVE_TOOLS
+  TEST_CASE("the evaluator is label-identical to libsvm's svm_predict on held-out queries") {
+    Rng rng{7};
+    std::vector<std::vector<double>> train_x, test_x;
+    std::vector<int32_t> train_y, test_y;
+    make_data(rng, 600, train_x, train_y);
+    make_data(rng, 3000, test_x, test_y);
+    const FeatureScaling scaling = tools::fit_scaling(train_x);
+    auto scale = [&](const std::vector<double>& row) {
+      std::vector<double> s(row.size());
+      for (size_t f = 0; f < row.size(); ++f) s[f] = scaling.apply(f, row[f]);
+      return s;
+    };
+    std::vector<std::vector<double>> scaled;
+    for (const auto& r : train_x) scaled.push_back(scale(r));
+    for (const PolyKernel kernel :
+         {PolyKernel{0.5, 1.0, 2}, PolyKernel{0.25, 0.0, 3}, PolyKernel{1.0, 2.0, 4}}) {
+      tools::SvmParams params;
+      params.c = 4.0;
+      params.kernel = kernel;
+      auto model = tools::SvmModel::train(scaled, train_y, params);
+      REQUIRE_MESSAGE(model.ok(), model.error().message);
+      std::vector<std::string> names;
+      for (int f = 0; f < 6; ++f) {
+        std::string name = "feature_";  // (appending dodges GCC 12's false -Wrestrict on "f" + s)
+        name += std::to_string(f);
+        names.push_back(name);
+      }
+      auto classifier = Classifier::build(model->to_def(names, scaling));
+      REQUIRE_MESSAGE(classifier.ok(), classifier.error().message);
+      CHECK(classifier->class_count() == 5);
+      ClassifierScratch scratch = classifier->make_scratch();
+      int mismatches = 0, correct = 0;
+      for (size_t i = 0; i < test_x.size(); ++i) {
+        const int32_t ours = classifier->predict(test_x[i], scratch);
+        const int32_t theirs = model->predict(scale(test_x[i]));
+        mismatches += ours != theirs ? 1 : 0;
+        correct += ours == test_y[i] ? 1 : 0;
+      }
+      CAPTURE(kernel.degree);
+      CHECK(mismatches == 0);
+      CHECK(correct > 1200);  // it learned something (5 classes: chance is 600)
+    }
+  }
+#endif
+
+  TEST_CASE("malformed classifiers are refused with a message") {
+    ClassifierDef def;
+    def.feature_names = {"a", "b"};
+    def.scaling.lo = {0.0, 0.0};
+    def.scaling.hi = {1.0, 1.0};
+    def.labels = {0, 1};
+    def.class_sv_counts = {1, 1};
+    def.support_vectors = {0.1, 0.2, 0.3, 0.4};
+    def.coefficients = {1.0, -1.0};
+    def.rho = {0.0};
+    REQUIRE(Classifier::build(def).ok());
+    auto broken = [&](auto edit, const char* words) {
+      ClassifierDef d = def;
+      edit(d);
+      auto r = Classifier::build(d);
+      REQUIRE(!r.ok());
+      CHECK(r.error().message.find(words) != std::string::npos);
+    };
+    broken([](ClassifierDef& d) { d.rho.clear(); }, "rho");
+    broken([](ClassifierDef& d) { d.support_vectors.pop_back(); }, "support vectors");
+    broken([](ClassifierDef& d) { d.coefficients[0] = std::nan(""); }, "finite");
+    broken([](ClassifierDef& d) { d.kernel.degree = 0; }, "kernel");
+    broken([](ClassifierDef& d) { d.labels = {0}; }, "two classes");
+    broken([](ClassifierDef& d) { d.scaling.hi[1] = -1.0; }, "inverted");
+  }
+}
+
+}  // namespace flinch
