@@ -11,6 +11,7 @@
 #include <numbers>
 #include <vector>
 
+#include "runtime/core/random.h"
 #include "runtime/io/library_archive.h"
 #include "runtime/physics/ragdoll.h"
 
@@ -167,20 +168,6 @@ float clearance(const BodyModel& body, std::span<const Transform> pose, const Ve
   return best;
 }
 
-// A small counter-based generator (splitmix64), so that impact k is the same on every machine.
-struct Rng {
-  uint64_t state;
-  uint64_t next() {
-    uint64_t z = (state += 0x9E3779B97F4A7C15ull);
-    z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ull;
-    z = (z ^ (z >> 27)) * 0x94D049BB133111EBull;
-    return z ^ (z >> 31);
-  }
-  float uniform(float lo, float hi) {
-    return lo + (hi - lo) * static_cast<float>(next() >> 40) / static_cast<float>(1ull << 24);
-  }
-};
-
 }  // namespace
 
 TEST_SUITE("physics") {
@@ -270,7 +257,7 @@ TEST_SUITE("physics") {
     const int impacts = 10000;
 #endif
     const Skeleton& skeleton = fx.library.skeleton();
-    Rng rng{12345};
+    SplitMix64 rng{12345};
     int hits = 0;
     float worst_w = 0.0f, worst_v = 0.0f, worst_gap = 0.0f;
     for (int k = 0; k < impacts; ++k) {

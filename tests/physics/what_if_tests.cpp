@@ -12,6 +12,7 @@
 #include <thread>
 #include <vector>
 
+#include "runtime/core/random.h"
 #include "runtime/io/library_archive.h"
 #include "runtime/physics/what_if.h"
 
@@ -69,19 +70,6 @@ Scenario throw_at(const Vec3& target, float azimuth, float distance, float speed
   s.duration = std::min(t + 0.5f, 2.5f);
   return s;
 }
-
-struct Rng {
-  uint64_t state;
-  uint64_t next() {
-    uint64_t z = (state += 0x9E3779B97F4A7C15ull);
-    z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ull;
-    z = (z ^ (z >> 27)) * 0x94D049BB133111EBull;
-    return z ^ (z >> 31);
-  }
-  float uniform(float lo, float hi) {
-    return lo + (hi - lo) * static_cast<float>(next() >> 40) / static_cast<float>(1ull << 24);
-  }
-};
 
 bool same_ledger(const ImpulseLedger& a, const ImpulseLedger& b) {
   for (size_t i = 0; i < kSegmentCount; ++i) {
@@ -174,7 +162,7 @@ TEST_SUITE("physics") {
 #else
     const int pairs = 2000;
 #endif
-    Rng rng{2026};
+    SplitMix64 rng{2026};
     int full_contacts = 0, skipped = 0, missed = 0;
     double worst_abs = 0.0, sum_abs = 0.0, sum_damage = 0.0;
     int outside = 0;

@@ -12,32 +12,22 @@
 #include "editor_tools/lib/train/svm_training.h"
 #endif
 
+#include "runtime/core/random.h"
+
 namespace flinch {
 namespace {
 
-struct Rng {
-  uint64_t state;
-  uint64_t next() {
-    uint64_t z = (state += 0x9E3779B97F4A7C15ull);
-    z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ull;
-    z = (z ^ (z >> 27)) * 0x94D049BB133111EBull;
-    return z ^ (z >> 31);
-  }
-  double uniform(double lo, double hi) {
-    return lo + (hi - lo) * static_cast<double>(next() >> 11) / static_cast<double>(1ull << 53);
-  }
-};
-
 // Points in 6 features whose class (5 labels, not contiguous) depends nonlinearly on them, with
 // overlap so that the margin is soft.
-void make_data(Rng& rng, int n, std::vector<std::vector<double>>& x, std::vector<int32_t>& y) {
+void make_data(SplitMix64& rng, int n, std::vector<std::vector<double>>& x,
+               std::vector<int32_t>& y) {
   const int32_t labels[] = {-1, 3, 7, 12, 40};
   for (int i = 0; i < n; ++i) {
     std::vector<double> row(6);
     for (double& v : row) v = rng.uniform(-3.0, 5.0);
     row[5] = 2.5;  // a feature that never varies
     const double score =
-        row[0] * row[1] - 0.5 * row[2] * row[2] + row[3] + 0.8 * rng.uniform(-1, 1);
+        row[0] * row[1] - 0.5 * row[2] * row[2] + row[3] + 0.8 * rng.uniform(-1.0, 1.0);
     const int c = score < -4 ? 0 : score < 0 ? 1 : score < 3 ? 2 : score < 8 ? 3 : 4;
     x.push_back(row);
     y.push_back(labels[c]);
@@ -49,7 +39,7 @@ void make_data(Rng& rng, int n, std::vector<std::vector<double>>& x, std::vector
 TEST_SUITE("selection") {
 #if FLINCH_HAVE_TOOLS
   TEST_CASE("the evaluator is label-identical to libsvm's svm_predict on held-out queries") {
-    Rng rng{7};
+    SplitMix64 rng{7};
     std::vector<std::vector<double>> train_x, test_x;
     std::vector<int32_t> train_y, test_y;
     make_data(rng, 600, train_x, train_y);
