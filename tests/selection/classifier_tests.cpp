@@ -7,6 +7,8 @@
 #include <limits>
 #include <vector>
 
+#include "runtime/io/archive.h"
+#include "runtime/io/classifier_archive.h"
 #include "runtime/selection/classifier.h"
 #if FLINCH_HAVE_TOOLS
 #include "editor_tools/lib/train/svm_training.h"
@@ -34,9 +36,75 @@ void make_data(SplitMix64& rng, int n, std::vector<std::vector<double>>& x,
   }
 }
 
+ClassifierArchive small_archive() {
+  ClassifierArchive a;
+  a.def.feature_names = {"height", "speed", "time_to_impact"};
+  a.def.scaling.lo = {0.0, 2.0, 0.1};
+  a.def.scaling.hi = {2.0, 30.0, 1.5};
+  a.def.kernel = PolyKernel{0.5, 1.0, 3};
+  a.def.labels = {-1, 4, 9};
+  a.def.class_sv_counts = {2, 1, 1};
+  a.def.support_vectors = {0.1, -0.2, 0.3, 0.9, 0.5, -0.5, -0.7, 0.2, 0.0, 0.4, 0.4, -0.9};
+  a.def.coefficients = {1.0, -0.5, 0.7, -1.2, 0.3, 0.8, -0.4, 0.6};
+  a.def.rho = {0.1, -0.2, 0.05};
+  a.class_names = {"keep_idling", "duck_head_front_mild", "lean_trunk_left_mild"};
+  a.library_checksum = 0x1234567890abcdefull;
+  a.stats = {{"observations", 8200.0}, {"cv_regret", 0.31}};
+  return a;
+}
+
 }  // namespace
 
 TEST_SUITE("selection") {
+  TEST_CASE("classifier archive: round trip is byte-identical and predicts the same") {
+    const ClassifierArchive a = small_archive();
+    const std::vector<std::byte> bytes = save_classifier(a);
+    auto loaded = load_classifier(bytes);
+    REQUIRE_MESSAGE(loaded.ok(), loaded.error().message);
+    CHECK(save_classifier(*loaded) == bytes);
+    CHECK(loaded->class_names == a.class_names);
+    CHECK(loaded->library_checksum == a.library_checksum);
+    CHECK(loaded->stats == a.stats);
+    auto c1 = Classifier::build(a.def);
+    auto c2 = Classifier::build(loaded->def);
+    REQUIRE(c1.ok());
+    REQUIRE(c2.ok());
+    ClassifierScratch s1 = c1->make_scratch(), s2 = c2->make_scratch();
+    SplitMix64 rng{3};
+    for (int i = 0; i < 200; ++i) {
+      const double q[] = {rng.uniform(0.0, 2.0), rng.uniform(2.0, 30.0), rng.uniform(0.1, 1.5)};
+      CHECK(c1->predict(q, s1) == c2->predict(q, s2));
+    }
+  }
+
+  TEST_CASE("classifier archive: every truncation and every bit flip is refused, never a crash") {
+    const std::vector<std::byte> bytes = save_classifier(small_archive());
+    for (size_t n = 0; n < bytes.size(); ++n) {
+      const auto r = load_classifier(std::span<const std::byte>(bytes).first(n));
+      REQUIRE(!r.ok());
+      CHECK(r.error().message.rfind("classifier archive: ", 0) == 0);
+    }
+    for (size_t bit = 0; bit < bytes.size() * 8; ++bit) {
+      std::vector<std::byte> flipped = bytes;
+      flipped[bit / 8] ^= std::byte{static_cast<uint8_t>(1u << (bit % 8))};
+      CHECK(!load_classifier(flipped).ok());  // the checksum catches every single flip
+    }
+  }
+
+  TEST_CASE("classifier archive: hostile contents with a valid checksum are refused") {
+    ClassifierArchive a = small_archive();
+    a.def.rho.pop_back();  // sizes no longer match
+    std::vector<std::byte> bytes = save_classifier(a);
+    auto r = load_classifier(bytes);
+    REQUIRE(!r.ok());
+    CHECK(r.error().message.find("rho") != std::string::npos);
+    ClassifierArchive b = small_archive();
+    b.def.kernel.degree = 11;
+    auto r2 = load_classifier(save_classifier(b));
+    REQUIRE(!r2.ok());
+    CHECK(r2.error().message.find("degree") != std::string::npos);
+  }
+
 #if FLINCH_HAVE_TOOLS
   TEST_CASE("the evaluator is label-identical to libsvm's svm_predict on held-out queries") {
     SplitMix64 rng{7};

@@ -1,0 +1,188 @@
+// SPDX-License-Identifier: MIT
+#include "runtime/io/classifier_archive.h"
+
+#include <array>
+
+#include "runtime/io/archive.h"
+
+namespace flinch {
+namespace {
+
+constexpr FourCC kMagic("FCLS");
+constexpr std::array<uint32_t, 1> kAcceptedVersions = {
+    static_cast<uint32_t>(ClassifierFormatVersion::kV1)};
+constexpr FourCC kSchemaTag("SCHM");
+constexpr FourCC kScalingTag("SCAL");
+constexpr FourCC kKernelTag("KERN");
+constexpr FourCC kClassesTag("CLAS");
+constexpr FourCC kVectorsTag("SVEC");
+constexpr FourCC kCoefficientsTag("COEF");
+constexpr FourCC kRhoTag("RHOS");
+constexpr FourCC kLibraryTag("LIBR");
+constexpr FourCC kStatsTag("STAT");
+constexpr std::array<FourCC, 9> kTags = {kSchemaTag,  kScalingTag, kKernelTag,
+                                         kClassesTag, kVectorsTag, kCoefficientsTag,
+                                         kRhoTag,     kLibraryTag, kStatsTag};
+
+Error prefixed(const Error& e) {
+  const ErrorCode code = e.code == ErrorCode::kInvalidArgument ? ErrorCode::kCorruptData : e.code;
+  return Error{code, "classifier archive: " + e.message};
+}
+
+void put_doubles(ArchiveWriter& w, const std::vector<double>& v) {
+  w.put_u32(static_cast<uint32_t>(v.size()));
+  for (double x : v) w.put_f64(x);
+}
+
+bool get_doubles(ChunkCursor& c, std::vector<double>& out, std::string_view what) {
+  uint32_t n = 0;
+  if (!c.get_count(n, 8, what)) return false;
+  out.resize(n);
+  for (double& x : out) {
+    if (!c.get_f64(x, what)) return false;
+  }
+  return true;
+}
+
+const ArchiveChunk* single(const ArchiveReader& r, FourCC tag, Error& error) {
+  if (r.count_chunks(tag) != 1) {
+    error = Error{ErrorCode::kCorruptData, "needs exactly one " + tag.to_string() + " chunk"};
+    return nullptr;
+  }
+  return r.find_chunk(tag);
+}
+
+}  // namespace
+
+std::vector<std::byte> save_classifier(const ClassifierArchive& a) {
+  ArchiveWriter w(kMagic, static_cast<uint32_t>(ClassifierFormatVersion::kCurrent));
+  w.begin_chunk(kSchemaTag);
+  w.put_u32(static_cast<uint32_t>(a.def.feature_names.size()));
+  for (const std::string& n : a.def.feature_names) w.put_string(n);
+  w.end_chunk();
+  w.begin_chunk(kScalingTag);
+  put_doubles(w, a.def.scaling.lo);
+  put_doubles(w, a.def.scaling.hi);
+  w.end_chunk();
+  w.begin_chunk(kKernelTag);
+  w.put_f64(a.def.kernel.gamma);
+  w.put_f64(a.def.kernel.coef0);
+  w.put_u32(static_cast<uint32_t>(a.def.kernel.degree));
+  w.end_chunk();
+  w.begin_chunk(kClassesTag);
+  w.put_u32(static_cast<uint32_t>(a.def.labels.size()));
+  for (size_t i = 0; i < a.def.labels.size(); ++i) {
+    w.put_i32(a.def.labels[i]);
+    w.put_i32(a.def.class_sv_counts[i]);
+    w.put_string(a.class_names[i]);
+  }
+  w.end_chunk();
+  w.begin_chunk(kVectorsTag);
+  put_doubles(w, a.def.support_vectors);
+  w.end_chunk();
+  w.begin_chunk(kCoefficientsTag);
+  put_doubles(w, a.def.coefficients);
+  w.end_chunk();
+  w.begin_chunk(kRhoTag);
+  put_doubles(w, a.def.rho);
+  w.end_chunk();
+  w.begin_chunk(kLibraryTag);
+  w.put_u64(a.library_checksum);
+  w.end_chunk();
+  w.begin_chunk(kStatsTag);
+  w.put_u32(static_cast<uint32_t>(a.stats.size()));
+  for (const auto& [key, value] : a.stats) {
+    w.put_string(key);
+    w.put_f64(value);
+  }
+  w.end_chunk();
+  return w.finish();
+}
+
+Result<ClassifierArchive> load_classifier(std::span<const std::byte> bytes) {
+  auto reader = ArchiveReader::open(bytes, kMagic, kAcceptedVersions);
+  if (!reader.ok()) return prefixed(reader.error());
+  if (Status s = reader->refuse_unknown_tags(kTags); !s.ok()) return prefixed(s.error());
+  ClassifierArchive a;
+  Error error;
+  auto read = [&](FourCC tag, auto parse) -> bool {
+    const ArchiveChunk* chunk = single(*reader, tag, error);
+    if (chunk == nullptr) return false;
+    ChunkCursor c(*chunk);
+    if (!parse(c) || !c.expect_end()) {
+      if (!c.ok()) error = c.error();
+      return false;
+    }
+    return true;
+  };
+  const bool ok =
+      read(kSchemaTag,
+           [&](ChunkCursor& c) {
+             uint32_t n = 0;
+             if (!c.get_count(n, 4, "feature count")) return false;
+             a.def.feature_names.resize(n);
+             for (std::string& name : a.def.feature_names) {
+               if (!c.get_string(name, "feature name")) return false;
+             }
+             return true;
+           }) &&
+      read(kScalingTag,
+           [&](ChunkCursor& c) {
+             return get_doubles(c, a.def.scaling.lo, "scaling low") &&
+                    get_doubles(c, a.def.scaling.hi, "scaling high");
+           }) &&
+      read(kKernelTag,
+           [&](ChunkCursor& c) {
+             uint32_t degree = 0;
+             if (!c.get_f64(a.def.kernel.gamma, "gamma") ||
+                 !c.get_f64(a.def.kernel.coef0, "coef0") || !c.get_u32(degree, "degree")) {
+               return false;
+             }
+             if (degree < 1 || degree > 10) return c.fail("degree must be within [1, 10]");
+             a.def.kernel.degree = static_cast<int>(degree);
+             return true;
+           }) &&
+      read(kClassesTag,
+           [&](ChunkCursor& c) {
+             uint32_t k = 0;
+             if (!c.get_count(k, 12, "class count")) return false;
+             for (uint32_t i = 0; i < k; ++i) {
+               int32_t label = 0, count = 0;
+               std::string name;
+               if (!c.get_i32(label, "class label") || !c.get_i32(count, "support-vector count") ||
+                   !c.get_string(name, "class name")) {
+                 return false;
+               }
+               a.def.labels.push_back(label);
+               a.def.class_sv_counts.push_back(count);
+               a.class_names.push_back(std::move(name));
+             }
+             return true;
+           }) &&
+      read(kVectorsTag,
+           [&](ChunkCursor& c) {
+             return get_doubles(c, a.def.support_vectors, "support vectors");
+           }) &&
+      read(kCoefficientsTag,
+           [&](ChunkCursor& c) { return get_doubles(c, a.def.coefficients, "coefficients"); }) &&
+      read(kRhoTag, [&](ChunkCursor& c) { return get_doubles(c, a.def.rho, "rho"); }) &&
+      read(kLibraryTag,
+           [&](ChunkCursor& c) { return c.get_u64(a.library_checksum, "library checksum"); }) &&
+      read(kStatsTag, [&](ChunkCursor& c) {
+        uint32_t n = 0;
+        if (!c.get_count(n, 12, "statistics count")) return false;
+        for (uint32_t i = 0; i < n; ++i) {
+          std::string key;
+          double value = 0.0;
+          if (!c.get_string(key, "statistic name") || !c.get_f64(value, "statistic value"))
+            return false;
+          a.stats.emplace_back(std::move(key), value);
+        }
+        return true;
+      });
+  if (!ok) return prefixed(error);
+  if (Status s = a.def.validate(); !s.ok()) return prefixed(s.error());
+  return a;
+}
+
+}  // namespace flinch

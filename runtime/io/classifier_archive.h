@@ -1,0 +1,43 @@
+// SPDX-License-Identifier: MIT
+// The classifier archive (.fcls): the trained selector as the bake writes it and the runtime
+// reads it with its own checked reader (never libsvm's svm_load_model, which crashes on malformed
+// input): the feature schema, the scaling, the kernel, the support vectors, one name per class
+// (a clip of the library, or "keep_idling"), the checksum of the library it was baked from, and
+// the training statistics.
+#pragma once
+
+#include <cstdint>
+#include <span>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include "runtime/core/result.h"
+#include "runtime/selection/classifier.h"
+
+namespace flinch {
+
+enum class ClassifierFormatVersion : uint32_t {
+  kV1 = 1,
+  kCurrent = kV1,
+};
+
+inline constexpr const char* kKeepIdlingName = "keep_idling";
+
+struct ClassifierArchive {
+  ClassifierDef def;
+  /// Per class (same order as def.labels): the candidate it stands for.
+  std::vector<std::string> class_names;
+  uint64_t library_checksum = 0;
+  /// Training statistics, e.g. {"cv_regret", 0.31}, {"observations", 8200}.
+  std::vector<std::pair<std::string, double>> stats;
+};
+
+/// The bytes are a pure function of the contents.
+std::vector<std::byte> save_classifier(const ClassifierArchive& archive);
+
+/// Parses and validates; any malformed byte gives an error ("classifier archive: ...") naming
+/// the field and offset, never a crash.
+Result<ClassifierArchive> load_classifier(std::span<const std::byte> bytes);
+
+}  // namespace flinch
