@@ -6,12 +6,11 @@
 #include <optional>
 #include <string>
 
+#include "runtime/physics/ball_flight.h"
+
 namespace flinch {
 namespace {
 
-constexpr float kGravity = 9.81f;
-// Ball against the floor in the sweep: Bullet multiplies restitutions (ground 0.5).
-constexpr float kGroundRestitution = 0.5f;
 // The whole body fits in a sphere of this radius around the pelvis (arms up, a long step); the
 // sweep looks at capsules only when the ball comes this close.
 constexpr float kBodyReach = 1.4f;
@@ -54,36 +53,6 @@ class MotionStream {
   std::optional<Transition> transition_;
   std::optional<Error> error_;
 };
-
-// The ball's flight with gravity and floor bounces, as the sweep predicts it.
-struct Flight {
-  Vec3 position, velocity;
-  float radius, restitution;
-  void advance(float dt) {
-    velocity.y() -= kGravity * dt;
-    position += velocity * dt;
-    if (position.y() < radius && velocity.y() < 0.0f) {
-      position.y() = radius;
-      velocity.y() = -velocity.y() * restitution * kGroundRestitution;
-    }
-  }
-};
-
-float capsule_clearance(const BodyModel& body, std::span<const Transform> model, const Vec3& p) {
-  std::array<Transform, kSegmentCount> frames;
-  segment_transforms(body, model, frames);
-  float best = 1e9f;
-  for (Segment s : all_segments()) {
-    const Capsule& c = body.segment(s).capsule;
-    const Transform& f = frames[static_cast<size_t>(index_of(s))];
-    const Vec3 a = f.apply(Vec3(0.0f, -c.half_length, 0.0f));
-    const Vec3 b = f.apply(Vec3(0.0f, c.half_length, 0.0f));
-    const Vec3 ab = b - a;
-    const float t = std::clamp((p - a).dot(ab) / std::max(ab.squaredNorm(), 1e-9f), 0.0f, 1.0f);
-    best = std::min(best, (p - (a + t * ab)).norm() - c.radius);
-  }
-  return best;
-}
 
 Status validate(const WhatIfContext& c, const Scenario& s, const Candidate& candidate) {
   if (c.library == nullptr || c.body == nullptr || c.library->idle_index() < 0) {
@@ -144,21 +113,19 @@ Result<WhatIfResult> simulate(const WhatIfContext& c, const Scenario& s, const C
   // Fast path: where could the ball first touch the body?
   int first_step = 0;
   if (options.fast_path) {
-    Flight flight{s.ball.position, s.ball.velocity, s.ball.radius, s.ball.restitution};
+    BallFlight flight{s.ball.position, s.ball.velocity, s.ball.radius, s.ball.restitution};
     int earliest = -1;
     int first_bounce = -1;
     for (int k = 0; k <= steps && earliest < 0; ++k) {
       const float t = static_cast<float>(k) * c.step;
       if (k > 0) {
-        const float vy = flight.velocity.y();
-        flight.advance(c.step);
-        if (first_bounce < 0 && vy < 0.0f && flight.velocity.y() > 0.0f) first_bounce = k;
+        if (flight.advance(c.step) && first_bounce < 0) first_bounce = k;
       }
       // The ball moves up to |v| dt between samples: widen the margin by that much.
       const float reach = options.sweep_margin + s.ball.radius + flight.velocity.norm() * c.step;
       motion.model_at(t, pose, model);
       if ((flight.position - model[0].translation).norm() > kBodyReach + reach) continue;
-      if (capsule_clearance(*c.body, model, flight.position) <= reach) earliest = k;
+      if (nearest_capsule(*c.body, model, flight.position).clearance <= reach) earliest = k;
     }
     if (earliest < 0) {
       r.damage = damage(c.vulnerability, r.impulse, r.work, c.damage);
@@ -180,7 +147,7 @@ Result<WhatIfResult> simulate(const WhatIfContext& c, const Scenario& s, const C
   if (first_step > 0) {
     // The ball flies free until then (the start is before any bounce): step it the way Bullet
     // integrates it (velocity first, then position) so that both paths agree to float rounding.
-    Flight flight{s.ball.position, s.ball.velocity, s.ball.radius, s.ball.restitution};
+    BallFlight flight{s.ball.position, s.ball.velocity, s.ball.radius, s.ball.restitution};
     for (int k = 0; k < first_step; ++k) flight.advance(c.step);
     ball.position = flight.position;
     ball.velocity = flight.velocity;

@@ -1,0 +1,148 @@
+// SPDX-License-Identifier: MIT
+#include "editor_tools/lib/bake/bake.h"
+
+#include <algorithm>
+#include <atomic>
+#include <chrono>
+#include <cstdio>
+#include <limits>
+#include <mutex>
+#include <set>
+#include <thread>
+
+#include "editor_tools/lib/common/file_io.h"
+
+namespace flinch::tools {
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+double seconds_since(Clock::time_point t0) {
+  return std::chrono::duration<double>(Clock::now() - t0).count();
+}
+
+void draw_progress(int64_t done, int64_t total, double elapsed) {
+  const double rate = elapsed > 0.0 ? static_cast<double>(done) / elapsed : 0.0;
+  const double eta = rate > 0.0 ? static_cast<double>(total - done) / rate : 0.0;
+  const int width = 30;
+  const int filled = total > 0 ? static_cast<int>(width * done / total) : width;
+  std::fprintf(stderr, "\r[%.*s%*s] %lld/%lld  %.1f obs/s  ETA %.0f s ", filled,
+               "##############################", width - filled, "", static_cast<long long>(done),
+               static_cast<long long>(total), rate, eta);
+  std::fflush(stderr);
+}
+
+}  // namespace
+
+Observation observe(const WhatIfContext& c, const BakeConfig& config, int64_t index) {
+  const Library& lib = *c.library;
+  const Clip& idle = lib.clip(lib.idle_index());
+  const Scenario s = sample_scenario(config, index, idle.duration());
+  Pose pose(lib.skeleton().joint_count());
+  idle.sample(s.start_phase, pose);
+  std::vector<Transform> model(static_cast<size_t>(lib.skeleton().joint_count()));
+  local_to_model(lib.skeleton(), pose, model);
+  const ThreatPrediction prediction = predict_threat(*c.body, model, s.ball, s.duration);
+  Observation o;
+  o.index = index;
+  o.features = threat_features(s.ball, prediction);
+  Scenario timed = s;
+  timed.impact_time = prediction.time;
+  float best = std::numeric_limits<float>::infinity();
+  for (int candidate : masked_candidates(lib, prediction.region)) {
+    auto r = simulate(c, timed, Candidate{candidate});
+    // A scenario the sampler made is valid by construction; a failure is a bug, scored +inf.
+    const float damage = r.ok() ? r->damage : std::numeric_limits<float>::max();
+    o.candidates.push_back({candidate, damage});
+    if (damage < best) {
+      best = damage;
+      o.label = candidate;
+    }
+  }
+  return o;
+}
+
+Result<ObservationSet> run_bake(const WhatIfContext& c, uint64_t library_checksum,
+                                const BakeConfig& config, const BakeOptions& options,
+                                BakeTimings* timings) {
+  if (options.threads < 1 || options.shard_count < 1 || options.shard < 0 ||
+      options.shard >= options.shard_count) {
+    return Error{ErrorCode::kInvalidArgument, "bake: threads >= 1 and shard i/n with 0 <= i < n"};
+  }
+  const auto t0 = Clock::now();
+  ObservationSet set;
+  set.library_checksum = library_checksum;
+  set.seed = config.seed;
+  std::vector<int64_t> todo;
+  for (int64_t k = options.shard; k < config.count; k += options.shard_count) todo.push_back(k);
+
+  // Resume: whatever the journal already holds is done.
+  std::set<int64_t> done;
+  std::vector<Observation> results;
+  if (!options.journal.empty() && std::filesystem::exists(options.journal)) {
+    auto bytes = read_file_bytes(options.journal);
+    if (!bytes.ok()) return bytes.error();
+    for (Observation& o : read_journal(*bytes)) {
+      if (done.insert(o.index).second) results.push_back(std::move(o));
+    }
+    // Drop a torn tail so that new records follow whole ones.
+    std::vector<std::byte> whole;
+    for (const Observation& o : results) {
+      const auto r = journal_record(o);
+      whole.insert(whole.end(), r.begin(), r.end());
+    }
+    if (Status s = write_file_bytes(options.journal, whole); !s.ok()) return s.error();
+  }
+  const int64_t resumed = static_cast<int64_t>(results.size());
+  std::vector<int64_t> remaining;
+  for (int64_t k : todo) {
+    if (!done.count(k)) remaining.push_back(k);
+  }
+
+  std::FILE* journal = nullptr;
+  if (!options.journal.empty()) {
+    journal = std::fopen(options.journal.string().c_str(), "ab");
+    if (journal == nullptr) {
+      return Error{ErrorCode::kNotFound, options.journal.string() + ": cannot open the journal"};
+    }
+  }
+  std::mutex mutex;
+  std::atomic<size_t> next{0};
+  std::atomic<int64_t> finished{resumed};
+  std::atomic<int64_t> what_ifs{0};
+  const int64_t total = static_cast<int64_t>(todo.size());
+  auto worker = [&] {
+    for (size_t i = next++; i < remaining.size(); i = next++) {
+      Observation o = observe(c, config, remaining[i]);
+      what_ifs += static_cast<int64_t>(o.candidates.size());
+      const std::lock_guard<std::mutex> lock(mutex);
+      if (journal != nullptr) {
+        const auto record = journal_record(o);
+        std::fwrite(record.data(), 1, record.size(), journal);
+        std::fflush(journal);  // in the kernel now: a SIGKILL cannot lose it
+      }
+      results.push_back(std::move(o));
+      ++finished;
+      if (options.progress) draw_progress(finished, total, seconds_since(t0));
+    }
+  };
+  std::vector<std::thread> pool;
+  for (int t = 1; t < options.threads; ++t) pool.emplace_back(worker);
+  worker();
+  for (std::thread& t : pool) t.join();
+  if (journal != nullptr) std::fclose(journal);
+  if (options.progress) std::fprintf(stderr, "\n");
+
+  std::sort(results.begin(), results.end(),
+            [](const Observation& a, const Observation& b) { return a.index < b.index; });
+  set.observations = std::move(results);
+  if (timings != nullptr) {
+    timings->wall_s = seconds_since(t0);
+    timings->observations = static_cast<int64_t>(set.observations.size());
+    timings->what_ifs = what_ifs;
+    timings->resumed = resumed;
+  }
+  return set;
+}
+
+}  // namespace flinch::tools

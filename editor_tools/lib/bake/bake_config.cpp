@@ -1,0 +1,138 @@
+// SPDX-License-Identifier: MIT
+#include "editor_tools/lib/bake/bake_config.h"
+
+#include <cmath>
+#include <cstdlib>
+#include <nlohmann/json.hpp>
+#include <numbers>
+
+#include "editor_tools/lib/common/file_io.h"
+#include "runtime/core/random.h"
+#include "runtime/physics/ball_flight.h"
+
+namespace flinch::tools {
+namespace {
+
+Error config_error(const std::string& where, const std::string& what) {
+  return Error{ErrorCode::kInvalidArgument, where + ": " + what};
+}
+
+Status read_range(const nlohmann::json& j, const char* key, double min, double max, Range& out,
+                  const std::string& where) {
+  if (!j.contains(key)) return {};
+  const auto& v = j.at(key);
+  if (!v.is_array() || v.size() != 2 || !v[0].is_number() || !v[1].is_number()) {
+    return config_error(where, std::string(key) + " must be [lo, hi]");
+  }
+  const double lo = v[0].get<double>(), hi = v[1].get<double>();
+  if (!std::isfinite(lo) || !std::isfinite(hi) || lo > hi || lo < min || hi > max) {
+    return config_error(where, std::string(key) + " must satisfy " + std::to_string(min) +
+                                   " <= lo <= hi <= " + std::to_string(max));
+  }
+  out = Range{lo, hi};
+  return {};
+}
+
+double draw(SplitMix64& rng, const Range& r) { return rng.uniform(r.lo, r.hi); }
+
+}  // namespace
+
+Result<BakeConfig> parse_bake_config(const std::string& text, const std::string& where) {
+  nlohmann::json j;
+  try {
+    j = nlohmann::json::parse(text);
+  } catch (const nlohmann::json::exception& e) {
+    return config_error(where, std::string("not JSON: ") + e.what());
+  }
+  if (!j.is_object()) return config_error(where, "must be a JSON object");
+  static const char* kKeys[] = {"seed",        "count",        "azimuth_deg", "distance_m",
+                                "height_m",    "speed_m_s",    "mass_kg",     "radius_m",
+                                "restitution", "aim_offset_m", "miss_share",  "note"};
+  for (const auto& [key, value] : j.items()) {
+    bool known = false;
+    for (const char* k : kKeys) known = known || key == k;
+    if (!known) return config_error(where, "unknown key '" + key + "'");
+  }
+  BakeConfig c;
+  if (j.contains("seed")) {
+    if (!j["seed"].is_number_unsigned())
+      return config_error(where, "seed must be an unsigned integer");
+    c.seed = j["seed"].get<uint64_t>();
+  }
+  if (j.contains("count")) {
+    if (!j["count"].is_number_integer() || j["count"].get<int64_t>() < 1 ||
+        j["count"].get<int64_t>() > 100000000) {
+      return config_error(where, "count must be an integer within [1, 1e8]");
+    }
+    c.count = j["count"].get<int64_t>();
+  }
+  for (auto [key, min, max, out] : {std::tuple{"azimuth_deg", 0.0, 360.0, &c.azimuth_deg},
+                                    std::tuple{"distance_m", 0.5, 30.0, &c.distance_m},
+                                    std::tuple{"height_m", 0.0, 2.5, &c.height_m},
+                                    std::tuple{"speed_m_s", 1.0, 40.0, &c.speed_m_s},
+                                    std::tuple{"mass_kg", 0.01, 20.0, &c.mass_kg},
+                                    std::tuple{"radius_m", 0.01, 0.5, &c.radius_m},
+                                    std::tuple{"restitution", 0.0, 1.0, &c.restitution},
+                                    std::tuple{"aim_offset_m", 0.0, 2.0, &c.aim_offset_m}}) {
+    if (Status s = read_range(j, key, min, max, *out, where); !s.ok()) return s.error();
+  }
+  if (j.contains("miss_share")) {
+    if (!j["miss_share"].is_number() || j["miss_share"].get<double>() < 0.0 ||
+        j["miss_share"].get<double>() > 1.0) {
+      return config_error(where, "miss_share must be within [0, 1]");
+    }
+    c.miss_share = j["miss_share"].get<double>();
+  }
+  return c;
+}
+
+Result<BakeConfig> load_bake_config(const std::filesystem::path& file) {
+  auto bytes = read_file_bytes(file);
+  if (!bytes.ok()) return bytes.error();
+  std::string text(reinterpret_cast<const char*>(bytes->data()), bytes->size());
+  return parse_bake_config(text, file.string());
+}
+
+Scenario sample_scenario(const BakeConfig& c, int64_t index, float idle_duration) {
+  SplitMix64 rng = SplitMix64::for_item(c.seed, static_cast<uint64_t>(index));
+  const double azimuth = draw(rng, c.azimuth_deg) * std::numbers::pi / 180.0;
+  const double distance = draw(rng, c.distance_m);
+  const double height = draw(rng, c.height_m);
+  const double speed = draw(rng, c.speed_m_s);
+  const bool wide = rng.uniform(0.0, 1.0) < c.miss_share;
+  const double offset = wide ? rng.uniform(0.4, 1.2) * (rng.uniform(0.0, 1.0) < 0.5 ? -1 : 1)
+                             : draw(rng, c.aim_offset_m) * (rng.uniform(0.0, 1.0) < 0.5 ? -1 : 1);
+  Scenario s;
+  s.ball.mass = static_cast<float>(draw(rng, c.mass_kg));
+  s.ball.radius = static_cast<float>(draw(rng, c.radius_m));
+  s.ball.restitution = static_cast<float>(draw(rng, c.restitution));
+  s.start_phase = static_cast<float>(rng.uniform(0.0, 1.0)) * idle_duration;
+  const Vec3 dir(static_cast<float>(std::sin(azimuth)), 0.0f,
+                 static_cast<float>(std::cos(azimuth)));
+  const Vec3 side(dir.z(), 0.0f, -dir.x());
+  const Vec3 aim(0.0f, static_cast<float>(height), 0.0f);
+  const Vec3 target = aim + static_cast<float>(offset) * side;
+  // Thrown from about shoulder height of a thrower, aimed with gravity.
+  const Vec3 from = Vec3(0.0f, 1.5f, 0.0f) + static_cast<float>(distance) * dir;
+  const float t = static_cast<float>(distance / speed);
+  s.ball.position = from;
+  s.ball.velocity = (target - from) / t + Vec3(0.0f, 0.5f * kGravity * t, 0.0f);
+  s.impact_time = t;
+  s.duration = std::min(t + 0.6f, 3.0f);
+  return s;
+}
+
+std::vector<int> masked_candidates(const Library& library, Region target) {
+  auto neighbour = [](Region a, Region b) {
+    const int d = std::abs(static_cast<int>(a) - static_cast<int>(b));
+    return d <= 1;  // head(1)-trunk(2)-pelvis(3)-legs(4): the enum is in body order
+  };
+  std::vector<int> out = {Candidate::kKeepIdling};
+  for (int i = 0; i < library.clip_count(); ++i) {
+    const ClipTags& t = library.clip(i).tags();
+    if (!t.is_idle && neighbour(t.region, target)) out.push_back(i);
+  }
+  return out;
+}
+
+}  // namespace flinch::tools

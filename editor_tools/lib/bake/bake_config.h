@@ -1,0 +1,55 @@
+// SPDX-License-Identifier: MIT
+// The bake's scenario sampler, driven by a JSON config, and the paper's candidate mask. Scenario
+// k is a pure function of (config, k): drawn from SplitMix64::for_item(seed, k), so any shard on
+// any machine reproduces the same scenarios.
+//
+//   { "seed": 1, "count": 8200,
+//     "azimuth_deg": [0, 360], "distance_m": [2, 6], "height_m": [0.05, 1.95],
+//     "speed_m_s": [5, 20], "mass_kg": [0.2, 0.6], "radius_m": [0.06, 0.12],
+//     "restitution": [0.4, 0.7], "aim_offset_m": [0, 0.4], "miss_share": 0.15 }
+//
+// Each range is [lo, hi] (lo <= hi); unknown keys and out-of-range values are errors.
+#pragma once
+
+#include <array>
+#include <cstdint>
+#include <filesystem>
+#include <string>
+#include <vector>
+
+#include "runtime/anim/library.h"
+#include "runtime/core/result.h"
+#include "runtime/physics/what_if.h"
+
+namespace flinch::tools {
+
+struct Range {
+  double lo = 0.0, hi = 0.0;
+};
+
+struct BakeConfig {
+  uint64_t seed = 1;
+  int64_t count = 8200;
+  Range azimuth_deg{0, 360};
+  Range distance_m{2.0, 6.0};
+  Range height_m{0.05, 1.95};  ///< Aim height, from the toes to above the head.
+  Range speed_m_s{5.0, 20.0};
+  Range mass_kg{0.2, 0.6};
+  Range radius_m{0.06, 0.12};
+  Range restitution{0.4, 0.7};
+  Range aim_offset_m{0.0, 0.4};  ///< Sideways error of the throw.
+  double miss_share = 0.15;      ///< Share of throws aimed wide (aim_offset 0.4-1.2 m).
+};
+
+Result<BakeConfig> parse_bake_config(const std::string& json_text, const std::string& where);
+Result<BakeConfig> load_bake_config(const std::filesystem::path& file);
+
+/// Scenario k of the config: a throw at the idling character (idle phase drawn too), aimed with
+/// gravity at a point of the requested height.
+Scenario sample_scenario(const BakeConfig& config, int64_t index, float idle_duration);
+
+/// The paper's mask: keep idling, and every clip whose region is the target region or a
+/// neighbouring one (head-trunk, trunk-pelvis, pelvis-legs). Clip indices, kKeepIdling first.
+std::vector<int> masked_candidates(const Library& library, Region target);
+
+}  // namespace flinch::tools

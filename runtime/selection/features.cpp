@@ -1,0 +1,84 @@
+// SPDX-License-Identifier: MIT
+#include "runtime/selection/features.h"
+
+#include <cmath>
+
+#include "runtime/physics/ball_flight.h"
+
+namespace flinch {
+
+Region region_of(Segment s) {
+  switch (s) {
+    case Segment::kHead:
+      return Region::kHead;
+    case Segment::kChest:
+    case Segment::kAbdomen:
+    case Segment::kUpperArmL:
+    case Segment::kUpperArmR:
+    case Segment::kForearmL:
+    case Segment::kForearmR:
+    case Segment::kHandL:
+    case Segment::kHandR:
+      return Region::kTrunk;
+    case Segment::kPelvis:
+    case Segment::kThighL:
+    case Segment::kThighR:
+      return Region::kPelvis;
+    default:
+      return Region::kLegs;
+  }
+}
+
+ThreatPrediction predict_threat(const BodyModel& body, std::span<const Transform> joint_model,
+                                const ThreatDef& ball, float horizon, float step) {
+  BallFlight flight{ball.position, ball.velocity, ball.radius, ball.restitution};
+  ThreatPrediction p;
+  float closest = 1e9f;
+  const int steps = static_cast<int>(std::ceil(horizon / step));
+  for (int k = 0; k <= steps; ++k) {
+    if (k > 0) flight.advance(step);
+    const CapsuleDistance d = nearest_capsule(body, joint_model, flight.position);
+    const float clearance = d.clearance - ball.radius;
+    if (clearance < closest) {
+      closest = clearance;
+      p.time = static_cast<float>(k) * step;
+      p.target = d.segment;
+      p.point = flight.position;
+    }
+    if (clearance <= 0.0f) {
+      p.will_hit = true;
+      break;
+    }
+  }
+  p.region = region_of(p.target);
+  p.miss_distance = p.will_hit ? 0.0f : closest;
+  return p;
+}
+
+const std::array<std::string_view, kFeatureCount>& feature_names() {
+  static const std::array<std::string_view, kFeatureCount> names = {
+      "ball_x",      "ball_y",         "ball_z",        "velocity_x", "velocity_y", "velocity_z",
+      "speed",       "time_to_impact", "contact_x",     "contact_y",  "contact_z",  "miss_distance",
+      "region_head", "region_trunk",   "region_pelvis", "region_legs"};
+  return names;
+}
+
+std::array<double, kFeatureCount> threat_features(const ThreatDef& ball,
+                                                  const ThreatPrediction& p) {
+  std::array<double, kFeatureCount> f{};
+  for (int i = 0; i < 3; ++i) {
+    f[static_cast<size_t>(i)] = ball.position[i];
+    f[static_cast<size_t>(3 + i)] = ball.velocity[i];
+    f[static_cast<size_t>(8 + i)] = p.point[i];
+  }
+  f[6] = ball.velocity.norm();
+  f[7] = p.time;
+  f[11] = p.miss_distance;
+  f[12] = p.region == Region::kHead ? 1.0 : 0.0;
+  f[13] = p.region == Region::kTrunk ? 1.0 : 0.0;
+  f[14] = p.region == Region::kPelvis ? 1.0 : 0.0;
+  f[15] = p.region == Region::kLegs ? 1.0 : 0.0;
+  return f;
+}
+
+}  // namespace flinch

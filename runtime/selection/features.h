@@ -1,0 +1,49 @@
+// SPDX-License-Identifier: MIT
+// Threat recognition and the selector's features. The paper was handed the time to impact and
+// the target body part; we predict them: the ball's flight (as the physics will integrate it) is
+// swept against the character's capsules in its current pose, which gives the first contact (or
+// the closest approach of a miss). The features then describe the threat in the character's own
+// frame, so that the classifier is independent of where the character stands and faces.
+#pragma once
+
+#include <array>
+#include <span>
+#include <string_view>
+
+#include "runtime/anim/clip_tags.h"
+#include "runtime/anim/math.h"
+#include "runtime/body/body_model.h"
+#include "runtime/physics/world.h"
+
+namespace flinch {
+
+struct ThreatPrediction {
+  bool will_hit = false;              ///< Touches a capsule within the horizon.
+  float time = 0.0f;                  ///< First contact, or closest approach of a miss. [Units: s]
+  Segment target = Segment::kPelvis;  ///< The body part touched (or passed closest).
+  Region region = Region::kTrunk;     ///< Its region (head, trunk, pelvis, legs).
+  Vec3 point = Vec3::Zero();          ///< The ball's centre then (model frame). [Units: m]
+  float miss_distance = 0.0f;  ///< Clearance at the closest approach (0 when it hits). [Units: m]
+};
+
+/// Sweeps `ball` for up to `horizon` seconds at `step` against the body in `joint_model` (the
+/// pose now; the character is assumed not to move). Deterministic; allocates nothing.
+ThreatPrediction predict_threat(const BodyModel& body, std::span<const Transform> joint_model,
+                                const ThreatDef& ball, float horizon = 2.0f,
+                                float step = 1.0f / 240.0f);
+
+/// The region a body part belongs to.
+Region region_of(Segment s);
+
+inline constexpr int kFeatureCount = 16;
+/// Names of the features, in order (the .fcls schema).
+const std::array<std::string_view, kFeatureCount>& feature_names();
+
+/// The feature vector of a threat seen by a character whose model frame is `placement` in the
+/// world (`ball` in world coordinates; `prediction` from predict_threat in the model frame):
+/// ball position and velocity in the character frame (6), speed, time to impact, contact point in
+/// the character frame (3), miss distance, and the target region one-hot (4).
+std::array<double, kFeatureCount> threat_features(const ThreatDef& ball_in_model_frame,
+                                                  const ThreatPrediction& prediction);
+
+}  // namespace flinch

@@ -1,0 +1,200 @@
+// SPDX-License-Identifier: MIT
+// The bake (issue 6): config errors, the mask, and determinism: the same config and seed give a
+// byte-identical .fobs and .fcls whether baked straight, on several threads, in shards merged
+// afterwards, or killed and resumed from its journal.
+#if FLINCH_HAVE_TOOLS
+#include <doctest/doctest.h>
+#include <unistd.h>
+
+#include <cstring>
+#include <filesystem>
+#include <fstream>
+#include <set>
+#include <vector>
+
+#include "editor_tools/lib/bake/bake.h"
+#include "editor_tools/lib/common/file_io.h"
+#include "editor_tools/lib/train/selector_training.h"
+#include "runtime/io/classifier_archive.h"
+#include "runtime/io/library_archive.h"
+
+namespace flinch::tools {
+namespace {
+
+// The default library cut down to the idle and eight clips (two per region), so that a test
+// bake of a few scenarios takes seconds.
+struct SmallBake {
+  Library library;
+  BodyModel body;
+  WhatIfContext context;
+  uint64_t checksum = 0;
+};
+
+const SmallBake& small() {
+  static const SmallBake* s = [] {
+    auto bytes = read_file_bytes(std::filesystem::path(FLINCH_SOURCE_DIR) / "assets/default.flib");
+    REQUIRE(bytes.ok());
+    auto full = load_library(*bytes);
+    REQUIRE(full.ok());
+    RawLibrary raw = full->to_raw();
+    const std::set<std::string> keep = {"idle",
+                                        "duck_head_front_mild",
+                                        "lean_head_left_mild",
+                                        "arm_block_trunk_front_mild",
+                                        "lean_trunk_left_mild",
+                                        "hip_shift_pelvis_front_mild",
+                                        "side_step_pelvis_front_left_mild",
+                                        "leg_lift_legs_front_mild",
+                                        "hop_legs_front_mild"};
+    std::vector<RawClip> clips;
+    for (RawClip& c : raw.clips) {
+      if (keep.count(c.name)) clips.push_back(std::move(c));
+    }
+    raw.clips = std::move(clips);
+    auto lib = Library::build(raw);
+    REQUIRE_MESSAGE(lib.ok(), lib.error().message);
+    BodyModel body = BodyModel::build(lib->skeleton()).value();
+    auto* out = new SmallBake{std::move(lib).value(), body, {}, 0};
+    out->context = make_what_if_context(out->library, out->body).value();
+    out->checksum = library_checksum(save_library(out->library)).value();
+    return out;
+  }();
+  return *s;
+}
+
+BakeConfig test_config() {
+  BakeConfig c;
+  c.seed = 99;
+#if defined(FLINCH_SANITIZED_TESTS)
+  c.count = 4;
+#else
+  c.count = 12;
+#endif
+  return c;
+}
+
+std::filesystem::path temp_dir() {
+  const auto dir =
+      std::filesystem::temp_directory_path() / ("flinch-bake-tests-" + std::to_string(::getpid()));
+  std::filesystem::create_directories(dir);
+  return dir;
+}
+
+}  // namespace
+
+TEST_SUITE("bake") {
+  TEST_CASE("config: unknown keys and out-of-range values are errors that name them") {
+    auto unknown = parse_bake_config(R"({"seed": 1, "sped_m_s": [1, 2]})", "bake.json");
+    REQUIRE(!unknown.ok());
+    CHECK(unknown.error().message.find("sped_m_s") != std::string::npos);
+    CHECK(unknown.error().message.find("bake.json") != std::string::npos);
+    auto inverted = parse_bake_config(R"({"speed_m_s": [20, 5]})", "bake.json");
+    REQUIRE(!inverted.ok());
+    CHECK(inverted.error().message.find("speed_m_s") != std::string::npos);
+    CHECK(!parse_bake_config(R"({"height_m": [0, 9]})", "b").ok());
+    CHECK(!parse_bake_config(R"({"count": 0})", "b").ok());
+    CHECK(!parse_bake_config("[1, 2", "b").ok());
+    CHECK(parse_bake_config(R"({"seed": 3, "azimuth_deg": [0, 90], "note": "front quarter"})", "b")
+              .ok());
+  }
+
+  TEST_CASE("the mask: keep idling plus the target region and its neighbours") {
+    const Library& lib = small().library;
+    for (Region target : {Region::kHead, Region::kTrunk, Region::kPelvis, Region::kLegs}) {
+      const std::vector<int> m = masked_candidates(lib, target);
+      REQUIRE(!m.empty());
+      CHECK(m.front() == Candidate::kKeepIdling);
+      for (size_t i = 1; i < m.size(); ++i) {
+        const int d =
+            std::abs(static_cast<int>(lib.clip(m[i]).tags().region) - static_cast<int>(target));
+        CHECK(d <= 1);
+      }
+    }
+    // Head-targeted throws never try a leg lift.
+    for (int c : masked_candidates(lib, Region::kHead)) {
+      if (c >= 0) CHECK(lib.clip(c).tags().region != Region::kLegs);
+    }
+  }
+
+  TEST_CASE("determinism: straight, threaded, sharded and resumed bakes give the same bytes") {
+    const SmallBake& s = small();
+    const BakeConfig config = test_config();
+    auto straight = run_bake(s.context, s.checksum, config, BakeOptions{});
+    REQUIRE(straight.ok());
+    const std::vector<std::byte> reference = save_observations(*straight);
+    CHECK(straight->observations.size() == static_cast<size_t>(config.count));
+    for (const Observation& o : straight->observations) {
+      CHECK(o.candidates.front().candidate == Candidate::kKeepIdling);
+      CHECK(o.oracle_damage() <= o.damage_of(Candidate::kKeepIdling));
+    }
+
+    BakeOptions threaded;
+    threaded.threads = 2;
+    CHECK(save_observations(run_bake(s.context, s.checksum, config, threaded).value()) ==
+          reference);
+
+    std::vector<ObservationSet> shards;
+    for (int i = 0; i < 3; ++i) {
+      BakeOptions shard;
+      shard.shard = i;
+      shard.shard_count = 3;
+      shards.push_back(run_bake(s.context, s.checksum, config, shard).value());
+    }
+    CHECK(save_observations(merge_observations(shards).value()) == reference);
+
+    // Killed mid-bake: the journal holds some whole records and a torn one.
+    const auto journal = temp_dir() / "killed.fobs.journal";
+    std::vector<std::byte> partial;
+    for (size_t i = 0; i < straight->observations.size() / 2; ++i) {
+      const auto r = journal_record(straight->observations[i]);
+      partial.insert(partial.end(), r.begin(), r.end());
+    }
+    const auto torn = journal_record(straight->observations.back());
+    partial.insert(partial.end(), torn.begin(), torn.begin() + static_cast<long>(torn.size() / 2));
+    REQUIRE(write_file_bytes(journal, partial).ok());
+    BakeOptions resumed;
+    resumed.journal = journal;
+    BakeTimings timings;
+    auto again = run_bake(s.context, s.checksum, config, resumed, &timings);
+    REQUIRE(again.ok());
+    CHECK(timings.resumed == static_cast<int64_t>(straight->observations.size() / 2));
+    CHECK(save_observations(*again) == reference);
+
+    // And the classifier trained from it is the same bytes every time.
+    TrainingGrid grid;
+    grid.c = {10.0};
+    grid.gamma = {0.2};
+    grid.coef0 = {1.0};
+    grid.degree = {2};
+    grid.folds = 2;
+    auto a = train_selector(*straight, s.library, grid);
+    auto b = train_selector(*again, s.library, grid);
+    REQUIRE_MESSAGE(a.ok(), a.error().message);
+    REQUIRE(b.ok());
+    CHECK(save_classifier(*a) == save_classifier(*b));
+    auto loaded = load_classifier(save_classifier(*a));
+    REQUIRE(loaded.ok());
+    CHECK(loaded->library_checksum == s.checksum);
+    std::filesystem::remove_all(temp_dir());
+  }
+
+  TEST_CASE("observations: a truncated or flipped .fobs is refused") {
+    const SmallBake& s = small();
+    BakeConfig config = test_config();
+    config.count = 2;
+    const auto bytes =
+        save_observations(run_bake(s.context, s.checksum, config, BakeOptions{}).value());
+    REQUIRE(load_observations(bytes).ok());
+    for (size_t n = 0; n < bytes.size(); n += 7) {
+      CHECK(!load_observations(std::span<const std::byte>(bytes).first(n)).ok());
+    }
+    for (size_t bit = 0; bit < bytes.size() * 8; bit += 13) {
+      std::vector<std::byte> flipped = bytes;
+      flipped[bit / 8] ^= std::byte{static_cast<uint8_t>(1u << (bit % 8))};
+      CHECK(!load_observations(flipped).ok());
+    }
+  }
+}
+
+}  // namespace flinch::tools
+#endif
