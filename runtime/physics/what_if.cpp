@@ -165,6 +165,13 @@ Result<WhatIfResult> simulate(const WhatIfContext& c, const Scenario& s, const C
     (*ragdoll)->track(model);
     world.step();
     ++r.physics_steps;
+    // Fast path: once the ball is out of reach and flying away, nothing more can happen to the
+    // character (a ball never turns back in the air; a floor bounce keeps it going away).
+    if (options.fast_path) {
+      const Vec3 away = world.threat_position(0) - model[0].translation;
+      const float reach = kBodyReach + options.sweep_margin + s.ball.radius;
+      if (away.norm() > reach && away.dot(world.threat_velocity(0)) > 0.0f) break;
+    }
   }
   r.ledger = world.ledger();
   for (size_t i = 0; i < kSegmentCount; ++i) r.impulse[i] = r.ledger.impulse[i].norm();

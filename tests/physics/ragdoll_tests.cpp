@@ -13,6 +13,7 @@
 
 #include "runtime/core/random.h"
 #include "runtime/io/library_archive.h"
+#include "runtime/physics/ball_flight.h"
 #include "runtime/physics/ragdoll.h"
 
 namespace flinch {
@@ -151,22 +152,6 @@ ImpactRun run_impact(const Fixture& fx, const Clip& clip, float start, const Thr
   return r;
 }
 
-// Distance from p to the nearest capsule surface of the body in `pose` (negative inside).
-float clearance(const BodyModel& body, std::span<const Transform> pose, const Vec3& p) {
-  std::array<Transform, kSegmentCount> frames;
-  segment_transforms(body, pose, frames);
-  float best = 1e9f;
-  for (Segment s : all_segments()) {
-    const Capsule& c = body.segment(s).capsule;
-    const Transform& f = frames[static_cast<size_t>(index_of(s))];
-    const Vec3 a = f.apply(Vec3(0.0f, -c.half_length, 0.0f));
-    const Vec3 b = f.apply(Vec3(0.0f, c.half_length, 0.0f));
-    const Vec3 ab = b - a;
-    const float t = std::clamp((p - a).dot(ab) / std::max(ab.squaredNorm(), 1e-9f), 0.0f, 1.0f);
-    best = std::min(best, (p - (a + t * ab)).norm() - c.radius);
-  }
-  return best;
-}
 
 }  // namespace
 
@@ -279,7 +264,7 @@ TEST_SUITE("physics") {
       const float speed = rng.uniform(1.0f, 30.0f);
       ball.position = aim + from * std::max(0.35f, 0.05f * speed);
       // It starts in the open: never inside or touching a limb (an arm block can cover the aim).
-      while (clearance(fx.body, pose, ball.position) < ball.radius + 0.02f)
+      while (nearest_capsule(fx.body, pose, ball.position).clearance < ball.radius + 0.02f)
         ball.position += 0.05f * from;
       if (ball.position.y() < ball.radius) ball.position.y() = ball.radius;
       ball.velocity = (aim - ball.position).normalized() * speed;
