@@ -153,6 +153,8 @@ int run_bake_command(int argc, char** argv) {
   if (!lib.ok()) return fail(lib.error().message);
   auto context = make_what_if_context((*lib)->library, (*lib)->body);
   if (!context.ok()) return fail(context.error().message);
+  context->vulnerability = config->vulnerability;
+  context->damage.brawn = static_cast<float>(config->brawn);
   auto checksum = library_checksum((*lib)->bytes);
   if (!checksum.ok()) return fail(checksum.error().message);
   options.journal = out + ".journal";

@@ -98,6 +98,23 @@ TEST_SUITE("bake") {
               .ok());
   }
 
+  TEST_CASE("config: vulnerability tables and the brawn are data") {
+    auto c = parse_bake_config(
+        R"({"brawn": 0.2, "vulnerability": {"threat_type": "rock", "head": 2.5, "hand_l": 0.05}})",
+        "b");
+    REQUIRE_MESSAGE(c.ok(), c.error().message);
+    CHECK(c->brawn == doctest::Approx(0.2));
+    CHECK(c->vulnerability.threat_type == "rock");
+    CHECK(c->vulnerability[Segment::kHead] == doctest::Approx(2.5f));
+    CHECK(c->vulnerability[Segment::kHandL] == doctest::Approx(0.05f));
+    CHECK(c->vulnerability[Segment::kChest] == doctest::Approx(0.6f));  // default kept
+    auto unknown = parse_bake_config(R"({"vulnerability": {"tail": 1.0}})", "b");
+    REQUIRE(!unknown.ok());
+    CHECK(unknown.error().message.find("tail") != std::string::npos);
+    CHECK(!parse_bake_config(R"({"vulnerability": {"head": 11}})", "b").ok());
+    CHECK(!parse_bake_config(R"({"brawn": 1.5})", "b").ok());
+  }
+
   TEST_CASE("the mask: keep idling plus the target region and its neighbours") {
     const Library& lib = small().library;
     for (Region target : {Region::kHead, Region::kTrunk, Region::kPelvis, Region::kLegs}) {

@@ -47,7 +47,8 @@ Result<BakeConfig> parse_bake_config(const std::string& text, const std::string&
   if (!j.is_object()) return config_error(where, "must be a JSON object");
   static const char* kKeys[] = {"seed",        "count",        "azimuth_deg", "distance_m",
                                 "height_m",    "speed_m_s",    "mass_kg",     "radius_m",
-                                "restitution", "aim_offset_m", "miss_share",  "note"};
+                                "restitution", "aim_offset_m", "miss_share",  "note",
+                                "brawn",       "vulnerability"};
   for (const auto& [key, value] : j.items()) {
     bool known = false;
     for (const char* k : kKeys) known = known || key == k;
@@ -82,6 +83,32 @@ Result<BakeConfig> parse_bake_config(const std::string& text, const std::string&
       return config_error(where, "miss_share must be within [0, 1]");
     }
     c.miss_share = j["miss_share"].get<double>();
+  }
+  if (j.contains("brawn")) {
+    if (!j["brawn"].is_number() || j["brawn"].get<double>() < 0.0 ||
+        j["brawn"].get<double>() > 1.0) {
+      return config_error(where, "brawn must be within [0, 1]");
+    }
+    c.brawn = j["brawn"].get<double>();
+  }
+  if (j.contains("vulnerability")) {
+    const auto& v = j["vulnerability"];
+    if (!v.is_object()) return config_error(where, "vulnerability must be an object");
+    for (const auto& [key, value] : v.items()) {
+      if (key == "threat_type") {
+        if (!value.is_string())
+          return config_error(where, "vulnerability.threat_type must be a string");
+        c.vulnerability.threat_type = value.get<std::string>();
+        continue;
+      }
+      const std::optional<Segment> segment = segment_from_name(key);
+      if (!segment) return config_error(where, "vulnerability: unknown body part '" + key + "'");
+      if (!value.is_number())
+        return config_error(where, "vulnerability." + key + " must be a number");
+      c.vulnerability.value[static_cast<size_t>(index_of(*segment))] = value.get<float>();
+    }
+    if (Status s = c.vulnerability.validate(); !s.ok())
+      return config_error(where, s.error().message);
   }
   return c;
 }

@@ -6,7 +6,8 @@
 //   { "seed": 1, "count": 8200,
 //     "azimuth_deg": [0, 360], "distance_m": [2, 6], "height_m": [0.05, 1.95],
 //     "speed_m_s": [5, 20], "mass_kg": [0.2, 0.6], "radius_m": [0.06, 0.12],
-//     "restitution": [0.4, 0.7], "aim_offset_m": [0, 0.4], "miss_share": 0.15 }
+//     "restitution": [0.4, 0.7], "aim_offset_m": [0, 0.4], "miss_share": 0.15,
+//     "brawn": 0.1, "vulnerability": { "threat_type": "ball", "head": 1.0 } }
 //
 // Each range is [lo, hi] (lo <= hi); unknown keys and out-of-range values are errors.
 #pragma once
@@ -39,6 +40,10 @@ struct BakeConfig {
   Range restitution{0.4, 0.7};
   Range aim_offset_m{0.0, 0.4};  ///< Sideways error of the throw.
   double miss_share = 0.15;      ///< Share of throws aimed wide (aim_offset 0.4-1.2 m).
+  /// "vulnerability": {"threat_type": "ball", "head": 1.0, "hand_l": 0.2, ...}: segments by their
+  /// body-model names; the ones not named keep DESIGN.md's defaults.
+  VulnerabilityTable vulnerability = VulnerabilityTable::default_ball();
+  double brawn = 0.1;  ///< "brawn": h of the damage metric, [0, 1].
 };
 
 Result<BakeConfig> parse_bake_config(const std::string& json_text, const std::string& where);
