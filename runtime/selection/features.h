@@ -39,8 +39,8 @@ inline constexpr int kFeatureCount = 16;
 /// Names of the features, in order (the .fcls schema).
 const std::array<std::string_view, kFeatureCount>& feature_names();
 
-/// The feature vector of a threat seen by a character whose model frame is `placement` in the
-/// world (`ball` in world coordinates; `prediction` from predict_threat in the model frame):
+/// The feature vector of a threat in the character's model frame (the host converts from the
+/// world; `prediction` from predict_threat, in the same frame):
 /// ball position and velocity in the character frame (6), speed, time to impact, contact point in
 /// the character frame (3), miss distance, and the target region one-hot (4).
 std::array<double, kFeatureCount> threat_features(const ThreatDef& ball_in_model_frame,

@@ -16,6 +16,7 @@
 
 #include "runtime/io/library_archive.h"
 #include "runtime/physics/what_if.h"
+#include "support/default_library.h"
 
 namespace flinch {
 namespace {
@@ -30,17 +31,9 @@ struct Setup {
 
 const Setup& setup() {
   static const Setup* s = [] {
-    std::ifstream in(FLINCH_SOURCE_DIR "/assets/default.flib", std::ios::binary);
-    std::vector<char> chars((std::istreambuf_iterator<char>(in)), {});
-    std::vector<std::byte> bytes(chars.size());
-    std::memcpy(bytes.data(), chars.data(), chars.size());
-    auto lib = load_library(bytes);
-    if (!lib.ok()) {
-      std::fprintf(stderr, "physics_bench: %s\n", lib.error().message.c_str());
-      std::abort();
-    }
-    BodyModel body = BodyModel::build(lib->skeleton()).value();
-    auto* out = new Setup{std::move(lib).value(), body, {}, {}, {}};
+    Library lib = testing::load_default_library();
+    BodyModel body = BodyModel::build(lib.skeleton()).value();
+    auto* out = new Setup{std::move(lib), body, {}, {}, {}};
     out->context = make_what_if_context(out->library, out->body).value();
     // 64 throws around the character at every height, a quarter of them wide; each paired with
     // a clip (or the idle) in turn.

@@ -16,6 +16,7 @@
 
 #include "runtime/io/library_archive.h"
 #include "runtime/synthesis/transition.h"
+#include "support/default_library.h"
 
 namespace flinch {
 namespace {
@@ -33,17 +34,9 @@ struct Setup {
 
 const Setup& setup() {
   static const Setup s = [] {
-    std::ifstream in(FLINCH_SOURCE_DIR "/assets/default.flib", std::ios::binary);
-    std::vector<char> chars((std::istreambuf_iterator<char>(in)), {});
-    std::vector<std::byte> bytes(chars.size());
-    std::memcpy(bytes.data(), chars.data(), chars.size());
-    auto lib = load_library(bytes);
-    if (!lib.ok()) {
-      std::fprintf(stderr, "synthesis_bench: %s\n", lib.error().message.c_str());
-      std::abort();
-    }
-    BodyModel body = BodyModel::build(lib->skeleton()).value();
-    Setup out{std::move(lib).value(), body, {}};
+    Library lib = testing::load_default_library();
+    BodyModel body = BodyModel::build(lib.skeleton()).value();
+    Setup out{std::move(lib), body, {}};
     for (int i = 0; i < out.library.clip_count(); ++i) {
       if (!out.library.clip(i).tags().is_idle) out.examples.push_back(i);
     }
@@ -95,8 +88,8 @@ void BM_TransitionPlan(benchmark::State& state) {
   state.counters["solved_share"] = solved / plans;
   state.counters["lbfgs_iters"] = solved > 0.0 ? iterations / solved : 0.0;
   per_clip_counters(state, s, [&](int clip) {
-    auto tr = Transition::plan(s.rig(), s.idle_at(0.3f), s.library.clip(clip), 0.0f, timing,
-                               scratch);
+    auto tr =
+        Transition::plan(s.rig(), s.idle_at(0.3f), s.library.clip(clip), 0.0f, timing, scratch);
     benchmark::DoNotOptimize(tr);
   });
 }

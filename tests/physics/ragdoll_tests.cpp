@@ -15,6 +15,7 @@
 #include "runtime/io/library_archive.h"
 #include "runtime/physics/ball_flight.h"
 #include "runtime/physics/ragdoll.h"
+#include "support/default_library.h"
 
 namespace flinch {
 namespace {
@@ -28,15 +29,9 @@ struct Fixture {
 
 const Fixture& fixture() {
   static const Fixture f = [] {
-    std::ifstream in(std::filesystem::path(FLINCH_SOURCE_DIR) / "assets/default.flib",
-                     std::ios::binary);
-    std::vector<char> chars((std::istreambuf_iterator<char>(in)), {});
-    std::vector<std::byte> bytes(chars.size());
-    std::memcpy(bytes.data(), chars.data(), chars.size());
-    auto lib = load_library(bytes);
-    REQUIRE_MESSAGE(lib.ok(), lib.error().message);
-    BodyModel body = BodyModel::build(lib->skeleton()).value();
-    return Fixture{std::move(lib).value(), body};
+    Library lib = testing::load_default_library();
+    BodyModel body = BodyModel::build(lib.skeleton()).value();
+    return Fixture{std::move(lib), body};
   }();
   return f;
 }
@@ -151,7 +146,6 @@ ImpactRun run_impact(const Fixture& fx, const Clip& clip, float start, const Thr
   r.ledger = world.ledger();
   return r;
 }
-
 
 }  // namespace
 

@@ -15,6 +15,7 @@
 #include "runtime/core/random.h"
 #include "runtime/io/library_archive.h"
 #include "runtime/physics/what_if.h"
+#include "support/default_library.h"
 
 namespace flinch {
 namespace {
@@ -27,16 +28,10 @@ struct Fixture {
 
 const Fixture& fixture() {
   static const Fixture* f = [] {
-    std::ifstream in(std::filesystem::path(FLINCH_SOURCE_DIR) / "assets/default.flib",
-                     std::ios::binary);
-    std::vector<char> chars((std::istreambuf_iterator<char>(in)), {});
-    std::vector<std::byte> bytes(chars.size());
-    std::memcpy(bytes.data(), chars.data(), chars.size());
-    auto lib = load_library(bytes);
-    REQUIRE_MESSAGE(lib.ok(), lib.error().message);
-    BodyModel body = BodyModel::build(lib->skeleton()).value();
+    Library lib = testing::load_default_library();
+    BodyModel body = BodyModel::build(lib.skeleton()).value();
     // Leaked on purpose: the context points into the library and body, so they never move.
-    auto* out = new Fixture{std::move(lib).value(), body, {}};
+    auto* out = new Fixture{std::move(lib), body, {}};
     auto ctx = make_what_if_context(out->library, out->body);
     REQUIRE(ctx.ok());
     out->context = std::move(ctx).value();

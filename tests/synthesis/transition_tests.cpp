@@ -19,6 +19,7 @@
 #include "runtime/io/library_archive.h"
 #include "runtime/quality/transition_metrics.h"
 #include "runtime/synthesis/transition.h"
+#include "support/default_library.h"
 #if FLINCH_HAVE_TOOLS
 #include "editor_tools/lib/import/start_state.h"
 #endif
@@ -52,20 +53,9 @@ struct Fixture {
   SynthesisRig rig() const { return {&library.skeleton(), &body}; }
 };
 
-Library load_default() {
-  std::ifstream in(std::filesystem::path(FLINCH_SOURCE_DIR) / "assets/default.flib",
-                   std::ios::binary);
-  std::vector<char> chars((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
-  std::vector<std::byte> bytes(chars.size());
-  std::memcpy(bytes.data(), chars.data(), chars.size());
-  auto lib = load_library(bytes);
-  REQUIRE_MESSAGE(lib.ok(), lib.error().message);
-  return std::move(lib).value();
-}
-
 const Fixture& fixture() {
   static const Fixture f = [] {
-    Library lib = load_default();
+    Library lib = testing::load_default_library();
     BodyModel body = BodyModel::build(lib.skeleton()).value();
     SoleModel sole = sole_model_for(lib.skeleton());
     Fixture out{std::move(lib), body, sole, std::nullopt};

@@ -73,8 +73,9 @@ Result<ObservationSet> run_bake(const WhatIfContext& c, uint64_t library_checksu
   ObservationSet set;
   set.library_checksum = library_checksum;
   set.seed = config.seed;
-  std::vector<int64_t> todo;
-  for (int64_t k = options.shard; k < config.count; k += options.shard_count) todo.push_back(k);
+  // This shard's scenarios: k % shard_count == shard.
+  std::vector<int64_t> assigned;
+  for (int64_t k = options.shard; k < config.count; k += options.shard_count) assigned.push_back(k);
 
   // Resume: whatever the journal already holds is done.
   std::set<int64_t> done;
@@ -95,7 +96,7 @@ Result<ObservationSet> run_bake(const WhatIfContext& c, uint64_t library_checksu
   }
   const int64_t resumed = static_cast<int64_t>(results.size());
   std::vector<int64_t> remaining;
-  for (int64_t k : todo) {
+  for (int64_t k : assigned) {
     if (!done.count(k)) remaining.push_back(k);
   }
 
@@ -110,7 +111,7 @@ Result<ObservationSet> run_bake(const WhatIfContext& c, uint64_t library_checksu
   std::atomic<size_t> next{0};
   std::atomic<int64_t> finished{resumed};
   std::atomic<int64_t> what_ifs{0};
-  const int64_t total = static_cast<int64_t>(todo.size());
+  const int64_t total = static_cast<int64_t>(assigned.size());
   auto worker = [&] {
     for (size_t i = next++; i < remaining.size(); i = next++) {
       Observation o = observe(c, config, remaining[i]);
