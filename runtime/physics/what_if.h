@@ -34,6 +34,11 @@ struct WhatIfContext {
   float step = 1.0f / 240.0f;  ///< Physics step. [Units: s]
   /// clip_work of every library clip, index by clip (filled by make_what_if_context).
   std::vector<std::array<float, kSegmentCount>> clip_work;
+  /// Bounds how far the pelvis of any what-if motion gets from where it starts: the library's
+  /// largest pelvis excursion within a clip, plus slack for the alignment, the balance offset and
+  /// the blend (filled by make_what_if_context). The sweep skips synthesising a frame while the
+  /// ball is farther than this plus the body's reach from the start. [Units: m]
+  float pelvis_travel = 0.0f;
 
   SynthesisRig rig() const { return {&library->skeleton(), body}; }
 };
@@ -61,7 +66,7 @@ struct WhatIfOptions {
   /// pivots on the chest, so its shoulders and head can sit several centimetres from where the
   /// animation has them during a shrug or a nod; 12 cm covers that and the tracking lag.
   float sweep_margin = 0.12f;  ///< [Units: m]
-  float lead_time = 0.1f;      ///< Physics starts this long before the earliest contact. [Units: s]
+  float lead_time = 0.04f;     ///< Physics starts this long before the earliest contact. [Units: s]
 };
 
 struct WhatIfResult {
@@ -77,6 +82,12 @@ struct WhatIfResult {
   bool simulated = false;      ///< False when the fast path proved there is no contact.
   float physics_start = 0.0f;  ///< Where the physics started. [Units: s]
   int physics_steps = 0;
+  /// Where the time went (CPU seconds of this call), for the bake's per-stage report.
+  struct StageTimes {
+    double synthesis_s = 0.0;  ///< Transition plan and every evaluated frame with its FK.
+    double sweep_s = 0.0;      ///< The fast path's capsule tests.
+    double physics_s = 0.0;    ///< Bullet: world and ragdoll build, tracking, steps.
+  } times;
 };
 
 /// Runs one what-if. Fails on an invalid scenario or candidate (naming it).

@@ -37,9 +37,23 @@ float ImpulseLedger::total_magnitude() const {
   return sum;
 }
 
+namespace {
+
+// Bullet's default pools hold 4,096 manifolds and 4,096 collision algorithms, and allocating them
+// was most of the cost of building a world. One ragdoll and a few balls need far fewer; past the
+// pool Bullet falls back to the heap, so this is a cost, not a limit.
+btDefaultCollisionConstructionInfo small_pools() {
+  btDefaultCollisionConstructionInfo info;
+  info.m_defaultMaxPersistentManifoldPoolSize = 64;
+  info.m_defaultMaxCollisionAlgorithmPoolSize = 64;
+  return info;
+}
+
+}  // namespace
+
 PhysicsWorld::PhysicsWorld(float step)
     : step_(step),
-      config_(std::make_unique<btDefaultCollisionConfiguration>()),
+      config_(std::make_unique<btDefaultCollisionConfiguration>(small_pools())),
       dispatcher_(std::make_unique<btCollisionDispatcher>(config_.get())),
       broadphase_(std::make_unique<btDbvtBroadphase>()),
       solver_(std::make_unique<btSequentialImpulseConstraintSolver>()),
@@ -47,9 +61,10 @@ PhysicsWorld::PhysicsWorld(float step)
                                                        solver_.get(), config_.get())) {
   world_->setGravity(btVector3(0, -9.81f, 0));
   world_->getDispatchInfo().m_deterministicOverlappingPairs = true;
-  // Twice Bullet's default 10 solver iterations: with 10, one of 10,000 random impacts (a 1 kg
-  // ball on a foot pressed to the floor) stretched a joint 3.8 cm; with 20 the worst is 2.6 cm.
-  world_->getSolverInfo().m_numIterations = 20;
+  // Above Bullet's default 10 solver iterations: with 10, one of 10,000 random impacts (a 1 kg
+  // ball on a foot pressed to the floor) stretched a joint 3.8 cm; with 12, 14 or 20 the worst is
+  // 2.6 cm. 14 keeps a margin and costs a fifth less per step than 20 (docs/decisions.md).
+  world_->getSolverInfo().m_numIterations = 14;
   // Every penetration is resolved by split impulse (Bullet's default does so only past 4 cm), so
   // pushing bodies apart never shows as a contact impulse: the ledger holds momentum exchange only.
   world_->getSolverInfo().m_splitImpulse = true;

@@ -150,6 +150,38 @@ TEST_SUITE("physics") {
     CHECK(!simulate(fx.context, heavy, Candidate{}).ok());
   }
 
+  TEST_CASE("pelvis_travel bounds how far every what-if motion moves the pelvis") {
+    // The sweep skips frames while the ball is farther from the start pelvis than the body's
+    // reach plus pelvis_travel; that is sound only if no transition moves the pelvis farther.
+    const Fixture& fx = fixture();
+    const Library& lib = fx.library;
+    const Clip& idle = lib.clip(lib.idle_index());
+    SynthesisScratch scratch(lib.skeleton().joint_count());
+    Pose pose(lib.skeleton().joint_count());
+    float worst = 0.0f;
+    for (int clip = 0; clip < lib.clip_count(); ++clip) {
+      if (lib.clip(clip).tags().is_idle) continue;
+      for (float phase : {0.0f, 1.7f, 4.1f}) {
+        const ClipPlayback from{&idle, phase, 1.0f, Transform::identity()};
+        for (float apex : {-1.0f, 0.25f, 0.9f}) {
+          TransitionTiming timing = fx.context.timing;
+          timing.apex_at = apex;
+          auto tr = Transition::plan(fx.context.rig(), from, lib.clip(clip), 0.0f, timing, scratch);
+          REQUIRE(tr.ok());
+          tr->evaluate(0.0f, scratch, pose);
+          const Vec3 start = pose.root_translation;
+          for (float t = 0.0f; t <= 1.5f; t += 1.0f / 240.0f) {
+            tr->evaluate(t, scratch, pose);
+            worst = std::max(worst, (pose.root_translation - start).norm());
+          }
+        }
+      }
+    }
+    MESSAGE("largest pelvis excursion of a what-if motion " << worst << " m, bound "
+                                                            << fx.context.pelvis_travel << " m");
+    CHECK(worst <= fx.context.pelvis_travel);
+  }
+
   TEST_CASE("fast path: agrees with full simulation on random scenario x candidate pairs") {
     const Fixture& fx = fixture();
 #if defined(FLINCH_SANITIZED_TESTS)

@@ -34,7 +34,20 @@ void draw_progress(int64_t done, int64_t total, double elapsed) {
 
 }  // namespace
 
-Observation observe(const WhatIfContext& c, const BakeConfig& config, int64_t index) {
+BakeStageTimes& BakeStageTimes::operator+=(const BakeStageTimes& o) {
+  sampling_s += o.sampling_s;
+  synthesis_s += o.synthesis_s;
+  sweep_s += o.sweep_s;
+  physics_s += o.physics_s;
+  labelling_s += o.labelling_s;
+  simulated += o.simulated;
+  physics_steps += o.physics_steps;
+  return *this;
+}
+
+Observation observe(const WhatIfContext& c, const BakeConfig& config, int64_t index,
+                    BakeStageTimes* times) {
+  const auto t0 = Clock::now();
   const Library& lib = *c.library;
   const Clip& idle = lib.clip(lib.idle_index());
   const Scenario s = sample_scenario(config, index, idle.duration());
@@ -48,16 +61,31 @@ Observation observe(const WhatIfContext& c, const BakeConfig& config, int64_t in
   o.features = threat_features(s.ball, prediction);
   Scenario timed = s;
   timed.impact_time = prediction.time;
+  BakeStageTimes spent;
+  spent.sampling_s = seconds_since(t0);
   float best = std::numeric_limits<float>::infinity();
   for (int candidate : masked_candidates(lib, prediction.region)) {
     auto r = simulate(c, timed, Candidate{candidate});
     // A scenario the sampler made is valid by construction; a failure is a bug, scored +inf.
     const float damage = r.ok() ? r->damage : std::numeric_limits<float>::max();
+    if (r.ok()) {
+      spent.synthesis_s += r->times.synthesis_s;
+      spent.sweep_s += r->times.sweep_s;
+      spent.physics_s += r->times.physics_s;
+      spent.simulated += r->simulated ? 1 : 0;
+      spent.physics_steps += r->physics_steps;
+    }
     o.candidates.push_back({candidate, damage});
     if (damage < best) {
       best = damage;
       o.label = candidate;
     }
+  }
+  if (times != nullptr) {
+    // What simulate() did not account for is the labelling around it.
+    spent.labelling_s = std::max(0.0, seconds_since(t0) - spent.sampling_s - spent.synthesis_s -
+                                          spent.sweep_s - spent.physics_s);
+    *times += spent;
   }
   return o;
 }
@@ -112,11 +140,15 @@ Result<ObservationSet> run_bake(const WhatIfContext& c, uint64_t library_checksu
   std::atomic<int64_t> finished{resumed};
   std::atomic<int64_t> what_ifs{0};
   const int64_t total = static_cast<int64_t>(assigned.size());
+  BakeStageTimes stages;
   auto worker = [&] {
     for (size_t i = next++; i < remaining.size(); i = next++) {
-      Observation o = observe(c, config, remaining[i]);
+      BakeStageTimes spent;
+      Observation o = observe(c, config, remaining[i], &spent);
       what_ifs += static_cast<int64_t>(o.candidates.size());
+      const auto t_lock = Clock::now();
       const std::lock_guard<std::mutex> lock(mutex);
+      stages += spent;
       if (journal != nullptr) {
         const auto record = journal_record(o);
         std::fwrite(record.data(), 1, record.size(), journal);
@@ -125,6 +157,7 @@ Result<ObservationSet> run_bake(const WhatIfContext& c, uint64_t library_checksu
       results.push_back(std::move(o));
       ++finished;
       if (options.progress) draw_progress(finished, total, seconds_since(t0));
+      stages.labelling_s += seconds_since(t_lock);
     }
   };
   std::vector<std::thread> pool;
@@ -138,6 +171,7 @@ Result<ObservationSet> run_bake(const WhatIfContext& c, uint64_t library_checksu
             [](const Observation& a, const Observation& b) { return a.index < b.index; });
   set.observations = std::move(results);
   if (timings != nullptr) {
+    timings->stages = stages;
     timings->wall_s = seconds_since(t0);
     timings->observations = static_cast<int64_t>(set.observations.size());
     timings->what_ifs = what_ifs;

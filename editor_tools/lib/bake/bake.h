@@ -23,9 +23,21 @@ struct BakeOptions {
   bool progress = false;          ///< A progress bar with rate and ETA on stderr.
 };
 
+/// CPU seconds per stage, summed over threads.
+struct BakeStageTimes {
+  double sampling_s = 0.0;   ///< Drawing the scenario, the idle pose, threat recognition, features.
+  double synthesis_s = 0.0;  ///< Transition plans and evaluated frames of every candidate.
+  double sweep_s = 0.0;      ///< The what-if fast path's capsule tests.
+  double physics_s = 0.0;    ///< Bullet worlds, ragdolls and steps.
+  double labelling_s = 0.0;  ///< The oracle's choice, the journal, collecting results.
+  int64_t simulated = 0;      ///< What-ifs that needed Bullet (the fast path skipped the rest).
+  int64_t physics_steps = 0;
+
+  BakeStageTimes& operator+=(const BakeStageTimes& o);
+};
+
 struct BakeTimings {
-  double recognition_s = 0.0;  ///< Sampling and threat prediction (CPU seconds over threads).
-  double simulation_s = 0.0;   ///< Synthesis and physics of every candidate.
+  BakeStageTimes stages;
   double wall_s = 0.0;
   int64_t observations = 0;
   int64_t what_ifs = 0;
@@ -33,7 +45,9 @@ struct BakeTimings {
 };
 
 /// One observation: a pure function of (context, config, index).
-Observation observe(const WhatIfContext& context, const BakeConfig& config, int64_t index);
+/// `times`, when given, gets this observation's stage times added.
+Observation observe(const WhatIfContext& context, const BakeConfig& config, int64_t index,
+                    BakeStageTimes* times = nullptr);
 
 Result<ObservationSet> run_bake(const WhatIfContext& context, uint64_t library_checksum,
                                 const BakeConfig& config, const BakeOptions& options,
