@@ -72,6 +72,27 @@ Classifier::Classifier(ClassifierDef def) : def_(std::move(def)) {
     start += c;
   }
   sv_count_ = start;
+  const int k = class_count();
+  const size_t l = static_cast<size_t>(sv_count_);
+  // Pair (i, j) uses class i's SVs with coefficient row j - 1 and class j's with row i.
+  const auto add_terms = [&](int cls, int row) {
+    const double* coef = def_.coefficients.data() + static_cast<size_t>(row) * l;
+    const int first = class_start_[static_cast<size_t>(cls)];
+    for (int n = 0; n < def_.class_sv_counts[static_cast<size_t>(cls)]; ++n) {
+      if (coef[first + n] != 0.0) {
+        pair_sv_.push_back(first + n);
+        pair_coef_.push_back(coef[first + n]);
+      }
+    }
+  };
+  for (int i = 0; i < k; ++i) {
+    for (int j = i + 1; j < k; ++j) {
+      pair_begin_.push_back(pair_coef_.size());
+      add_terms(i, j - 1);
+      add_terms(j, i);
+    }
+  }
+  pair_begin_.push_back(pair_coef_.size());
 }
 
 Result<Classifier> Classifier::build(ClassifierDef def) {
@@ -100,26 +121,18 @@ int32_t Classifier::predict(std::span<const double> features, ClassifierScratch&
         poly(def_.kernel.gamma * dot + def_.kernel.coef0, def_.kernel.degree);
   }
   const int k = class_count();
-  const size_t l = static_cast<size_t>(sv_count_);
   for (int i = 0; i < k; ++i) s.votes[static_cast<size_t>(i)] = 0;
-  // One-vs-one, libsvm's order and sums: pair (i, j) uses class i's SVs with coefficient row
-  // j - 1 and class j's with row i.
-  int p = 0;
+  // One-vs-one in libsvm's pair order, over the non-zero terms only.
+  size_t p = 0;
   for (int i = 0; i < k; ++i) {
-    for (int j = i + 1; j < k; ++j) {
+    for (int j = i + 1; j < k; ++j, ++p) {
       double sum = 0.0;
-      const int si = class_start_[static_cast<size_t>(i)],
-                sj = class_start_[static_cast<size_t>(j)];
-      const int ci = def_.class_sv_counts[static_cast<size_t>(i)];
-      const int cj = def_.class_sv_counts[static_cast<size_t>(j)];
-      const double* coef1 = def_.coefficients.data() + static_cast<size_t>(j - 1) * l;
-      const double* coef2 = def_.coefficients.data() + static_cast<size_t>(i) * l;
-      for (int n = 0; n < ci; ++n) sum += coef1[si + n] * s.kernel[static_cast<size_t>(si + n)];
-      for (int n = 0; n < cj; ++n) sum += coef2[sj + n] * s.kernel[static_cast<size_t>(sj + n)];
-      sum -= def_.rho[static_cast<size_t>(p)];
-      s.decision[static_cast<size_t>(p)] = sum;
+      for (size_t t = pair_begin_[p]; t < pair_begin_[p + 1]; ++t) {
+        sum += pair_coef_[t] * s.kernel[static_cast<size_t>(pair_sv_[t])];
+      }
+      sum -= def_.rho[p];
+      s.decision[p] = sum;
       ++s.votes[static_cast<size_t>(sum > 0.0 ? i : j)];
-      ++p;
     }
   }
   int best = 0;

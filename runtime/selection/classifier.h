@@ -59,6 +59,8 @@ class Classifier {
   int feature_count() const { return static_cast<int>(def_.feature_names.size()); }
   int class_count() const { return static_cast<int>(def_.labels.size()); }
   int sv_count() const { return sv_count_; }
+  /// Non-zero one-vs-one coefficients (the work of a prediction besides the kernels).
+  size_t pair_term_count() const { return pair_coef_.size(); }
   const ClassifierDef& def() const { return def_; }
 
   /// Scratch sized for this classifier.
@@ -72,6 +74,14 @@ class Classifier {
   ClassifierDef def_;
   int sv_count_ = 0;
   std::vector<int> class_start_;
+  // The one-vs-one decisions without their zero coefficients: pair p sums
+  // pair_coef_[t] * kernel[pair_sv_[t]] for t in [pair_begin_[p], pair_begin_[p + 1]), in
+  // libsvm's order. An SV of class i is a support vector of only some of the pairs (i, j), so
+  // most of libsvm's (classes - 1) x SVs coefficients are zero; skipping exact zeros leaves every
+  // sum bit-identical to libsvm's.
+  std::vector<int32_t> pair_sv_;
+  std::vector<double> pair_coef_;
+  std::vector<size_t> pair_begin_;
 };
 
 }  // namespace flinch

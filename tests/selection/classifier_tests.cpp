@@ -12,6 +12,10 @@
 #include "runtime/selection/classifier.h"
 #if FLINCH_HAVE_TOOLS
 #include "editor_tools/lib/train/svm_training.h"
+#include "runtime/io/library_archive.h"
+#include "runtime/selection/features.h"
+#include "support/default_library.h"
+#include "support/threat_queries.h"
 #endif
 
 #include "runtime/core/random.h"
@@ -176,6 +180,39 @@ TEST_SUITE("selection") {
     broken([](ClassifierDef& d) { d.labels = {0}; }, "two classes");
     broken([](ClassifierDef& d) { d.scaling.hi[1] = -1.0; }, "inverted");
   }
+
+#if FLINCH_HAVE_TOOLS
+  TEST_CASE("the shipped assets/default.fcls: baked from assets/default.flib, libsvm's choices") {
+    const auto library_bytes = testing::read_source_file("assets/default.flib");
+    auto archive = load_classifier(testing::read_source_file("assets/default.fcls"));
+    REQUIRE_MESSAGE(archive.ok(), archive.error().message);
+    CHECK(archive->library_checksum == library_checksum(library_bytes).value());
+    const Library library = load_library(library_bytes).value();
+    for (size_t c = 0; c < archive->class_names.size(); ++c) {
+      const int32_t label = archive->def.labels[c];
+      const std::string expected = label == Candidate::kKeepIdling
+                                       ? std::string(kKeepIdlingName)
+                                       : std::string(library.clip(label).name());
+      CHECK(archive->class_names[c] == expected);
+    }
+    // Label-identical to svm_predict on threats of the held-out config.
+    auto evaluator = Classifier::build(archive->def).value();
+    auto libsvm = tools::SvmModel::from_def(archive->def).value();
+    ClassifierScratch scratch = evaluator.make_scratch();
+#if defined(FLINCH_SANITIZED_TESTS)
+    const int queries = 200;  // the release suite runs 2,000
+#else
+    const int queries = 2000;
+#endif
+    int identical = 0;
+    for (const auto& f : testing::threat_queries(library, 2, queries)) {
+      std::vector<double> row(kFeatureCount);
+      for (size_t i = 0; i < kFeatureCount; ++i) row[i] = archive->def.scaling.apply(i, f[i]);
+      identical += evaluator.predict(f, scratch) == libsvm.predict(row) ? 1 : 0;
+    }
+    CHECK(identical == queries);
+  }
+#endif
 }
 
 }  // namespace flinch

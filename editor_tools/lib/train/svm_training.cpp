@@ -4,6 +4,7 @@
 #include <libsvm/svm.h>
 
 #include <algorithm>
+#include <cstdlib>
 #include <limits>
 
 namespace flinch::tools {
@@ -88,13 +89,67 @@ Result<SvmModel> SvmModel::train(std::span<const std::vector<double>> rows,
 }
 
 int32_t SvmModel::predict(std::span<const double> scaled_row) const {
-  std::vector<svm_node> x;
-  x.reserve(scaled_row.size() + 1);
+  // Reused per thread, so that a benchmark of svm_predict does not time our allocation.
+  thread_local std::vector<svm_node> x;
+  x.clear();
   for (size_t f = 0; f < scaled_row.size(); ++f) {
     x.push_back(svm_node{static_cast<int>(f) + 1, scaled_row[f]});
   }
   x.push_back(svm_node{-1, 0.0});
   return static_cast<int32_t>(svm_predict(data_->model, x.data()));
+}
+
+namespace {
+
+// libsvm frees a model's arrays with free(): they must come from malloc.
+template <typename T>
+T* malloc_copy(std::span<const T> values) {
+  T* out = static_cast<T*>(std::calloc(std::max<size_t>(values.size(), 1), sizeof(T)));
+  std::copy(values.begin(), values.end(), out);
+  return out;
+}
+
+}  // namespace
+
+Result<SvmModel> SvmModel::from_def(const ClassifierDef& def) {
+  if (Status s = def.validate(); !s.ok()) return s.error();
+  const size_t d = def.feature_names.size();
+  const size_t l = def.support_vectors.size() / d;
+  const int k = static_cast<int>(def.labels.size());
+  SvmModel m;
+  m.data_ = std::make_unique<Data>();
+  Data& data = *m.data_;
+  data.width = d;
+  data.nodes.reserve(l * (d + 1));
+  for (size_t i = 0; i < l; ++i) {
+    for (size_t f = 0; f < d; ++f) {
+      data.nodes.push_back(svm_node{static_cast<int>(f) + 1, def.support_vectors[i * d + f]});
+    }
+    data.nodes.push_back(svm_node{-1, 0.0});
+  }
+  auto* model = static_cast<svm_model*>(std::calloc(1, sizeof(svm_model)));
+  model->param.svm_type = C_SVC;
+  model->param.kernel_type = POLY;
+  model->param.degree = def.kernel.degree;
+  model->param.gamma = def.kernel.gamma;
+  model->param.coef0 = def.kernel.coef0;
+  model->nr_class = k;
+  model->l = static_cast<int>(l);
+  model->SV = static_cast<svm_node**>(std::calloc(std::max<size_t>(l, 1), sizeof(svm_node*)));
+  for (size_t i = 0; i < l; ++i) model->SV[i] = &data.nodes[i * (d + 1)];
+  model->sv_coef = static_cast<double**>(std::calloc(static_cast<size_t>(k - 1), sizeof(double*)));
+  for (int c = 0; c < k - 1; ++c) {
+    model->sv_coef[c] = malloc_copy(std::span<const double>(def.coefficients).subspan(
+        static_cast<size_t>(c) * l, l));
+  }
+  model->rho = malloc_copy(std::span<const double>(def.rho));
+  std::vector<int> labels(def.labels.begin(), def.labels.end());
+  model->label = malloc_copy(std::span<const int>(labels));
+  std::vector<int> counts(def.class_sv_counts.begin(), def.class_sv_counts.end());
+  model->nSV = malloc_copy(std::span<const int>(counts));
+  model->free_sv = 0;  // the nodes belong to Data
+  data.model = model;
+  return m;
 }
 
 ClassifierDef SvmModel::to_def(std::vector<std::string> feature_names,

@@ -22,7 +22,7 @@ FeatureScaling fit_scaling(std::span<const std::vector<double>> rows);
 struct SvmParams {
   double c = 1.0;  ///< Cost. [Limit: > 0]
   PolyKernel kernel;
-  double eps = 1e-3;  ///< libsvm's stopping tolerance.
+  double eps = 1e-2;  ///< libsvm's stopping tolerance.
   double cache_mb = 100.0;
 };
 
@@ -33,6 +33,10 @@ class SvmModel {
   /// parameters (its message) or the data is empty or ragged.
   static Result<SvmModel> train(std::span<const std::vector<double>> rows,
                                 std::span<const int32_t> labels, const SvmParams& params);
+  /// libsvm's in-memory model for a runtime ClassifierDef (what svm_load_model would build from
+  /// the same numbers), so that svm_predict can be compared with the evaluator on a shipped
+  /// .fcls. Fails on a def that does not validate.
+  static Result<SvmModel> from_def(const ClassifierDef& def);
   SvmModel(SvmModel&&) noexcept;
   SvmModel& operator=(SvmModel&&) noexcept;
   ~SvmModel();
