@@ -35,6 +35,10 @@ usage: ./flinch.sh <command> [args]
   demo    setup + build, then run the demo
   bench   setup + build, then run the benchmark programs (extra args go to each program)
   asan    setup, then build build-asan/ with AddressSanitizer + UBSan and run every test there
+  bake-default
+          setup + build, then bake assets/default.fcls from assets/default.flib with the committed
+          config assets/bake/default.json (byte for byte the committed file; about 10 minutes on
+          2 cores), bake the held-out set and write the evaluation to out/bake/
   clean   remove build/, build-asan/ and out/
   help    show this text
 EOF
@@ -189,6 +193,25 @@ cmd_bench() {
   done
 }
 
+# --- bake-default -----------------------------------------------------------------------------------
+
+cmd_bake_default() {
+  cmd_build
+  local bake="$BUILD_DIR/editor_tools/flinch-bake"
+  local eval="$BUILD_DIR/editor_tools/flinch-eval"
+  local out="out/bake"
+  mkdir -p "$out"
+  say "baking $out/default.fobs and assets/default.fcls (resumable: run again after an interruption)"
+  "$bake" --config assets/bake/default.json --library assets/default.flib -o "$out/default.fobs" \
+    --classifier assets/default.fcls --threads "$JOBS" --progress
+  say "baking the held-out set $out/heldout.fobs"
+  "$bake" --config assets/bake/heldout.json --library assets/default.flib -o "$out/heldout.fobs" \
+    --threads "$JOBS" --progress
+  say "evaluating into $out/evaluation/"
+  "$eval" --library assets/default.flib --classifier assets/default.fcls \
+    --training "$out/default.fobs" --heldout "$out/heldout.fobs" -o "$out/evaluation"
+}
+
 # --- clean ------------------------------------------------------------------------------------------
 
 cmd_clean() {
@@ -208,6 +231,7 @@ main() {
     demo) cmd_demo "$@" ;;
     bench) cmd_bench "$@" ;;
     asan) cmd_asan "$@" ;;
+    bake-default) cmd_bake_default ;;
     clean) cmd_clean ;;
     help | -h | --help) usage ;;
     *)

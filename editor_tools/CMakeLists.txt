@@ -26,3 +26,10 @@ foreach(dir ${FLINCH_TOOL_DIRS})
     flinch_set_warnings(flinch-${name})
   endif()
 endforeach()
+
+# flinch-bake --mpi, when OpenMPI (Debian's libopenmpi-dev) is present.
+find_package(MPI COMPONENTS C)
+if(MPI_C_FOUND AND TARGET flinch-bake)
+  target_link_libraries(flinch-bake PRIVATE MPI::MPI_C)
+  target_compile_definitions(flinch-bake PRIVATE FLINCH_HAVE_MPI=1)
+endif()

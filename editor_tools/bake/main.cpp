@@ -2,12 +2,14 @@
 // flinch-bake: turn a clip library into a classifier.
 //
 //   flinch-bake --config bake.json --library lib.flib -o obs.fobs [--classifier out.fcls]
-//               [--threads N] [--shard i/n] [--progress]
+//               [--threads N] [--shard i/n | --mpi] [--progress]
+//   mpirun -np N flinch-bake --mpi --config ... (rank r bakes shard r/N; rank 0 writes the merge)
 //   flinch-bake merge -o all.fobs shard0.fobs shard1.fobs ...
 //   flinch-bake train --library lib.flib --observations all.fobs -o out.fcls
 //
 // A bake writes obs.fobs.journal as it goes; killed and restarted with the same arguments it
 // continues from there, and its result is byte-identical to an uninterrupted bake.
+#include <chrono>
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
@@ -16,6 +18,7 @@
 #include <thread>
 #include <vector>
 
+#include "editor_tools/bake/mpi.h"
 #include "editor_tools/lib/bake/bake.h"
 #include "editor_tools/lib/common/file_io.h"
 #include "editor_tools/lib/train/selector_training.h"
@@ -34,9 +37,11 @@ int usage() {
   std::fprintf(
       stderr,
       "usage: flinch-bake --config <bake.json> --library <lib.flib> -o <obs.fobs>\n"
-      "                   [--classifier <out.fcls>] [--threads N] [--shard i/n] [--progress]\n"
+      "                   [--classifier <out.fcls>] [--threads N] [--shard i/n | --mpi]\n"
+      "                   [--progress]\n"
       "       flinch-bake merge -o <all.fobs> <shard.fobs>...\n"
-      "       flinch-bake train --library <lib.flib> --observations <all.fobs> -o <out.fcls>\n");
+      "       flinch-bake train --library <lib.flib> --observations <all.fobs> -o <out.fcls>\n"
+      "                         [--threads N]\n");
   return 2;
 }
 
@@ -56,19 +61,49 @@ Result<std::unique_ptr<Loaded>> load(const std::string& path) {
   return std::make_unique<Loaded>(Loaded{std::move(bytes).value(), std::move(lib).value(), *body});
 }
 
-int train(const Library& library, const ObservationSet& set, const std::string& out) {
+int train(const Library& library, const ObservationSet& set, const std::string& out,
+          int threads) {
   TrainingReport report;
-  auto archive = train_selector(set, library, TrainingGrid{}, &report);
+  TrainingGrid grid;
+  grid.threads = threads;
+  const auto t0 = std::chrono::steady_clock::now();
+  auto archive = train_selector(set, library, grid, &report);
+  const double training_s =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   if (!archive.ok()) return fail(archive.error().message);
   if (Status s = write_file_bytes(out, save_classifier(*archive)); !s.ok())
     return fail(s.error().message);
   std::printf(
       "trained on %zu observations: kernel (%.3g x.y + %.3g)^%d, C %.3g; cross-validated "
-      "regret %.4f (oracle mean damage %.4f), accuracy %.3f over %d grid points; wrote %s\n",
+      "regret %.4f (oracle mean damage %.4f), accuracy %.3f over %d grid points in %.1f s wall; "
+      "wrote %s\n",
       set.observations.size(), report.kernel.gamma, report.kernel.coef0, report.kernel.degree,
       report.c, report.cv_regret, report.oracle_damage, report.cv_accuracy, report.grid_points,
-      out.c_str());
+      training_s, out.c_str());
   return 0;
+}
+
+// Where the bake's CPU time went, stage by stage (summed over threads).
+void print_stage_report(const BakeTimings& t) {
+  const BakeStageTimes& s = t.stages;
+  const double cpu = s.sampling_s + s.synthesis_s + s.sweep_s + s.physics_s + s.labelling_s;
+  const double share = cpu > 0.0 ? 100.0 / cpu : 0.0;
+  const double per_obs =
+      t.observations > t.resumed ? 1e3 / static_cast<double>(t.observations - t.resumed) : 0.0;
+  std::printf("stage        CPU s    share   ms/observation\n");
+  const auto row = [&](const char* name, double v) {
+    std::printf("%-11s %7.2f  %5.1f %%  %8.3f\n", name, v, v * share, v * per_obs);
+  };
+  row("sampling", s.sampling_s);
+  row("synthesis", s.synthesis_s);
+  row("sweep", s.sweep_s);
+  row("physics", s.physics_s);
+  row("labelling", s.labelling_s);
+  std::printf("total CPU %.2f s over %.2f s wall; %lld of %lld what-ifs needed physics, %.0f steps "
+              "each\n",
+              cpu, t.wall_s, static_cast<long long>(s.simulated),
+              static_cast<long long>(t.what_ifs),
+              s.simulated > 0 ? static_cast<double>(s.physics_steps) / static_cast<double>(s.simulated) : 0.0);
 }
 
 int run_merge(int argc, char** argv) {
@@ -97,9 +132,12 @@ int run_merge(int argc, char** argv) {
 
 int run_train(int argc, char** argv) {
   std::string library, observations, out;
+  int threads = 1;
   for (int i = 2; i + 1 < argc; i += 2) {
     const std::string flag = argv[i];
-    if (flag == "--library")
+    if (flag == "--threads")
+      threads = std::max(1, std::atoi(argv[i + 1]));
+    else if (flag == "--library")
       library = argv[i + 1];
     else if (flag == "--observations")
       observations = argv[i + 1];
@@ -119,59 +157,132 @@ int run_train(int argc, char** argv) {
   if (checksum.ok() && *checksum != set->library_checksum) {
     return fail(observations + " was baked from another library than " + library);
   }
-  return train((*lib)->library, *set, out);
+  return train((*lib)->library, *set, out, threads);
 }
 
-int run_bake_command(int argc, char** argv) {
-  std::string config_path, library, out, classifier;
+struct BakeCommand {
+  std::string config, library, out, classifier;
   BakeOptions options;
+  bool mpi = false;
+};
+
+// Parses the bake's flags; an error message, or nothing and `usage` set when it is a usage error.
+std::optional<std::string> parse_bake_command(int argc, char** argv, BakeCommand& cmd,
+                                              bool& usage_error) {
+  bool sharded = false;
   for (int i = 1; i < argc; ++i) {
     const std::string flag = argv[i];
     auto value = [&]() -> const char* { return i + 1 < argc ? argv[++i] : nullptr; };
     if (flag == "--progress") {
-      options.progress = true;
+      cmd.options.progress = true;
+    } else if (flag == "--mpi") {
+      cmd.mpi = true;
     } else if (flag == "--config" || flag == "--library" || flag == "-o" ||
                flag == "--classifier" || flag == "--threads" || flag == "--shard") {
       const char* v = value();
-      if (v == nullptr) return usage();
-      if (flag == "--config") config_path = v;
-      if (flag == "--library") library = v;
-      if (flag == "-o") out = v;
-      if (flag == "--classifier") classifier = v;
-      if (flag == "--threads") options.threads = std::atoi(v);
-      if (flag == "--shard" && std::sscanf(v, "%d/%d", &options.shard, &options.shard_count) != 2) {
-        return fail("--shard wants i/n, e.g. 0/4");
+      if (v == nullptr) {
+        usage_error = true;
+        return std::nullopt;
+      }
+      if (flag == "--config") cmd.config = v;
+      if (flag == "--library") cmd.library = v;
+      if (flag == "-o") cmd.out = v;
+      if (flag == "--classifier") cmd.classifier = v;
+      if (flag == "--threads") cmd.options.threads = std::atoi(v);
+      if (flag == "--shard") {
+        sharded = true;
+        if (std::sscanf(v, "%d/%d", &cmd.options.shard, &cmd.options.shard_count) != 2) {
+          return "--shard wants i/n, e.g. 0/4";
+        }
       }
     } else {
-      return fail("unknown argument '" + flag + "'");
+      return "unknown argument '" + flag + "'";
     }
   }
-  if (config_path.empty() || library.empty() || out.empty()) return usage();
-  auto config = load_bake_config(config_path);
-  if (!config.ok()) return fail(config.error().message);
-  auto lib = load(library);
-  if (!lib.ok()) return fail(lib.error().message);
+  if (cmd.mpi && sharded) return "--mpi makes each rank a shard: leave out --shard";
+  if (cmd.mpi && !MpiSession::available()) {
+    return "--mpi: this flinch-bake was built without MPI (install libopenmpi-dev and rebuild)";
+  }
+  usage_error = cmd.config.empty() || cmd.library.empty() || cmd.out.empty();
+  return std::nullopt;
+}
+
+void print_bake_summary(const BakeTimings& timings, int threads, const std::string& what) {
+  std::printf(
+      "baked %lld observations (%lld resumed from the journal), %lld what-ifs, in %.1f s wall "
+      "on %d threads: %.1f observations/s; %s\n",
+      static_cast<long long>(timings.observations), static_cast<long long>(timings.resumed),
+      static_cast<long long>(timings.what_ifs), timings.wall_s, threads,
+      static_cast<double>(timings.observations - timings.resumed) / std::max(timings.wall_s, 1e-9),
+      what.c_str());
+  print_stage_report(timings);
+}
+
+int run_bake_command(int argc, char** argv) {
+  BakeCommand cmd;
+  bool usage_error = false;
+  if (auto problem = parse_bake_command(argc, argv, cmd, usage_error)) return fail(*problem);
+  if (usage_error) return usage();
+  std::optional<MpiSession> mpi;
+  if (cmd.mpi) {
+    mpi.emplace(&argc, &argv);
+    cmd.options.shard = mpi->rank();
+    cmd.options.shard_count = mpi->size();
+  }
+  // Under MPI a failing rank ends them all, so that none waits for it in the gather.
+  const auto die = [&](const std::string& message) {
+    const int code = fail(message);
+    if (mpi) mpi->abort(code);
+    return code;
+  };
+  auto config = load_bake_config(cmd.config);
+  if (!config.ok()) return die(config.error().message);
+  auto lib = load(cmd.library);
+  if (!lib.ok()) return die(lib.error().message);
   auto context = make_what_if_context((*lib)->library, (*lib)->body);
-  if (!context.ok()) return fail(context.error().message);
+  if (!context.ok()) return die(context.error().message);
   context->vulnerability = config->vulnerability;
   context->damage.brawn = static_cast<float>(config->brawn);
   auto checksum = library_checksum((*lib)->bytes);
-  if (!checksum.ok()) return fail(checksum.error().message);
-  options.journal = out + ".journal";
+  if (!checksum.ok()) return die(checksum.error().message);
+  cmd.options.journal =
+      mpi ? cmd.out + ".rank" + std::to_string(mpi->rank()) + ".journal" : cmd.out + ".journal";
   BakeTimings timings;
-  auto set = flinch::tools::run_bake(*context, *checksum, *config, options, &timings);
-  if (!set.ok()) return fail(set.error().message);
-  if (Status s = write_file_bytes(out, save_observations(*set)); !s.ok())
-    return fail(s.error().message);
-  std::filesystem::remove(options.journal);
-  std::printf(
-      "baked %lld observations (%lld resumed from the journal), %lld what-ifs, in %.1f s wall "
-      "on %d threads: %.1f observations/s; wrote %s\n",
-      static_cast<long long>(timings.observations), static_cast<long long>(timings.resumed),
-      static_cast<long long>(timings.what_ifs), timings.wall_s, options.threads,
-      static_cast<double>(timings.observations - timings.resumed) / std::max(timings.wall_s, 1e-9),
-      out.c_str());
-  if (!classifier.empty()) return train((*lib)->library, *set, classifier);
+  auto set = flinch::tools::run_bake(*context, *checksum, *config, cmd.options, &timings);
+  if (!set.ok()) return die(set.error().message);
+
+  ObservationSet result = std::move(set).value();
+  if (mpi) {
+    const auto shards_bytes = mpi->gather(save_observations(result));
+    print_bake_summary(timings, cmd.options.threads,
+                       "rank " + std::to_string(mpi->rank()) + " of " +
+                           std::to_string(mpi->size()));
+    if (mpi->rank() != 0) {
+      std::filesystem::remove(cmd.options.journal);
+      return 0;
+    }
+    std::vector<ObservationSet> shards;
+    for (const auto& bytes : shards_bytes) {
+      auto shard = load_observations(bytes);
+      if (!shard.ok()) return die("a rank sent broken observations: " + shard.error().message);
+      shards.push_back(std::move(shard).value());
+    }
+    auto merged = merge_observations(shards);
+    if (!merged.ok()) return die(merged.error().message);
+    result = std::move(merged).value();
+  }
+  if (Status s = write_file_bytes(cmd.out, save_observations(result)); !s.ok())
+    return die(s.error().message);
+  std::filesystem::remove(cmd.options.journal);
+  if (mpi) {
+    std::printf("merged %zu observations from %d ranks; wrote %s\n", result.observations.size(),
+                mpi->size(), cmd.out.c_str());
+  } else {
+    print_bake_summary(timings, cmd.options.threads, "wrote " + cmd.out);
+  }
+  if (!cmd.classifier.empty()) {
+    return train((*lib)->library, result, cmd.classifier, cmd.options.threads);
+  }
   return 0;
 }
 

@@ -81,4 +81,10 @@ std::array<double, kFeatureCount> threat_features(const ThreatDef& ball,
   return f;
 }
 
+std::array<double, kFeatureCount> mirror_features(const std::array<double, kFeatureCount>& f) {
+  std::array<double, kFeatureCount> m = f;
+  for (size_t x : {size_t{0}, size_t{3}, size_t{8}}) m[x] = -f[x];  // ball_x, velocity_x, contact_x
+  return m;
+}
+
 }  // namespace flinch

@@ -46,4 +46,9 @@ const std::array<std::string_view, kFeatureCount>& feature_names();
 std::array<double, kFeatureCount> threat_features(const ThreatDef& ball_in_model_frame,
                                                   const ThreatPrediction& prediction);
 
+/// The features of the left/right mirror image of a threat (x = 0 plane of the character frame):
+/// every x component negates. With the mirrored library, the mirror clip of the best response to
+/// a threat is the best response to its mirror image.
+std::array<double, kFeatureCount> mirror_features(const std::array<double, kFeatureCount>& f);
+
 }  // namespace flinch

@@ -8,11 +8,14 @@
 
 #include <cstring>
 #include <filesystem>
+#include <nlohmann/json.hpp>
 #include <fstream>
 #include <set>
 #include <vector>
 
 #include "editor_tools/lib/bake/bake.h"
+#include "editor_tools/lib/eval/evaluation.h"
+#include "editor_tools/lib/render/damage_plot.h"
 #include "editor_tools/lib/common/file_io.h"
 #include "editor_tools/lib/train/selector_training.h"
 #include "runtime/io/classifier_archive.h"
@@ -71,6 +74,17 @@ BakeConfig test_config() {
   c.count = 12;
 #endif
   return c;
+}
+
+// A grid of one point: these tests are about the bake's bytes, not the search.
+TrainingGrid one_point_grid() {
+  TrainingGrid grid;
+  grid.c = {10.0};
+  grid.gamma = {0.2};
+  grid.coef0 = {1.0};
+  grid.degree = {2};
+  grid.folds = 2;
+  return grid;
 }
 
 std::filesystem::path temp_dir() {
@@ -178,12 +192,7 @@ TEST_SUITE("bake") {
     CHECK(save_observations(*again) == reference);
 
     // And the classifier trained from it is the same bytes every time.
-    TrainingGrid grid;
-    grid.c = {10.0};
-    grid.gamma = {0.2};
-    grid.coef0 = {1.0};
-    grid.degree = {2};
-    grid.folds = 2;
+    const TrainingGrid grid = one_point_grid();
     auto a = train_selector(*straight, s.library, grid);
     auto b = train_selector(*again, s.library, grid);
     REQUIRE_MESSAGE(a.ok(), a.error().message);
@@ -210,6 +219,59 @@ TEST_SUITE("bake") {
       flipped[bit / 8] ^= std::byte{static_cast<uint8_t>(1u << (bit % 8))};
       CHECK(!load_observations(flipped).ok());
     }
+  }
+
+  TEST_CASE("flinch-eval: the oracle, the baselines, per region, against libsvm, and the plot") {
+    const SmallBake& s = small();
+    BakeConfig config = test_config();
+    auto training = run_bake(s.context, s.checksum, config, BakeOptions{}).value();
+    config.seed = 100;  // held out: another seed
+    config.count = std::max<int64_t>(config.count / 2, 3);
+    auto heldout = run_bake(s.context, s.checksum, config, BakeOptions{}).value();
+    const TrainingGrid grid = one_point_grid();
+    auto classifier = train_selector(training, s.library, grid).value();
+    EvalOptions options;
+    options.timing_repeats = 1;
+    auto e = evaluate(s.library, s.checksum, classifier, training, heldout, options);
+    REQUIRE_MESSAGE(e.ok(), e.error().message);
+    CHECK(e->heldout == static_cast<int>(heldout.observations.size()));
+    CHECK(e->libsvm_identical == e->heldout);
+    const std::vector<std::string> names = {"oracle", "svm",   "keep_idling",          "random",
+                                            "knn_1",  "knn_5", "region_direction_rule"};
+    REQUIRE(e->selectors.size() == names.size());
+    for (size_t i = 0; i < names.size(); ++i) {
+      const SelectorScore& sel = e->selectors[i];
+      CHECK(sel.name == names[i]);
+      CHECK(sel.regret >= -1e-9);  // nothing beats the oracle
+      CHECK(sel.damages.size() == heldout.observations.size());
+      int counted = 0;
+      for (const RegionScore& r : sel.regions) counted += r.count;
+      CHECK(counted == e->heldout);
+    }
+    CHECK(e->selectors[0].regret == doctest::Approx(0.0));
+    CHECK(e->selectors[0].top1 == 1.0);
+    CHECK(e->selectors[2].reduction_vs_idle == doctest::Approx(0.0));
+    CHECK(e->selectors[2].mean_damage == doctest::Approx(e->idle_damage));
+    const std::string md = evaluation_markdown(*e);
+    CHECK(md.find("| knn_5 |") != std::string::npos);
+    CHECK(md.find("per recognised target region") != std::string::npos);
+    auto json = nlohmann::json::parse(evaluation_json(*e));
+    CHECK(json["selectors"].size() == names.size());
+    CHECK(json["selectors"][1]["regions"].contains("legs"));
+
+    std::vector<DamageSeries> series;
+    for (const SelectorScore& sel : e->selectors) series.push_back({sel.name, sel.damages});
+    const auto png = temp_dir() / "damage.png";
+    REQUIRE(render_damage_plot(series, "test", png).ok());
+    CHECK(std::filesystem::file_size(png) > 1000);
+    std::filesystem::remove_all(temp_dir());
+
+    // Observations from another library are refused.
+    ObservationSet foreign = heldout;
+    foreign.library_checksum ^= 1;
+    auto refused = evaluate(s.library, s.checksum, classifier, training, foreign, options);
+    REQUIRE(!refused.ok());
+    CHECK(refused.error().message.find("checksum") != std::string::npos);
   }
 }
 

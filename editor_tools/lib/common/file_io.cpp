@@ -42,4 +42,9 @@ Status write_file_bytes(const std::filesystem::path& path, std::span<const std::
   return Status::success();
 }
 
+Status write_file_text(const std::filesystem::path& path, std::string_view text) {
+  const auto* data = reinterpret_cast<const std::byte*>(text.data());
+  return write_file_bytes(path, std::span<const std::byte>(data, text.size()));
+}
+
 }  // namespace flinch::tools

@@ -5,6 +5,7 @@
 #include <cstddef>
 #include <filesystem>
 #include <span>
+#include <string_view>
 #include <vector>
 
 #include "runtime/core/result.h"
@@ -17,5 +18,8 @@ Result<std::vector<std::byte>> read_file_bytes(const std::filesystem::path& path
 /// Writes atomically: to "<path>.tmp", then renames over `path`, so that a reader never sees a
 /// half-written archive and a crash leaves the previous file intact. Creates parent folders.
 Status write_file_bytes(const std::filesystem::path& path, std::span<const std::byte> bytes);
+
+/// write_file_bytes for text.
+Status write_file_text(const std::filesystem::path& path, std::string_view text);
 
 }  // namespace flinch::tools

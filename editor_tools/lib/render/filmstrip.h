@@ -10,6 +10,7 @@
 #include <string>
 #include <string_view>
 
+#include "editor_tools/lib/render/colour.h"
 #include "runtime/anim/clip.h"
 #include "runtime/anim/library.h"
 #include "runtime/anim/pose.h"
@@ -17,10 +18,6 @@
 #include "runtime/core/result.h"
 
 namespace flinch::tools {
-
-struct Rgb {
-  double r = 0.0, g = 0.0, b = 0.0;  ///< [Limit: 0..1]
-};
 
 /// Layout and colours of a sheet. Pixel layout: a title band of title_height_px at the top, then
 /// one row of cells per (sequence, view), each row led by a label column of label_width_px. The

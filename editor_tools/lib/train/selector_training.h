@@ -14,11 +14,16 @@
 namespace flinch::tools {
 
 struct TrainingGrid {
-  std::vector<double> c = {1.0, 10.0, 100.0};
-  std::vector<double> gamma = {0.1, 0.5};
-  std::vector<double> coef0 = {0.0, 1.0};
-  std::vector<int> degree = {2, 3};
-  int folds = 3;
+  std::vector<double> c = {10.0, 100.0};
+  std::vector<double> gamma = {0.25, 0.5};
+  std::vector<double> coef0 = {1.0};
+  std::vector<int> degree = {3};
+  int folds = 2;
+  int threads = 1;  ///< Grid points trained at once; the result does not depend on it.
+  /// Also train on every observation's mirror image (mirror_features, the mirror clip as its
+  /// label): the library is mirrored exactly and the body is symmetric, so this doubles the data
+  /// without a simulation. An observation and its mirror always share a fold.
+  bool mirror = true;
 };
 
 struct TrainingReport {

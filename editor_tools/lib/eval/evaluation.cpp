@@ -1,0 +1,304 @@
+// SPDX-License-Identifier: MIT
+#include "editor_tools/lib/eval/evaluation.h"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <functional>
+#include <map>
+#include <nlohmann/json.hpp>
+#include <numbers>
+
+#include "editor_tools/lib/train/selector_training.h"
+#include "editor_tools/lib/train/svm_training.h"
+#include "runtime/core/random.h"
+#include "runtime/physics/what_if.h"
+#include "runtime/selection/classifier.h"
+
+namespace flinch::tools {
+namespace {
+
+using Chooser = std::function<int32_t(const Observation&)>;
+
+// Feature positions (runtime/selection/features.h).
+constexpr size_t kBallX = 0, kBallZ = 2, kMissDistance = 11, kRegionHead = 12;
+
+constexpr std::array<Region, kEvalRegionCount> kRegions = {Region::kHead, Region::kTrunk,
+                                                          Region::kPelvis, Region::kLegs};
+
+// The recognised target region, from the features' one-hot.
+int region_slot(const Observation& o) {
+  for (int r = 0; r < kEvalRegionCount; ++r) {
+    if (o.features[kRegionHead + static_cast<size_t>(r)] > 0.5) return r;
+  }
+  return 1;  // unreachable for a bake's observation; the trunk is the middle of the body
+}
+
+// What a choice costs: a candidate outside the mask was never simulated, and is scored as
+// keeping idling (what the runtime does with a choice it cannot play).
+double damage_for(const Observation& o, int32_t choice) {
+  float d = o.damage_of(choice);
+  if (!std::isfinite(d)) d = o.damage_of(Candidate::kKeepIdling);
+  return static_cast<double>(d);
+}
+
+// The direction the ball comes from, from its position in the character's frame (front +Z,
+// left +X), in 45-degree sectors.
+Direction approach_direction(const Observation& o) {
+  const double azimuth = std::atan2(o.features[kBallX], o.features[kBallZ]);  // 0 front, + left
+  const int sector = static_cast<int>(std::lround(azimuth / (std::numbers::pi / 4.0))) & 7;
+  static constexpr std::array<Direction, 8> kSectors = {
+      Direction::kFront, Direction::kFrontLeft, Direction::kLeft,  Direction::kBackLeft,
+      Direction::kBack,  Direction::kBackRight, Direction::kRight, Direction::kFrontRight};
+  return kSectors[static_cast<size_t>(sector)];
+}
+
+// The rule a designer would write by hand: keep idling when the recognition predicts a miss,
+// otherwise the mild clip made for the target region and the side the ball comes from.
+Chooser region_direction_rule(const Library& library) {
+  std::map<std::pair<Region, Direction>, int32_t> cell;
+  for (int i = 0; i < library.clip_count(); ++i) {
+    const ClipTags& t = library.clip(i).tags();
+    if (t.is_idle) continue;
+    const auto key = std::pair{t.region, t.direction};
+    const bool better = !cell.count(key) || (t.intensity == Intensity::kMild &&
+                                             library.clip(cell[key]).tags().intensity !=
+                                                 Intensity::kMild);
+    if (better) cell[key] = i;
+  }
+  return [cell](const Observation& o) -> int32_t {
+    if (o.features[kMissDistance] > 0.0) return Candidate::kKeepIdling;
+    const auto it = cell.find({kRegions[static_cast<size_t>(region_slot(o))], approach_direction(o)});
+    return it == cell.end() ? Candidate::kKeepIdling : it->second;
+  };
+}
+
+// k nearest training observations in the classifier's scaled feature space; the label most of
+// them have, ties going to the label of the nearest among the tied.
+class NearestNeighbours {
+ public:
+  NearestNeighbours(const ObservationSet& training, const FeatureScaling& scaling, int k)
+      : scaling_(scaling), k_(k) {
+    for (const Observation& o : training.observations) {
+      for (size_t f = 0; f < kFeatureCount; ++f) rows_.push_back(scaling.apply(f, o.features[f]));
+      labels_.push_back(o.label);
+    }
+    order_.resize(labels_.size());
+  }
+
+  int32_t choose(const Observation& o) {
+    std::array<double, kFeatureCount> q{};
+    for (size_t f = 0; f < kFeatureCount; ++f) q[f] = scaling_.apply(f, o.features[f]);
+    for (size_t i = 0; i < labels_.size(); ++i) {
+      double d = 0.0;
+      for (size_t f = 0; f < kFeatureCount; ++f) {
+        const double e = rows_[i * kFeatureCount + f] - q[f];
+        d += e * e;
+      }
+      order_[i] = {d, i};
+    }
+    const size_t k = std::min(static_cast<size_t>(k_), order_.size());
+    std::partial_sort(order_.begin(), order_.begin() + static_cast<std::ptrdiff_t>(k), order_.end());
+    int32_t best = labels_[order_[0].second];
+    int best_votes = 0;
+    for (size_t a = 0; a < k; ++a) {  // nearest first: the first label reaching a count wins ties
+      const int32_t label = labels_[order_[a].second];
+      int votes = 0;
+      for (size_t b = 0; b < k; ++b) votes += labels_[order_[b].second] == label ? 1 : 0;
+      if (votes > best_votes) {
+        best_votes = votes;
+        best = label;
+      }
+    }
+    return best;
+  }
+
+ private:
+  const FeatureScaling& scaling_;
+  int k_;
+  std::vector<double> rows_;
+  std::vector<int32_t> labels_;
+  std::vector<std::pair<double, size_t>> order_;
+};
+
+SelectorScore score(const std::string& name, const ObservationSet& heldout, const Chooser& choose,
+                    const Evaluation& e, int repeats) {
+  SelectorScore s;
+  s.name = name;
+  const auto& obs = heldout.observations;
+  std::vector<int32_t> choices(obs.size());
+  std::vector<double> pass_ns;
+  for (int pass = 0; pass < std::max(repeats, 1); ++pass) {
+    const auto t0 = std::chrono::steady_clock::now();
+    for (size_t i = 0; i < obs.size(); ++i) choices[i] = choose(obs[i]);
+    const double ns = std::chrono::duration<double, std::nano>(std::chrono::steady_clock::now() - t0)
+                          .count();
+    pass_ns.push_back(ns / static_cast<double>(obs.size()));
+  }
+  std::sort(pass_ns.begin(), pass_ns.end());
+  s.predict_ns = pass_ns[pass_ns.size() / 2];
+  double agree = 0.0;
+  for (size_t i = 0; i < obs.size(); ++i) {
+    const double d = damage_for(obs[i], choices[i]);
+    s.damages.push_back(static_cast<float>(d));
+    s.mean_damage += d;
+    agree += choices[i] == obs[i].label ? 1.0 : 0.0;
+    RegionScore& r = s.regions[static_cast<size_t>(region_slot(obs[i]))];
+    ++r.count;
+    r.mean_damage += d;
+  }
+  const double n = static_cast<double>(obs.size());
+  s.mean_damage /= n;
+  s.top1 = agree / n;
+  s.regret = s.mean_damage - e.oracle_damage;
+  s.regret_share = e.oracle_damage > 0.0 ? s.regret / e.oracle_damage : 0.0;
+  return s;
+}
+
+}  // namespace
+
+Result<Evaluation> evaluate(const Library& library, uint64_t library_checksum,
+                            const ClassifierArchive& classifier, const ObservationSet& training,
+                            const ObservationSet& heldout, const EvalOptions& options) {
+  if (classifier.library_checksum != library_checksum ||
+      training.library_checksum != library_checksum ||
+      heldout.library_checksum != library_checksum) {
+    return Error{ErrorCode::kInvalidArgument,
+                 "eval: the classifier, the training and the held-out observations must all come "
+                 "from this library (checksum mismatch)"};
+  }
+  if (training.observations.empty() || heldout.observations.empty()) {
+    return Error{ErrorCode::kInvalidArgument, "eval: empty training or held-out observations"};
+  }
+  auto svm = Classifier::build(classifier.def);
+  if (!svm.ok()) return svm.error();
+  Evaluation e;
+  e.heldout = static_cast<int>(heldout.observations.size());
+  e.training = static_cast<int>(training.observations.size());
+  for (const Observation& o : heldout.observations) {
+    e.oracle_damage += o.oracle_damage();
+    e.idle_damage += o.damage_of(Candidate::kKeepIdling);
+  }
+  e.oracle_damage /= e.heldout;
+  e.idle_damage /= e.heldout;
+
+  ClassifierScratch scratch = svm->make_scratch();
+  auto reference = SvmModel::from_def(classifier.def);
+  if (!reference.ok()) return reference.error();
+  for (const Observation& o : heldout.observations) {
+    std::vector<double> row(kFeatureCount);
+    for (size_t f = 0; f < kFeatureCount; ++f) {
+      row[f] = classifier.def.scaling.apply(f, o.features[f]);
+    }
+    e.libsvm_identical += reference->predict(row) == svm->predict(o.features, scratch) ? 1 : 0;
+  }
+  NearestNeighbours nn1(training, classifier.def.scaling, 1);
+  NearestNeighbours nn5(training, classifier.def.scaling, 5);
+  const std::vector<std::pair<std::string, Chooser>> choosers = {
+      {"oracle", [](const Observation& o) { return o.label; }},
+      {"svm", [&](const Observation& o) { return svm->predict(o.features, scratch); }},
+      {"keep_idling", [](const Observation&) { return int32_t{Candidate::kKeepIdling}; }},
+      {"random",
+       [&](const Observation& o) {
+         SplitMix64 rng = SplitMix64::for_item(options.random_seed, static_cast<uint64_t>(o.index));
+         return o.candidates[rng.next() % o.candidates.size()].candidate;
+       }},
+      {"knn_1", [&](const Observation& o) { return nn1.choose(o); }},
+      {"knn_5", [&](const Observation& o) { return nn5.choose(o); }},
+      {"region_direction_rule", region_direction_rule(library)},
+  };
+  for (const auto& [name, choose] : choosers) {
+    e.selectors.push_back(score(name, heldout, choose, e, options.timing_repeats));
+  }
+  // Per region, against keeping idling in the same region.
+  for (SelectorScore& s : e.selectors) {
+    for (RegionScore& region : s.regions) {
+      if (region.count > 0) region.mean_damage /= region.count;
+    }
+  }
+  const SelectorScore& idle = e.selectors[2];
+  for (SelectorScore& s : e.selectors) {
+    s.reduction_vs_idle = e.idle_damage > 0.0 ? 1.0 - s.mean_damage / e.idle_damage : 0.0;
+    for (size_t r = 0; r < kEvalRegionCount; ++r) {
+      const double idle_mean = idle.regions[r].mean_damage;
+      RegionScore& region = s.regions[r];
+      region.reduction_vs_idle = idle_mean > 0.0 ? 1.0 - region.mean_damage / idle_mean : 0.0;
+    }
+  }
+  e.oracle_regions = e.selectors[0].regions;
+  return e;
+}
+
+std::string evaluation_markdown(const Evaluation& e) {
+  std::string md;
+  char line[512];
+  const auto add = [&](const char* fmt, auto... args) {
+    std::snprintf(line, sizeof line, fmt, args...);
+    md += line;
+  };
+  add("# Selector evaluation\n\n");
+  add("%d held-out scenarios (a seed the training never saw), %d training observations. Damage is "
+      "eq. 1 of the paper (impact and effort); the oracle is the best masked candidate, known "
+      "because the bake simulated them all.\n\n",
+      e.heldout, e.training);
+  add("| selector | mean damage | regret | regret / oracle | top-1 | reduction vs idling | choice "
+      "time |\n|---|---|---|---|---|---|---|\n");
+  for (const SelectorScore& s : e.selectors) {
+    add("| %s | %.4f | %.4f | %.1f %% | %.1f %% | %.1f %% | %.2f us |\n", s.name.c_str(),
+        s.mean_damage, s.regret, 100.0 * s.regret_share, 100.0 * s.top1,
+        100.0 * s.reduction_vs_idle, s.predict_ns * 1e-3);
+  }
+  add("\n## Damage reduction against keeping idling, per recognised target region\n\n| selector |");
+  for (size_t r = 0; r < kEvalRegionCount; ++r) {
+    add(" %s (n = %d) |", std::string(to_string(kRegions[r])).c_str(), e.oracle_regions[r].count);
+  }
+  add("\n|---|---|---|---|---|\n");
+  for (const SelectorScore& s : e.selectors) {
+    if (s.name == "keep_idling") continue;
+    add("| %s |", s.name.c_str());
+    for (const RegionScore& r : s.regions) add(" %.1f %% |", 100.0 * r.reduction_vs_idle);
+    add("\n");
+  }
+  const SelectorScore& svm = e.selectors[1];
+  const SelectorScore& knn1 = e.selectors[4];
+  const SelectorScore& knn5 = e.selectors[5];
+  add("\n## Acceptance\n\n");
+  add("- The runtime evaluator chose what libsvm's svm_predict chooses on %d of %d held-out "
+      "queries: %s\n",
+      e.libsvm_identical, e.heldout, e.libsvm_identical == e.heldout ? "met" : "NOT met");
+  add("- SVM regret %.1f %% of the oracle's mean damage (limit 10 %%): %s\n",
+      100.0 * svm.regret_share, svm.regret_share <= 0.10 ? "met" : "NOT met");
+  add("- SVM regret %.4f below k-NN k = 1 (%.4f) and k = 5 (%.4f): %s\n", svm.regret, knn1.regret,
+      knn5.regret, svm.regret < knn1.regret && svm.regret < knn5.regret ? "met" : "NOT met");
+  return md;
+}
+
+std::string evaluation_json(const Evaluation& e) {
+  nlohmann::ordered_json j;
+  j["heldout"] = e.heldout;
+  j["training"] = e.training;
+  j["oracle_mean_damage"] = e.oracle_damage;
+  j["keep_idling_mean_damage"] = e.idle_damage;
+  j["libsvm_identical_choices"] = e.libsvm_identical;
+  for (const SelectorScore& s : e.selectors) {
+    nlohmann::ordered_json js;
+    js["name"] = s.name;
+    js["mean_damage"] = s.mean_damage;
+    js["regret"] = s.regret;
+    js["regret_share_of_oracle"] = s.regret_share;
+    js["top1_agreement"] = s.top1;
+    js["reduction_vs_keep_idling"] = s.reduction_vs_idle;
+    js["choice_time_ns"] = s.predict_ns;
+    for (size_t r = 0; r < kEvalRegionCount; ++r) {
+      js["regions"][std::string(to_string(kRegions[r]))] = {
+          {"count", s.regions[r].count},
+          {"mean_damage", s.regions[r].mean_damage},
+          {"reduction_vs_keep_idling", s.regions[r].reduction_vs_idle}};
+    }
+    j["selectors"].push_back(js);
+  }
+  return j.dump(2) + "\n";
+}
+
+}  // namespace flinch::tools

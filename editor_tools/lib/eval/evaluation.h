@@ -1,0 +1,66 @@
+// SPDX-License-Identifier: MIT
+// flinch-eval's measurements: how good the trained selector's choices are on held-out scenarios
+// (another seed than the training bake), against the oracle (the best masked candidate, known
+// because every candidate's damage is in the .fobs) and against baselines a studio could build
+// without a bake: keep idling, a random masked clip, k-nearest neighbours on the same training
+// data, and a rule that picks the clip made for the threat's region and direction.
+#pragma once
+
+#include <array>
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "editor_tools/lib/bake/observations.h"
+#include "runtime/anim/library.h"
+#include "runtime/io/classifier_archive.h"
+
+namespace flinch::tools {
+
+inline constexpr int kEvalRegionCount = 4;  ///< head, trunk, pelvis, legs
+
+struct RegionScore {
+  int count = 0;
+  double mean_damage = 0.0;
+  double reduction_vs_idle = 0.0;  ///< 1 - mean damage / keep idling's mean damage.
+};
+
+struct SelectorScore {
+  std::string name;
+  double mean_damage = 0.0;
+  double regret = 0.0;                 ///< Mean damage above the oracle's.
+  double regret_share = 0.0;           ///< regret / the oracle's mean damage.
+  double top1 = 0.0;                   ///< Share of choices equal to the oracle's.
+  double reduction_vs_idle = 0.0;      ///< 1 - mean damage / keep idling's mean damage.
+  double predict_ns = 0.0;             ///< Median time of one choice. [Units: ns]
+  std::array<RegionScore, kEvalRegionCount> regions{};
+  std::vector<float> damages;  ///< Per held-out scenario, in order (for the plot).
+};
+
+struct Evaluation {
+  int heldout = 0;
+  int training = 0;
+  double oracle_damage = 0.0;  ///< Mean over the held-out set.
+  double idle_damage = 0.0;
+  std::array<RegionScore, kEvalRegionCount> oracle_regions{};
+  /// Held-out queries on which the runtime evaluator chose what libsvm's svm_predict chooses.
+  int libsvm_identical = 0;
+  /// The oracle first, then the SVM, keep idling, random, k-NN k = 1, k-NN k = 5, the rule.
+  std::vector<SelectorScore> selectors;
+};
+
+struct EvalOptions {
+  uint64_t random_seed = 1;  ///< For the random baseline.
+  int timing_repeats = 5;    ///< Prediction time: median over this many passes.
+};
+
+/// Fails when the classifier, the training set and the held-out set were not all made from the
+/// same library, or a set is empty.
+Result<Evaluation> evaluate(const Library& library, uint64_t library_checksum,
+                            const ClassifierArchive& classifier, const ObservationSet& training,
+                            const ObservationSet& heldout, const EvalOptions& options = {});
+
+std::string evaluation_markdown(const Evaluation& e);
+std::string evaluation_json(const Evaluation& e);
+
+}  // namespace flinch::tools
