@@ -129,6 +129,51 @@ TEST_SUITE("bake") {
     CHECK(!parse_bake_config(R"({"brawn": 1.5})", "b").ok());
   }
 
+  TEST_CASE("config: the target body region and the time to impact") {
+    const SmallBake& s = small();
+    auto c = parse_bake_config(
+        R"({"target": ["head", "legs"], "time_to_impact_s": [0.3, 0.5], "miss_share": 0,
+            "aim_offset_m": [0, 0]})",
+        "b");
+    REQUIRE_MESSAGE(c.ok(), c.error().message);
+    const TargetBands bands = target_bands(s.library, s.body);
+    // Bands in body order, from the floor up, each within the body's height.
+    CHECK(bands.region[3].lo == doctest::Approx(0.0));               // legs reach the floor
+    CHECK(bands.region[0].hi > 1.6);                                  // the head is the top
+    CHECK(bands.region[0].lo > bands.region[1].lo);                  // head above trunk
+    CHECK(bands.region[2].hi > bands.region[3].lo);
+    const Clip& idle = s.library.clip(s.library.idle_index());
+    Pose pose(s.library.skeleton().joint_count());
+    std::vector<Transform> model(static_cast<size_t>(s.library.skeleton().joint_count()));
+    int on_target = 0;
+    const int throws = 200;
+    for (int k = 0; k < throws; ++k) {
+      const Scenario sc = sample_scenario(*c, k, idle.duration(), &bands);
+      CHECK(sc.impact_time >= 0.3f - 1e-4f);
+      CHECK(sc.impact_time <= 0.5f + 1e-4f);
+      idle.sample(sc.start_phase, pose);
+      local_to_model(s.library.skeleton(), pose, model);
+      const ThreatPrediction p = predict_threat(s.body, model, sc.ball, sc.duration);
+      on_target += p.will_hit && (p.region == Region::kHead || p.region == Region::kLegs) ? 1 : 0;
+    }
+    // Most, not all, land there: bands overlap where regions meet (the neck and the shoulders,
+    // the hips and the thighs), and a ball aimed at the thighs from the side meets the hanging
+    // hands first (the arms belong to the trunk). 156 of 200 when this was written.
+    MESSAGE(on_target << " of " << throws << " throws hit the head or the legs");
+    CHECK(on_target >= throws * 7 / 10);
+
+    auto both_speeds = parse_bake_config(R"({"speed_m_s": [5, 9], "time_to_impact_s": [0.3, 1]})",
+                                         "b");
+    REQUIRE(!both_speeds.ok());
+    CHECK(both_speeds.error().message.find("time_to_impact_s") != std::string::npos);
+    CHECK(!parse_bake_config(R"({"height_m": [0, 1], "target": ["head"]})", "b").ok());
+    auto unknown = parse_bake_config(R"({"target": ["tail"]})", "b");
+    REQUIRE(!unknown.ok());
+    CHECK(unknown.error().message.find("tail") != std::string::npos);
+    CHECK(!parse_bake_config(R"({"target": []})", "b").ok());
+    CHECK(!parse_bake_config(R"({"time_to_impact_s": [0, 1]})", "b").ok());
+  }
+
   TEST_CASE("the mask: keep idling plus the target region and its neighbours") {
     const Library& lib = small().library;
     for (Region target : {Region::kHead, Region::kTrunk, Region::kPelvis, Region::kLegs}) {

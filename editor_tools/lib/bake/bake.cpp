@@ -7,6 +7,7 @@
 #include <cstdio>
 #include <limits>
 #include <mutex>
+#include <optional>
 #include <set>
 #include <thread>
 
@@ -50,7 +51,9 @@ Observation observe(const WhatIfContext& c, const BakeConfig& config, int64_t in
   const auto t0 = Clock::now();
   const Library& lib = *c.library;
   const Clip& idle = lib.clip(lib.idle_index());
-  const Scenario s = sample_scenario(config, index, idle.duration());
+  std::optional<TargetBands> bands;
+  if (!config.target.empty()) bands = target_bands(lib, *c.body);
+  const Scenario s = sample_scenario(config, index, idle.duration(), bands ? &*bands : nullptr);
   Pose pose(lib.skeleton().joint_count());
   idle.sample(s.start_phase, pose);
   std::vector<Transform> model(static_cast<size_t>(lib.skeleton().joint_count()));

@@ -9,6 +9,7 @@
 #include "editor_tools/lib/common/file_io.h"
 #include "runtime/core/random.h"
 #include "runtime/physics/ball_flight.h"
+#include "runtime/selection/features.h"
 
 namespace flinch::tools {
 namespace {
@@ -48,7 +49,7 @@ Result<BakeConfig> parse_bake_config(const std::string& text, const std::string&
   static const char* kKeys[] = {"seed",        "count",        "azimuth_deg", "distance_m",
                                 "height_m",    "speed_m_s",    "mass_kg",     "radius_m",
                                 "restitution", "aim_offset_m", "miss_share",  "note",
-                                "brawn",       "vulnerability"};
+                                "brawn",       "vulnerability", "target",     "time_to_impact_s"};
   for (const auto& [key, value] : j.items()) {
     bool known = false;
     for (const char* k : kKeys) known = known || key == k;
@@ -76,6 +77,32 @@ Result<BakeConfig> parse_bake_config(const std::string& text, const std::string&
                                     std::tuple{"restitution", 0.0, 1.0, &c.restitution},
                                     std::tuple{"aim_offset_m", 0.0, 2.0, &c.aim_offset_m}}) {
     if (Status s = read_range(j, key, min, max, *out, where); !s.ok()) return s.error();
+  }
+  if (j.contains("time_to_impact_s")) {
+    if (j.contains("speed_m_s")) {
+      return config_error(where, "give speed_m_s or time_to_impact_s, not both");
+    }
+    if (Status s = read_range(j, "time_to_impact_s", 0.05, 5.0, c.time_to_impact_s, where);
+        !s.ok()) {
+      return s.error();
+    }
+    c.use_time_to_impact = true;
+  }
+  if (j.contains("target")) {
+    if (j.contains("height_m")) return config_error(where, "give height_m or target, not both");
+    const auto& t = j["target"];
+    if (!t.is_array() || t.empty()) {
+      return config_error(where, "target must be a non-empty list of head, trunk, pelvis, legs");
+    }
+    for (const auto& name : t) {
+      const auto region = name.is_string() ? region_from_string(name.get<std::string>())
+                                           : std::optional<Region>{};
+      if (!region || *region == Region::kNone) {
+        return config_error(where, "target: '" + name.dump() +
+                                       "' is not one of head, trunk, pelvis, legs");
+      }
+      c.target.push_back(*region);
+    }
   }
   if (j.contains("miss_share")) {
     if (!j["miss_share"].is_number() || j["miss_share"].get<double>() < 0.0 ||
@@ -120,12 +147,45 @@ Result<BakeConfig> load_bake_config(const std::filesystem::path& file) {
   return parse_bake_config(text, file.string());
 }
 
-Scenario sample_scenario(const BakeConfig& c, int64_t index, float idle_duration) {
+TargetBands target_bands(const Library& library, const BodyModel& body) {
+  const Skeleton& skeleton = library.skeleton();
+  Pose pose(skeleton.joint_count());
+  library.clip(library.idle_index()).sample(0.0f, pose);
+  std::vector<Transform> joints(static_cast<size_t>(skeleton.joint_count()));
+  local_to_model(skeleton, pose, joints);
+  std::array<Transform, kSegmentCount> segments;
+  segment_transforms(body, joints, segments);
+  TargetBands bands;
+  for (Range& r : bands.region) r = {1e9, -1e9};
+  for (size_t i = 0; i < kSegmentCount; ++i) {
+    const Segment segment = static_cast<Segment>(i);
+    const Capsule& capsule = body.segment(segment).capsule;
+    Range& r = bands.region[static_cast<size_t>(region_of(segment)) - 1];
+    for (float end : {-capsule.half_length, capsule.half_length}) {
+      const double y = segments[i].apply(Vec3(0.0f, end, 0.0f)).y();
+      r.lo = std::min(r.lo, y - capsule.radius);
+      r.hi = std::max(r.hi, y + capsule.radius);
+    }
+  }
+  for (Range& r : bands.region) r.lo = std::max(r.lo, 0.0);
+  return bands;
+}
+
+Scenario sample_scenario(const BakeConfig& c, int64_t index, float idle_duration,
+                         const TargetBands* bands) {
   SplitMix64 rng = SplitMix64::for_item(c.seed, static_cast<uint64_t>(index));
   const double azimuth = draw(rng, c.azimuth_deg) * std::numbers::pi / 180.0;
   const double distance = draw(rng, c.distance_m);
-  const double height = draw(rng, c.height_m);
-  const double speed = draw(rng, c.speed_m_s);
+  double height = 0.0;
+  if (c.target.empty() || bands == nullptr) {
+    height = draw(rng, c.height_m);
+  } else {
+    const Region region = c.target[rng.next() % c.target.size()];
+    height = draw(rng, bands->region[static_cast<size_t>(region) - 1]);
+  }
+  // One draw either way, so that a config without the key samples what it always did.
+  const double speed = c.use_time_to_impact ? distance / draw(rng, c.time_to_impact_s)
+                                            : draw(rng, c.speed_m_s);
   const bool wide = rng.uniform(0.0, 1.0) < c.miss_share;
   const double offset = wide ? rng.uniform(0.4, 1.2) * (rng.uniform(0.0, 1.0) < 0.5 ? -1 : 1)
                              : draw(rng, c.aim_offset_m) * (rng.uniform(0.0, 1.0) < 0.5 ? -1 : 1);

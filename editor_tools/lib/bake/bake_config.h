@@ -9,7 +9,10 @@
 //     "restitution": [0.4, 0.7], "aim_offset_m": [0, 0.4], "miss_share": 0.15,
 //     "brawn": 0.1, "vulnerability": { "threat_type": "ball", "head": 1.0 } }
 //
-// Each range is [lo, hi] (lo <= hi); unknown keys and out-of-range values are errors.
+// Each range is [lo, hi] (lo <= hi); unknown keys and out-of-range values are errors. Instead of
+// "height_m", "target": ["head", "legs", ...] aims at body regions (a region per throw, the aim
+// height within its band on the idling character); instead of "speed_m_s",
+// "time_to_impact_s": [lo, hi] sets the flight time (the speed follows from the distance).
 #pragma once
 
 #include <array>
@@ -19,6 +22,7 @@
 #include <vector>
 
 #include "runtime/anim/library.h"
+#include "runtime/body/body_model.h"
 #include "runtime/core/result.h"
 #include "runtime/physics/what_if.h"
 
@@ -44,14 +48,26 @@ struct BakeConfig {
   /// body-model names; the ones not named keep DESIGN.md's defaults.
   VulnerabilityTable vulnerability = VulnerabilityTable::default_ball();
   double brawn = 0.1;  ///< "brawn": h of the damage metric, [0, 1].
+  std::vector<Region> target;  ///< "target": aim at these regions; empty: at height_m.
+  bool use_time_to_impact = false;     ///< "time_to_impact_s" given: draw it instead of the speed.
+  Range time_to_impact_s{0.2, 1.0};
 };
+
+/// The height band [lo, hi] of each region (head, trunk, pelvis, legs) on the idling character:
+/// the lowest and highest point of its segments' capsules at the idle's first frame.
+struct TargetBands {
+  std::array<Range, 4> region;
+};
+TargetBands target_bands(const Library& library, const BodyModel& body);
 
 Result<BakeConfig> parse_bake_config(const std::string& json_text, const std::string& where);
 Result<BakeConfig> load_bake_config(const std::filesystem::path& file);
 
 /// Scenario k of the config: a throw at the idling character (idle phase drawn too), aimed with
-/// gravity at a point of the requested height.
-Scenario sample_scenario(const BakeConfig& config, int64_t index, float idle_duration);
+/// gravity at a point of the requested height. A config with a "target" needs `bands`; without
+/// them it aims at height_m.
+Scenario sample_scenario(const BakeConfig& config, int64_t index, float idle_duration,
+                         const TargetBands* bands = nullptr);
 
 /// The paper's mask: keep idling, and every clip whose region is the target region or a
 /// neighbouring one (head-trunk, trunk-pelvis, pelvis-legs). Clip indices, kKeepIdling first.
