@@ -21,7 +21,8 @@ constexpr float kBodyReach = 1.4f;
 // may turn it; 30 cm is several times what the tests measure (test "pelvis_travel bounds ...").
 constexpr float kPelvisTravelSlack = 0.3f;
 
-// After contact, how often (in physics steps) the fast path asks whether it can stop.
+// While the physics runs, how often (in steps) the fast path asks whether it can stop. Every step:
+// a check returns at once while the ball is within reach, and skips the frames while it is far.
 constexpr int kStopCheckEvery = 1;
 
 // Adds the time since the last lap to one stage's total.
@@ -238,8 +239,8 @@ Result<WhatIfResult> simulate(const WhatIfContext& c, const Scenario& s, const C
     ++r.physics_steps;
     if (!options.fast_path || k < next_check) continue;
     // Fast path: stop once the ball, flying free from where it is now, cannot reach the motion
-    // any more (it bounced off, or passed by). Checked every few steps: each check sweeps the
-    // rest of the flight, whose frames the physics would need anyway.
+    // any more (it bounced off, or passed by). Each check sweeps the rest of the flight; the
+    // frames it synthesises are the ones the physics would need next anyway.
     next_check = k + kStopCheckEvery;
     clock.lap(r.times.physics_s);
     const BallFlight now{world.threat_position(0), world.threat_velocity(0), s.ball.radius,

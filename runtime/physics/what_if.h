@@ -37,8 +37,9 @@ struct WhatIfContext {
   /// Bounds how far the pelvis of any what-if motion gets from where it starts: the library's
   /// largest pelvis excursion within a clip, plus slack for the alignment, the balance offset and
   /// the blend (filled by make_what_if_context). The sweep skips synthesising a frame while the
-  /// ball is farther than this plus the body's reach from the start. [Units: m]
-  float pelvis_travel = 0.0f;
+  /// ball is farther than this plus the body's reach from the start. [Units: m] [Default: 2, safe
+  /// for any library; make_what_if_context measures a tighter one]
+  float pelvis_travel = 2.0f;
 
   SynthesisRig rig() const { return {&library->skeleton(), body}; }
 };
