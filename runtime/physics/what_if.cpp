@@ -122,7 +122,6 @@ SweepHit sweep(const WhatIfContext& c, MotionStream& motion, BallFlight flight, 
       return hit;
     }
   }
-  hit.first_bounce = -1;
   return hit;
 }
 
