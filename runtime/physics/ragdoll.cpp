@@ -326,6 +326,42 @@ void Ragdoll::servo_joint(size_t c, float scale) {
   }
 }
 
+void Ragdoll::apply_impulse(Segment s, const Vec3& point, const Vec3& impulse) {
+  btRigidBody& body = *bodies_[static_cast<size_t>(index_of(s))];
+  body.activate(true);
+  body.applyImpulse(bt(impulse), bt(Vec3(point - from_bt(body.getCenterOfMassPosition()))));
+  soften(def_.impact_gain_scale);
+}
+
+void Ragdoll::read_pose(const Skeleton& skeleton, std::span<const Transform> target_joint_model,
+                        Pose& out) const {
+  const int n = skeleton.joint_count();
+  // Which body carries each joint (-1: none), from the body model.
+  std::array<int, kRoleCount> carrier;
+  carrier.fill(-1);
+  for (Segment s : all_segments()) {
+    carrier[static_cast<size_t>(index_of(body_model_.segment(s).joint))] = index_of(s);
+  }
+  std::array<Transform, kRoleCount> model;
+  for (int j = 0; j < n; ++j) {
+    const size_t jj = static_cast<size_t>(j);
+    if (carrier[jj] >= 0) {
+      const Segment s = segment_at(carrier[jj]);
+      model[jj] = body_transform(s) * body_frame(body_model_.segment(s)).inverse();
+    } else {
+      const size_t p = static_cast<size_t>(skeleton.parent(j));
+      model[jj] = model[p] * (target_joint_model[p].inverse() * target_joint_model[jj]);
+    }
+  }
+  out.root_translation = model[0].translation;
+  out.rotations[0] = model[0].rotation;
+  for (int j = 1; j < n; ++j) {
+    const size_t jj = static_cast<size_t>(j);
+    const size_t p = static_cast<size_t>(skeleton.parent(j));
+    out.rotations[jj] = (model[p].rotation.conjugate() * model[jj].rotation).normalized();
+  }
+}
+
 Transform Ragdoll::body_transform(Segment s) const {
   return from_bt(bodies_[static_cast<size_t>(index_of(s))]->getWorldTransform());
 }

@@ -20,6 +20,7 @@
 #include <span>
 #include <vector>
 
+#include "runtime/anim/pose.h"
 #include "runtime/anim/skeleton.h"
 #include "runtime/body/body_model.h"
 #include "runtime/core/result.h"
@@ -80,6 +81,17 @@ class Ragdoll {
   /// is watched by track(): a new threat contact triggers this with impact_gain_scale.
   void soften(float scale);
   float gain_scale() const { return gain_scale_; }
+
+  /// An impulse from outside Flinch (the host's own physics) at `point` (world) on segment `s`,
+  /// applied now; the gains soften as on a threat contact. [Units: N·s, m]
+  void apply_impulse(Segment s, const Vec3& point, const Vec3& impulse);
+
+  /// The ragdoll's pose as canonical joint rotations: each segment's joint follows its body, and
+  /// the joints no body carries (spine, neck, clavicles, toes) keep their pose relative to their
+  /// parent from `target_joint_model` (the pose last tracked, model transforms). `out` holds the
+  /// skeleton's joints. Allocates nothing.
+  void read_pose(const Skeleton& skeleton, std::span<const Transform> target_joint_model,
+                 Pose& out) const;
 
   /// Current world transform of a segment's body frame (COM, principal axes).
   Transform body_transform(Segment s) const;

@@ -25,6 +25,7 @@
 #include "runtime/body/body_model.h"
 #include "runtime/core/result.h"
 #include "runtime/physics/what_if.h"
+#include "runtime/selection/candidates.h"
 
 namespace flinch::tools {
 
@@ -69,8 +70,6 @@ Result<BakeConfig> load_bake_config(const std::filesystem::path& file);
 Scenario sample_scenario(const BakeConfig& config, int64_t index, float idle_duration,
                          const TargetBands* bands = nullptr);
 
-/// The paper's mask: keep idling, and every clip whose region is the target region or a
-/// neighbouring one (head-trunk, trunk-pelvis, pelvis-legs). Clip indices, kKeepIdling first.
-std::vector<int> masked_candidates(const Library& library, Region target);
+// The paper's mask, masked_candidates(), is in runtime/selection/candidates.h: the game uses it too.
 
 }  // namespace flinch::tools

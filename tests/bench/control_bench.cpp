@@ -1,0 +1,165 @@
+// SPDX-License-Identifier: MIT
+// Frame cost of the anticipation scene (issue 7): one 60 Hz Scene::step for 1, 100 and 1,000
+// characters, all idle, all anticipating, all responding, and 1,000 idle + 50 anticipating, on
+// the committed default library and classifier. Targets per character and 60 Hz frame: idle
+// <= 2 us, anticipating <= 30 us, responding <= 300 us; the mixed scene within 2 ms. The counter
+// us_per_character is the frame time divided by the characters in the measured state.
+//
+// Anticipating and responding are states that last a fraction of a second, so each benchmark
+// prepares a scene in that state (timing paused), measures frames while every character is still
+// in it, and prepares a new one when the window closes. The choice itself (recognition, the
+// classifier and the transition plan, once per threat) is measured on its own: BM_Choice.
+#include <benchmark/benchmark.h>
+#include <malloc.h>
+
+#include <memory>
+#include <vector>
+
+#include "runtime/control/controller.h"
+#include "tests/support/default_character.h"
+
+namespace flinch {
+namespace {
+
+constexpr float kFrame = 1.0f / 60.0f;
+constexpr float kSpacing = 3.0f;  // characters stand in a line along +X, balls come from +Z
+
+const testing::DefaultCharacter& assets() {
+  static const std::unique_ptr<testing::DefaultCharacter> c = testing::load_default_character();
+  return *c;
+}
+
+Vec3 spot(int i) { return Vec3(kSpacing * static_cast<float>(i), 0.0f, 0.0f); }
+
+struct Prepared {
+  std::unique_ptr<Scene> scene;
+  std::vector<uint32_t> ids;
+};
+
+enum class Mode { kIdle, kAnticipating, kResponding };
+
+// A scene of `n` characters in `mode` (and `idle_extra` idle ones beside them).
+Prepared prepare(int n, Mode mode, int idle_extra = 0) {
+  Prepared p;
+  p.scene = std::make_unique<Scene>();
+  ControllerDef def;
+  def.anticipate = mode != Mode::kResponding;
+  for (int i = 0; i < n + idle_extra; ++i) {
+    Transform at = Transform::identity();
+    at.translation = spot(i);
+    const float phase = 0.37f * static_cast<float>(i);
+    p.ids.push_back(*p.scene->add_character(assets().assets(), def, at, phase));
+  }
+  if (mode == Mode::kIdle) return p;
+  // Anticipating: a head-high ball from 7 m with a long flight (a long anticipation). Responding:
+  // a chest-high ball from 3 m that arrives at once.
+  for (int i = 0; i < n; ++i) {
+    const ThreatDef ball = mode == Mode::kAnticipating
+                               ? testing::throw_at(spot(i), 0.0f, 7.0f, 1.62f, 1.1f)
+                               : testing::throw_at(spot(i), 0.0f, 3.0f, 1.3f, 0.3f);
+    (void)p.scene->spawn_threat(ball);
+  }
+  const ControllerState wanted =
+      mode == Mode::kAnticipating ? ControllerState::kAnticipate : ControllerState::kRespond;
+  for (int frame = 0; frame < 120; ++frame) {
+    (void)p.scene->step(kFrame);
+    bool all = true;
+    for (int i = 0; i < n; ++i) all = all && *p.scene->character_state(p.ids[i]) == wanted;
+    if (all) break;
+  }
+  (void)p.scene->take_events();
+  return p;
+}
+
+bool all_in(const Prepared& p, int n, ControllerState s) {
+  for (int i = 0; i < n; ++i) {
+    if (*p.scene->character_state(p.ids[static_cast<size_t>(i)]) != s) return false;
+  }
+  return true;
+}
+
+void run_frames(benchmark::State& state, Mode mode, int idle_extra = 0) {
+  const int n = static_cast<int>(state.range(0));
+  const ControllerState wanted = mode == Mode::kIdle           ? ControllerState::kIdle
+                                 : mode == Mode::kAnticipating ? ControllerState::kAnticipate
+                                                               : ControllerState::kRespond;
+  Prepared p = prepare(n, mode, idle_extra);
+  int64_t frames = 0;
+  for (auto _ : state) {
+    if (!all_in(p, n, wanted)) {
+      state.PauseTiming();
+      p = prepare(n, mode, idle_extra);
+      if (!all_in(p, n, wanted)) {
+        state.SkipWithError("could not prepare every character in the wanted state");
+        break;
+      }
+      state.ResumeTiming();
+    }
+    (void)p.scene->step(kFrame);
+    (void)p.scene->take_events();
+    ++frames;
+  }
+  state.counters["characters"] = static_cast<double>(n);
+  state.counters["us_per_character"] = benchmark::Counter(
+      static_cast<double>(frames) * n * 1e-6, benchmark::Counter::kIsRate |
+                                                  benchmark::Counter::kInvert);
+}
+
+void BM_FrameIdle(benchmark::State& state) { run_frames(state, Mode::kIdle); }
+void BM_FrameAnticipating(benchmark::State& state) { run_frames(state, Mode::kAnticipating); }
+void BM_FrameResponding(benchmark::State& state) { run_frames(state, Mode::kResponding); }
+// 50 anticipating characters beside 1,000 idle ones: the target is 2 ms per frame.
+void BM_FrameMixed1000Idle50Anticipating(benchmark::State& state) {
+  run_frames(state, Mode::kAnticipating, 1000);
+}
+
+BENCHMARK(BM_FrameIdle)->Arg(1)->Arg(100)->Arg(1000)->Unit(benchmark::kMicrosecond);
+BENCHMARK(BM_FrameAnticipating)->Arg(1)->Arg(100)->Arg(1000)->Unit(benchmark::kMicrosecond);
+BENCHMARK(BM_FrameResponding)->Arg(1)->Arg(100)->Arg(1000)->Unit(benchmark::kMicrosecond);
+BENCHMARK(BM_FrameMixed1000Idle50Anticipating)->Arg(50)->Unit(benchmark::kMicrosecond);
+
+// One choice: the frame on which a character recognises a threat after its reaction delay and
+// picks and plans its anticipation (the sweep, the classifier, the transition's balance solve).
+void BM_Choice(benchmark::State& state) {
+  ControllerDef def;
+  def.reaction_delay_s = 0.0f;
+  for (auto _ : state) {
+    state.PauseTiming();
+    Scene scene;
+    const uint32_t id = *scene.add_character(assets().assets(), def, Transform::identity(), 0.2f);
+    (void)scene.step(kFrame);
+    (void)scene.spawn_threat(testing::throw_at(Vec3::Zero(), 0.0f, 7.0f, 1.62f, 1.1f));
+    state.ResumeTiming();
+    (void)scene.step(kFrame);  // recognises, chooses and plans in this frame
+    state.PauseTiming();
+    if (*scene.character_state(id) != ControllerState::kAnticipate) {
+      state.SkipWithError("the character did not anticipate");
+    }
+    state.ResumeTiming();
+  }
+}
+BENCHMARK(BM_Choice)->Unit(benchmark::kMicrosecond);
+
+// Heap bytes per character, measured by the allocator (mallinfo2): idle, and responding (its own
+// Bullet world and ragdoll).
+void BM_MemoryPerCharacter(benchmark::State& state) {
+  constexpr int kCount = 100;
+  double idle_bytes = 0.0, responding_bytes = 0.0;
+  for (auto _ : state) {
+    const size_t before = mallinfo2().uordblks;
+    Prepared idle = prepare(kCount, Mode::kIdle);
+    const size_t with_idle = mallinfo2().uordblks;
+    idle_bytes = static_cast<double>(with_idle - before) / kCount;
+    idle = Prepared{};
+    const size_t before_responding = mallinfo2().uordblks;
+    Prepared responding = prepare(kCount, Mode::kResponding);
+    const size_t with_responding = mallinfo2().uordblks;
+    responding_bytes = static_cast<double>(with_responding - before_responding) / kCount;
+  }
+  state.counters["idle_bytes_per_character"] = idle_bytes;
+  state.counters["responding_bytes_per_character"] = responding_bytes;
+}
+BENCHMARK(BM_MemoryPerCharacter)->Iterations(1)->Unit(benchmark::kMillisecond);
+
+}  // namespace
+}  // namespace flinch

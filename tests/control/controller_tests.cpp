@@ -1,0 +1,224 @@
+// SPDX-License-Identifier: MIT
+// The anticipation controller in a scene, on the committed default library and classifier: what a
+// game sees, without the C ABI around it (tests/capi drives the same through libflinch.so).
+#include <doctest/doctest.h>
+
+#include <cmath>
+#include <string>
+#include <vector>
+
+#include "runtime/control/controller.h"
+#include "tests/support/default_character.h"
+
+namespace flinch {
+namespace {
+
+using testing::DefaultCharacter;
+using testing::throw_at;
+
+const DefaultCharacter& character_assets() {
+  static const std::unique_ptr<DefaultCharacter> c = testing::load_default_character();
+  return *c;
+}
+
+struct Run {
+  std::vector<SceneEvent> events;
+  std::vector<ControllerState> states;  // one per frame
+  float contact_damage = 0.0f;
+  int contacts = 0;
+  int anticipations = 0;
+  int recovered = 0;
+  std::string first_clip;
+  float max_pelvis_drop = 0.0f;
+  bool finite = true;
+};
+
+// One character at the origin facing +Z; the balls are thrown at the given frames.
+Run run_scene(const std::vector<std::pair<int, ThreatDef>>& throws, float seconds,
+              const ControllerDef& def = {}, float idle_phase = 0.3f) {
+  const DefaultCharacter& a = character_assets();
+  Scene scene;
+  auto id = scene.add_character(a.assets(), def, Transform::identity(), idle_phase);
+  REQUIRE_MESSAGE(id.ok(), id.error().message);
+  Run run;
+  const int frames = static_cast<int>(std::lround(seconds * 60.0f));
+  const float rest_pelvis = (*scene.character_pose(*id))->root_translation.y();
+  for (int f = 0; f < frames; ++f) {
+    for (const auto& [frame, ball] : throws) {
+      if (frame == f) REQUIRE(scene.spawn_threat(ball).ok());
+    }
+    REQUIRE(scene.step(1.0f / 60.0f).ok());
+    for (const SceneEvent& e : scene.take_events()) {
+      run.events.push_back(e);
+      if (e.type == SceneEvent::Type::kContact) {
+        ++run.contacts;
+        run.contact_damage += e.damage;
+      } else if (e.type == SceneEvent::Type::kAnticipationStarted) {
+        if (run.anticipations++ == 0) run.first_clip = std::string(a.library.clip(e.clip).name());
+      } else if (e.type == SceneEvent::Type::kRecovered) {
+        ++run.recovered;
+      }
+    }
+    run.states.push_back(*scene.character_state(*id));
+    const Pose& pose = **scene.character_pose(*id);
+    for (const Quat& q : pose.rotations) run.finite = run.finite && q.coeffs().allFinite();
+    run.finite = run.finite && pose.root_translation.allFinite();
+    run.max_pelvis_drop = std::max(run.max_pelvis_drop, rest_pelvis - pose.root_translation.y());
+  }
+  return run;
+}
+
+ControllerDef reacting_only() {
+  ControllerDef d;
+  d.anticipate = false;
+  return d;
+}
+
+TEST_CASE("controller: a ball at the head from the front makes a head clip play, and hurts less") {
+  // 3 m away, 0.5 s of flight, at the middle of the head.
+  const ThreatDef ball = throw_at(Vec3::Zero(), 0.0f, 3.0f, 1.62f, 0.5f);
+  const Run anticipating = run_scene({{10, ball}}, 4.0f);
+  const Run idling = run_scene({{10, ball}}, 4.0f, reacting_only());
+  INFO("clip: " << anticipating.first_clip << ", damage " << anticipating.contact_damage
+                << " against idling's " << idling.contact_damage);
+  REQUIRE(anticipating.anticipations == 1);
+  const Library& lib = character_assets().library;
+  CHECK(lib.clip(lib.find(anticipating.first_clip)).tags().region == Region::kHead);
+  REQUIRE(idling.contacts == 1);  // keeping idling, the ball hits the head
+  CHECK(anticipating.contact_damage < 0.5f * idling.contact_damage);
+  CHECK(anticipating.recovered == 1);
+  CHECK(anticipating.states.back() == ControllerState::kIdle);
+  CHECK(anticipating.finite);
+}
+
+TEST_CASE("controller: head-high throws from the front, near and far, slow and fast") {
+  // The classifier often prefers a sideways trunk lean, which takes the head out of the ball's
+  // path entirely; what must hold over the grid is that anticipating hurts less than idling.
+  int better = 0, total = 0;
+  float damage = 0.0f, idle_damage = 0.0f;
+  for (float distance : {3.0f, 5.0f, 7.0f}) {
+    for (float flight : {0.35f, 0.5f, 0.7f, 0.9f}) {
+      for (float height : {1.55f, 1.62f, 1.7f}) {
+        const ThreatDef ball = throw_at(Vec3::Zero(), 0.0f, distance, height, flight);
+        const Run a = run_scene({{10, ball}}, 3.0f);
+        const Run i = run_scene({{10, ball}}, 3.0f, reacting_only());
+        better += a.contact_damage < i.contact_damage ? 1 : 0;
+        ++total;
+        damage += a.contact_damage;
+        idle_damage += i.contact_damage;
+        CHECK(a.finite);
+      }
+    }
+  }
+  const float n = static_cast<float>(total);
+  INFO(better << " of " << total << " throws hurt less; mean damage " << damage / n
+              << " against idling's " << idle_damage / n);
+  CHECK(better >= total * 3 / 4);
+  CHECK(damage < 0.5f * idle_damage);
+}
+
+TEST_CASE("controller: a ball that will miss triggers nothing") {
+  // Passing 1.2 m to the character's side at chest height.
+  const ThreatDef ball = throw_at(Vec3::Zero(), 30.0f, 5.0f, 1.3f, 0.6f, 1.2f);
+  const Run run = run_scene({{10, ball}}, 3.0f);
+  CHECK(run.anticipations == 0);
+  CHECK(run.contacts == 0);
+  for (ControllerState s : run.states) CHECK(s == ControllerState::kIdle);
+}
+
+TEST_CASE("controller: two balls in quick succession are both handled") {
+  const ThreatDef first = throw_at(Vec3::Zero(), 0.0f, 5.0f, 1.62f, 0.6f);
+  const ThreatDef second = throw_at(Vec3::Zero(), 90.0f, 4.0f, 1.2f, 0.5f);
+  const Run run = run_scene({{10, first}, {25, second}}, 5.0f);
+  INFO("anticipations " << run.anticipations << ", contacts " << run.contacts);
+  CHECK(run.anticipations >= 1);
+  CHECK(run.recovered >= 1);
+  CHECK(run.states.back() == ControllerState::kIdle);
+  CHECK(run.finite);
+}
+
+TEST_CASE("controller: a hit reported by the host plays a physical response, then recovers") {
+  const DefaultCharacter& a = character_assets();
+  Scene scene;
+  auto id = scene.add_character(a.assets(), {}, Transform::identity(), 0.0f);
+  REQUIRE(id.ok());
+  for (int f = 0; f < 30; ++f) REQUIRE(scene.step(1.0f / 60.0f).ok());
+  const Vec3 chest = (*scene.character_pose(*id))->root_translation + Vec3(0.0f, 0.45f, 0.1f);
+  REQUIRE(scene.report_hit(*id, Role::kChest, chest, Vec3(0.0f, 0.0f, -25.0f)).ok());
+  REQUIRE(scene.step(1.0f / 60.0f).ok());
+  CHECK(*scene.character_state(*id) == ControllerState::kRespond);
+  bool contact = false, recovered = false, host_hit = false;
+  for (int f = 0; f < 240; ++f) {
+    for (const SceneEvent& e : scene.take_events()) {
+      host_hit |= e.type == SceneEvent::Type::kHostHit;
+      if (e.type == SceneEvent::Type::kContact) {
+        contact = true;
+        CHECK(e.segment == index_of(Segment::kChest));
+        CHECK(e.impulse.norm() == doctest::Approx(25.0f).epsilon(0.01));
+        CHECK(e.damage > 0.0f);
+      }
+      recovered |= e.type == SceneEvent::Type::kRecovered;
+    }
+    REQUIRE(scene.step(1.0f / 60.0f).ok());
+  }
+  CHECK(host_hit);
+  CHECK(contact);
+  CHECK(recovered);
+  CHECK(*scene.character_state(*id) == ControllerState::kIdle);
+  // A joint the body model does not carry goes to its nearest carried ancestor.
+  CHECK(scene.report_hit(*id, Role::kToeL, chest, Vec3(1.0f, 0.0f, 0.0f)).ok());
+  CHECK_FALSE(scene.report_hit(*id, Role::kChest, chest, Vec3(NAN, 0.0f, 0.0f)).ok());
+}
+
+TEST_CASE("controller: the same throws give the same events") {
+  const ThreatDef a = throw_at(Vec3::Zero(), 200.0f, 4.0f, 1.0f, 0.5f);
+  const ThreatDef b = throw_at(Vec3::Zero(), 320.0f, 5.0f, 0.4f, 0.7f);
+  ControllerDef def;
+  def.selection_noise = 0.3f;
+  def.failure_rate = 0.2f;
+  const Run one = run_scene({{5, a}, {70, b}}, 4.0f, def);
+  const Run two = run_scene({{5, a}, {70, b}}, 4.0f, def);
+  REQUIRE(one.events.size() == two.events.size());
+  for (size_t i = 0; i < one.events.size(); ++i) {
+    CHECK(one.events[i].type == two.events[i].type);
+    CHECK(one.events[i].time == two.events[i].time);
+    CHECK(one.events[i].clip == two.events[i].clip);
+    CHECK(one.events[i].damage == two.events[i].damage);
+  }
+}
+
+TEST_CASE("scene: stale ids, bad steps and bad threats are refused, naming them") {
+  const DefaultCharacter& a = character_assets();
+  Scene scene;
+  auto id = scene.add_character(a.assets(), {}, Transform::identity());
+  REQUIRE(id.ok());
+  ThreatDef nan_ball;
+  nan_ball.velocity = Vec3(NAN, 0.0f, 0.0f);
+  CHECK_FALSE(scene.spawn_threat(nan_ball).ok());
+  auto ball = scene.spawn_threat(throw_at(Vec3::Zero(), 0.0f, 20.0f, 1.0f, 2.0f));
+  REQUIRE(ball.ok());
+  REQUIRE(scene.remove_threat(*ball).ok());
+  const Status stale = scene.remove_threat(*ball);
+  REQUIRE_FALSE(stale.ok());
+  CHECK(stale.error().message.find("no threat") != std::string::npos);
+  // The slot is reused with a new generation: the old id still does not reach it.
+  auto again = scene.spawn_threat(throw_at(Vec3::Zero(), 0.0f, 20.0f, 1.0f, 2.0f));
+  REQUIRE(again.ok());
+  CHECK(*again != *ball);
+  CHECK_FALSE(scene.threat_state(*ball).ok());
+  CHECK(scene.threat_state(*again).ok());
+  CHECK_FALSE(scene.step(NAN).ok());
+  CHECK_FALSE(scene.step(-1.0f).ok());
+  CHECK_FALSE(scene.step(1.0f).ok());
+  REQUIRE(scene.remove_character(*id).ok());
+  CHECK_FALSE(scene.remove_character(*id).ok());
+  CHECK_FALSE(scene.character_pose(*id).ok());
+  ControllerDef bad;
+  bad.reaction_delay_s = NAN;
+  auto refused = scene.add_character(a.assets(), bad, Transform::identity());
+  REQUIRE_FALSE(refused.ok());
+  CHECK(refused.error().message.find("reaction_delay_s") != std::string::npos);
+}
+
+}  // namespace
+}  // namespace flinch

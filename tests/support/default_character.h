@@ -1,0 +1,62 @@
+// SPDX-License-Identifier: MIT
+// What a character needs, from the committed assets: the default library, its body model and
+// what-if context, and the default classifier (assets/default.fcls). For tests and benchmarks of
+// the controller. Aborts with the reader's message when an asset is missing or unreadable.
+#pragma once
+
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <memory>
+
+#include "runtime/control/scene.h"
+#include "runtime/io/classifier_archive.h"
+#include "tests/support/default_library.h"
+
+namespace flinch::testing {
+
+struct DefaultCharacter {
+  Library library;
+  BodyModel body;
+  WhatIfContext what_if;
+  Classifier classifier;
+
+  CharacterAssets assets() const { return {&library, &body, &classifier, &what_if}; }
+};
+
+inline std::unique_ptr<DefaultCharacter> load_default_character() {
+  Library library = load_default_library();
+  auto body = BodyModel::build(library.skeleton());
+  auto archive = load_classifier(read_source_file("assets/default.fcls"));
+  if (!body.ok() || !archive.ok()) {
+    std::fprintf(stderr, "default character: %s\n",
+                 (!body.ok() ? body.error() : archive.error()).message.c_str());
+    std::abort();
+  }
+  auto classifier = Classifier::build(std::move(archive->def));
+  if (!classifier.ok()) std::abort();
+  auto* c = new DefaultCharacter{std::move(library), std::move(body).value(), WhatIfContext{},
+                                 std::move(classifier).value()};
+  auto what_if = make_what_if_context(c->library, c->body);
+  if (!what_if.ok()) std::abort();
+  c->what_if = std::move(what_if).value();
+  return std::unique_ptr<DefaultCharacter>(c);
+}
+
+/// A ball thrown from `distance` metres away at azimuth `azimuth_deg` (0 = in front, +Z; 90 = the
+/// character's left, +X) from 1.5 m high, aimed with gravity to pass `height` metres above the
+/// ground at the character's position + `side_offset` (sideways), arriving after `flight` s.
+inline ThreatDef throw_at(const Vec3& character, float azimuth_deg, float distance, float height,
+                          float flight, float side_offset = 0.0f) {
+  const float a = azimuth_deg * 3.14159265f / 180.0f;
+  const Vec3 dir(std::sin(a), 0.0f, std::cos(a));
+  const Vec3 side(dir.z(), 0.0f, -dir.x());
+  const Vec3 target = character + Vec3(0.0f, height, 0.0f) + side_offset * side;
+  const Vec3 from = character + Vec3(0.0f, 1.5f, 0.0f) + distance * dir;
+  ThreatDef ball;
+  ball.position = from;
+  ball.velocity = (target - from) / flight + Vec3(0.0f, 0.5f * 9.81f * flight, 0.0f);
+  return ball;
+}
+
+}  // namespace flinch::testing
