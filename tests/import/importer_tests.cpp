@@ -22,6 +22,7 @@
 #include "runtime/anim/humanoid.h"
 #include "runtime/anim/pose.h"
 #include "runtime/anim/skeleton.h"
+#include "tests/support/temp_dir.h"
 
 namespace {
 
@@ -49,32 +50,9 @@ std::string read_text(const fs::path& file) {
   return {std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
 }
 
-/// A temporary directory, removed with its contents when the object goes away.
-class TempDir {
- public:
-  TempDir() {
-    static std::atomic<unsigned> counter{0};
-    std::random_device random;
-    path_ = fs::temp_directory_path() /
-            ("flinch_importer_" + std::to_string(random()) + "_" + std::to_string(counter++));
-    fs::create_directories(path_);
-  }
-  ~TempDir() {
-    std::error_code ignored;
-    fs::remove_all(path_, ignored);
-  }
-  TempDir(const TempDir&) = delete;
-  TempDir& operator=(const TempDir&) = delete;
-
-  fs::path write(const std::string& name, const std::string& contents) const {
-    const fs::path file = path_ / name;
-    std::ofstream(file, std::ios::binary) << contents;
-    return file;
-  }
-  const fs::path& path() const { return path_; }
-
- private:
-  fs::path path_;
+// Every test folder is named after this suite.
+struct TempDir : flinch::testing::TempDir {
+  TempDir() : flinch::testing::TempDir("flinch_importer") {}
 };
 
 std::string replace_all(std::string text, const std::string& from, const std::string& to) {
