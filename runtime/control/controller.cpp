@@ -311,7 +311,7 @@ void CharacterController::decide(float now, std::span<SceneThreat> threats,
 bool CharacterController::act_on(float now, Tracked& tracked, const SceneThreat& threat,
                                  std::vector<SceneEvent>& out) {
   tracked.status = Tracked::Status::kDone;
-  // Two draws per decision, always, so that the stream does not depend on the outcome.
+  // Three draws per decision, always, so that the stream does not depend on the outcome.
   const bool fail = rng_.uniform(0.0, 1.0) < def_.failure_rate;
   const bool noisy = rng_.uniform(0.0, 1.0) < def_.selection_noise;
   const uint64_t pick = rng_.next();
@@ -324,20 +324,17 @@ bool CharacterController::act_on(float now, Tracked& tracked, const SceneThreat&
   const ThreatPrediction p =
       predict_threat(*assets_.body, work_model_, ball, def_.recognition_horizon_s);
   if (!p.will_hit && p.miss_distance > def_.miss_tolerance_m) return false;
-  if (fail) return false;
-  const std::array<double, kFeatureCount> features = threat_features(ball, p);
-  int clip = assets_.classifier->predict(features, *classifier_scratch_);
-  if (noisy) {
-    const std::vector<int> mask = masked_candidates(*assets_.library, p.region);
-    clip = mask[static_cast<size_t>(pick % mask.size())];
+  int clip = Candidate::kKeepIdling;
+  if (!fail) {
+    const std::array<double, kFeatureCount> features = threat_features(ball, p);
+    clip = assets_.classifier->predict(features, *classifier_scratch_);
+    if (noisy) {
+      const std::vector<int> mask = masked_candidates(*assets_.library, p.region);
+      clip = mask[static_cast<size_t>(pick % mask.size())];
+    }
   }
-  if (clip == Candidate::kKeepIdling) return false;
-  plan_into(now, clip, p.time);
-  tracked.status = Tracked::Status::kActing;
-  active_threat_ = threat.id;
-  active_impact_ = now + p.time;
   SceneEvent e;
-  e.type = SceneEvent::Type::kAnticipationStarted;
+  e.type = SceneEvent::Type::kThreatRecognised;
   e.character = id_;
   e.threat = threat.id;
   e.time = now;
@@ -345,16 +342,23 @@ bool CharacterController::act_on(float now, Tracked& tracked, const SceneThreat&
   e.segment = index_of(p.target);
   e.point = placement_.apply(frame.apply(p.point));
   out.push_back(e);
+  if (clip == Candidate::kKeepIdling || !plan_into(now, clip, p.time)) return false;
+  tracked.status = Tracked::Status::kActing;
+  active_threat_ = threat.id;
+  active_impact_ = now + p.time;
+  e.type = SceneEvent::Type::kAnticipationStarted;
+  out.push_back(e);
   return true;
 }
 
-void CharacterController::plan_into(float now, int clip, float time_to_impact) {
+bool CharacterController::plan_into(float now, int clip, float time_to_impact) {
   const ClipPlayback source = source_at(now);
   TransitionTiming timing = assets_.what_if->timing;
   timing.apex_at = time_to_impact;
   auto planned = Transition::plan(rig_, source, assets_.library->clip(clip), 0.0f, timing,
                                   scratch_);
-  if (!planned.ok()) return;  // a library clip the bake planned fine; nothing to fall back to
+  // The bake planned every clip from the idle; should one fail from elsewhere, keep the motion.
+  if (!planned.ok()) return false;
   // Mid-motion (a re-plan, a fade from the ragdoll): crossfade from what is shown now.
   if (transition_ || fade_length_ > 0.0f) {
     fade_from_ = pose_;
@@ -366,6 +370,7 @@ void CharacterController::plan_into(float now, int clip, float time_to_impact) {
   returning_ = false;
   active_clip_ = clip;
   state_ = ControllerState::kAnticipate;
+  return true;
 }
 
 void CharacterController::return_to_idle(float now) {

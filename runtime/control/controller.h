@@ -95,7 +95,7 @@ class CharacterController {
   void decide(float now, std::span<SceneThreat> threats, std::vector<SceneEvent>& out);
   bool act_on(float now, Tracked& tracked, const SceneThreat& threat,
               std::vector<SceneEvent>& out);
-  void plan_into(float now, int clip, float time_to_impact);
+  bool plan_into(float now, int clip, float time_to_impact);
   void return_to_idle(float now);
   void settle(float now, std::vector<SceneEvent>& out);
 

@@ -87,6 +87,10 @@ struct SceneEvent {
     kContact,              ///< A response ended: segment first touched, impulse, damage, threat.
     kRecovered,            ///< Back to the idle.
     kHostHit,              ///< The host reported a hit (its own physics); a response starts.
+    /// The choice was made (after the reaction delay): the predicted target segment and point,
+    /// and the clip chosen, -1 when the character keeps idling (the classifier's choice, or an
+    /// occasional failure). A kAnticipationStarted with the same fields follows for a clip.
+    kThreatRecognised,
   };
   Type type = Type::kAnticipationStarted;
   uint32_t character = 0;  ///< Scene character id.
