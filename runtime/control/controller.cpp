@@ -516,6 +516,7 @@ void CharacterController::step_response(float t0, int steps, std::span<SceneThre
   if (ledger.contact && first_segment_ < 0) {
     first_segment_ = ledger.first_contact_segment;
     first_point_ = ledger.first_contact_point;
+    first_contact_time_ = response_start_ + ledger.first_contact_time;
   }
   ragdoll_->read_pose(skeleton, work_model_, pose_);
   if (!ragdoll_->finite()) {
@@ -548,7 +549,7 @@ void CharacterController::end_response(float now, std::span<SceneThreat> threats
     e.type = SceneEvent::Type::kContact;
     e.character = id_;
     e.threat = ledger.contact ? first_threat_ : 0;
-    e.time = now;
+    e.time = first_contact_time_;
     e.segment = first_segment_;
     e.point = placement_.apply(first_point_);
     e.impulse = placement_.rotation * total;
@@ -585,6 +586,7 @@ void CharacterController::host_hit(float now, Segment segment, const Vec3& point
   if (first_segment_ < 0) {
     first_segment_ = index_of(segment);
     first_point_ = point;
+    first_contact_time_ = now;
   }
   host_contact_ = true;
   last_contact_ = now;

@@ -150,6 +150,7 @@ class CharacterController {
   bool host_contact_ = false;
   int first_segment_ = -1;
   Vec3 first_point_ = Vec3::Zero();  ///< Model frame.
+  float first_contact_time_ = 0.0f;  ///< Scene time.
   uint32_t first_threat_ = 0;
 
   // Output and working poses.

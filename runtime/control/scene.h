@@ -95,7 +95,9 @@ struct SceneEvent {
   Type type = Type::kAnticipationStarted;
   uint32_t character = 0;  ///< Scene character id.
   uint32_t threat = 0;     ///< Scene threat id (0 for host hits).
-  float time = 0.0f;       ///< Scene time of the event. [Units: s]
+  /// Scene time of the event; for kContact, of the first contact (the event itself comes when
+  /// the response ends, with the whole impulse). [Units: s]
+  float time = 0.0f;
   int clip = -1;           ///< kAnticipationStarted: the clip chosen.
   /// kContact and kHostHit: the body segment touched first; kAnticipationStarted: the one the
   /// threat is predicted to hit (the recognised target).
