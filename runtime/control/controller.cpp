@@ -25,6 +25,9 @@ constexpr float kClaimLead = 0.04f;
 constexpr float kReleaseLookahead = 0.5f;
 // A response never lasts longer than this, whatever the balls do (one stuck between the legs).
 constexpr float kMaxResponse = 4.0f;
+// A ball on the floor slower than this is no threat: it is neither claimed nor waited for (a ball
+// rolling to rest against a foot would otherwise keep the character responding for ever).
+constexpr float kMinThreatSpeed = 1.0f;
 // A threat is over this long after its predicted impact, when it is not held.
 constexpr float kThreatOverAfter = 0.15f;
 // A more urgent threat re-plans an anticipation only when it arrives this much earlier.
@@ -431,6 +434,8 @@ void CharacterController::settle(float now, std::vector<SceneEvent>& out) {
 // ---- response -------------------------------------------------------------------------------
 
 bool CharacterController::will_touch(const ThreatDef& ball, float horizon) const {
+  const bool on_floor = ball.position.y() <= ball.radius + 0.02f;
+  if (on_floor && ball.velocity.norm() < kMinThreatSpeed) return false;
   const Vec3 pelvis = pose_.root_translation;
   const float near = kBodyReach + ball.radius + kClaimMargin + ball.velocity.norm() * step_;
   if (!std::isfinite(horizontal_entry_time(ball, pelvis, near, horizon))) return false;

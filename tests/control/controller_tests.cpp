@@ -187,6 +187,20 @@ TEST_CASE("controller: the same throws give the same events") {
   }
 }
 
+TEST_CASE("controller: a ball rolled along the floor into the feet: a short response, then idle") {
+  // Rolled along the floor at the left foot at 1.5 m/s.
+  ThreatDef ball;
+  ball.radius = 0.1f;
+  ball.position = Vec3(0.1f, 0.1f, 1.5f);
+  ball.velocity = Vec3(0.0f, 0.0f, -1.5f);
+  const Run run = run_scene({{10, ball}}, 8.0f);
+  CHECK(run.states.back() == ControllerState::kIdle);
+  int responding = 0;
+  for (ControllerState s : run.states) responding += s == ControllerState::kRespond ? 1 : 0;
+  CHECK(responding < 120);  // at most a couple of seconds, never the whole run
+  CHECK(run.finite);
+}
+
 TEST_CASE("scene: stale ids, bad steps and bad threats are refused, naming them") {
   const DefaultCharacter& a = character_assets();
   Scene scene;
