@@ -306,7 +306,8 @@ void CharacterController::decide(float now, std::span<SceneThreat> threats,
     urgent->status = Tracked::Status::kDone;
     return;
   }
-  const bool busy = state_ == ControllerState::kAnticipate && active_threat_ != 0;
+  const bool busy = state_ == ControllerState::kAnticipate && active_threat_ != 0 &&
+                    now <= active_impact_ + kThreatOverAfter;
   if (busy && urgent->impact_at >= active_impact_ - kReplanMargin) return;  // after this one
   act_on(now, *urgent, *threat, out);
 }
@@ -346,6 +347,10 @@ bool CharacterController::act_on(float now, Tracked& tracked, const SceneThreat&
   e.point = placement_.apply(frame.apply(p.point));
   out.push_back(e);
   if (clip == Candidate::kKeepIdling || !plan_into(now, clip, p.time)) return false;
+  // A threat this re-plan turns away from is looked at again once this one is over.
+  for (Tracked& t : tracked_) {
+    if (t.threat == active_threat_ && t.threat != threat.id) t.status = Tracked::Status::kPending;
+  }
   tracked.status = Tracked::Status::kActing;
   active_threat_ = threat.id;
   active_impact_ = now + p.time;

@@ -137,6 +137,31 @@ TEST_CASE("controller: two balls in quick succession are both handled") {
   CHECK(run.finite);
 }
 
+TEST_CASE("controller: a more urgent threat re-plans the anticipation") {
+  // A slow ball at the head from far away, then a fast one at the chest from close by that
+  // arrives first: the character turns to the second, then deals with the first if it can.
+  const ThreatDef slow = throw_at(Vec3::Zero(), 0.0f, 7.0f, 1.62f, 1.3f);
+  const ThreatDef fast = throw_at(Vec3::Zero(), 0.0f, 3.0f, 1.62f, 0.5f);  // a duck, from idle
+  const Run run = run_scene({{10, slow}, {22, fast}}, 5.0f);
+  std::vector<SceneEvent> started;
+  for (const SceneEvent& e : run.events) {
+    if (e.type == SceneEvent::Type::kAnticipationStarted) started.push_back(e);
+  }
+  REQUIRE(started.size() >= 2);
+  // The first choice is for the slow ball, the second for the fast one, made before the slow
+  // ball's impact (1.3 s after frame 10).
+  CHECK(started[0].threat != started[1].threat);
+  CHECK(started[1].time < 10.0f / 60.0f + 1.3f);
+  // Once the fast one is over, the slow one is looked at again (a second choice for it).
+  int slow_choices = 0;
+  for (const SceneEvent& e : run.events) {
+    slow_choices += e.type == SceneEvent::Type::kThreatRecognised && e.threat == started[0].threat;
+  }
+  CHECK(slow_choices == 2);
+  CHECK(run.states.back() == ControllerState::kIdle);
+  CHECK(run.finite);
+}
+
 TEST_CASE("controller: a hit reported by the host plays a physical response, then recovers") {
   const DefaultCharacter& a = character_assets();
   Scene scene;
