@@ -239,13 +239,13 @@ void CharacterController::update(float t0, int steps, std::span<SceneThreat> thr
     animate(now, pose_);
     model_valid_ = false;
   }
-  if (!ragdoll_) {
-    if (def_.anticipate) {
-      recognise(now, threats);
-      decide(now, threats, out);
-    }
-    settle(now, out);
+  // Threats are recognised and chosen for during a response too: the ragdoll then tracks the new
+  // anticipation (a second ball while the first one's hit plays out).
+  if (def_.anticipate) {
+    recognise(now, threats);
+    decide(now, threats, out);
   }
+  settle(now, out);
   claim_threats(now, dt, threats);
 }
 
@@ -377,7 +377,7 @@ bool CharacterController::plan_into(float now, int clip, float time_to_impact) {
   transition_start_ = now;
   returning_ = false;
   active_clip_ = clip;
-  state_ = ControllerState::kAnticipate;
+  if (!ragdoll_) state_ = ControllerState::kAnticipate;
   return true;
 }
 
@@ -403,7 +403,7 @@ void CharacterController::return_to_idle(float now) {
   transition_start_ = now;
   returning_ = true;
   active_threat_ = 0;
-  state_ = ControllerState::kRecover;
+  if (!ragdoll_) state_ = ControllerState::kRecover;
 }
 
 // Moves the state machine on when nothing new happens: back to the idle after the apex once the
@@ -423,7 +423,7 @@ void CharacterController::settle(float now, std::vector<SceneEvent>& out) {
     transition_.reset();
     returning_ = false;
   }
-  if (!transition_ && fade_length_ == 0.0f && state_ != ControllerState::kIdle) {
+  if (!ragdoll_ && !transition_ && fade_length_ == 0.0f && state_ != ControllerState::kIdle) {
     state_ = ControllerState::kIdle;
     active_clip_ = -1;
     active_threat_ = 0;
@@ -566,6 +566,11 @@ void CharacterController::end_response(float now, std::span<SceneThreat> threats
     e.damage = damage(assets_.what_if->vulnerability, impulse, work, assets_.what_if->damage);
     out.push_back(e);
   }
+  // The threat that was anticipated is over once the body let go of it (one chosen for during
+  // the response is not).
+  for (const Held& h : held_) {
+    if (h.threat == active_threat_) active_threat_ = 0;
+  }
   release_threats(threats);
   fade_from_ = pose_;
   fade_start_ = now;
@@ -573,8 +578,6 @@ void CharacterController::end_response(float now, std::span<SceneThreat> threats
   ragdoll_.reset();
   world_.reset();
   state_ = ControllerState::kRecover;
-  // The threat that was anticipated is over now that the body let go.
-  active_threat_ = 0;
 }
 
 void CharacterController::release_threats(std::span<SceneThreat> threats) {
