@@ -1,6 +1,9 @@
 // SPDX-License-Identifier: MIT
 #include "abi_call.h"
 
+#include <cmath>
+#include <cstdio>
+
 namespace flinch::capi {
 
 flinch_result to_flinch_result(ErrorCode code) {
@@ -23,6 +26,34 @@ flinch_result to_flinch_result(ErrorCode code) {
       return FLINCH_ERROR_INTERNAL;
   }
   return FLINCH_ERROR_INTERNAL;
+}
+
+const char* non_finite_name(float value) {
+  if (std::isnan(value)) return "NaN";
+  if (std::isinf(value)) return value > 0.0f ? "+inf" : "-inf";
+  return nullptr;
+}
+
+std::optional<std::string> first_non_finite(const float* values, size_t count,
+                                            std::string_view field) {
+  for (size_t i = 0; i < count; ++i) {
+    if (const char* name = non_finite_name(values[i]); name != nullptr) {
+      // Built with append: GCC 12 warns falsely (-Wrestrict) on string + literal chains here.
+      std::string message(field);
+      if (count > 1) {
+        message.append("[").append(std::to_string(i)).append("]");
+      }
+      message.append(" is ").append(name);
+      return message;
+    }
+  }
+  return std::nullopt;
+}
+
+std::string number_text(double value) {
+  char text[32];
+  std::snprintf(text, sizeof text, "%g", value);
+  return text;
 }
 
 }  // namespace flinch::capi

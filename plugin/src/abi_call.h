@@ -7,6 +7,8 @@
 #include <cstring>
 #include <exception>
 #include <new>
+#include <optional>
+#include <string>
 #include <string_view>
 #include <type_traits>
 
@@ -70,5 +72,32 @@ flinch_result with_context(flinch_context handle, const char* function, Body&& b
     return context->fail(FLINCH_ERROR_INTERNAL, function, "unknown exception");
   }
 }
+
+/// Runs `body(Call&, World&)` on the world `handle` names, in the world's context. A handle whose
+/// context is gone gives FLINCH_ERROR_INVALID_HANDLE with nothing recorded (no context to record
+/// it in); a handle that its context does not know records why.
+template <typename Body>
+flinch_result with_world(const flinch_world& handle, const char* function, Body&& body) noexcept {
+  const flinch_context owner{handle.index >> WorldTable::kSlotBits, handle.context_generation};
+  return with_context(owner, function, [&](Call& call) -> flinch_result {
+    World* world = call.context().worlds().find(handle);
+    if (world == nullptr) {
+      return call.fail(FLINCH_ERROR_INVALID_HANDLE,
+                       "world: " + call.context().worlds().describe_invalid(handle));
+    }
+    return body(call, *world);
+  });
+}
+
+/// "NaN", "+inf" or "-inf" for a value that is not finite, nullptr for a finite one.
+const char* non_finite_name(float value);
+
+/// Success, or a message "<field>[i] is NaN" for the first value of `values` that is not finite
+/// (or "<field> is NaN" when count is 1).
+std::optional<std::string> first_non_finite(const float* values, size_t count,
+                                            std::string_view field);
+
+/// A float for a message: "%g".
+std::string number_text(double value);
 
 }  // namespace flinch::capi

@@ -13,7 +13,16 @@ Context::Context(const flinch_context_def& def, const HostHooks& hooks)
       user_data_(def.user_data),
       caller_api_version_(def.api_version),
       last_error_(&memory_),
-      libraries_(&memory_) {}
+      libraries_(&memory_, kLibraryNames),
+      classifiers_(&memory_, kClassifierNames),
+      worlds_(&memory_, kWorldNames, kMaxWorldsPerContext) {}
+
+void Context::bind_handle(flinch_context handle) {
+  handle_ = handle;
+  libraries_.bind_owner(handle.index);
+  classifiers_.bind_owner(handle.index);
+  worlds_.bind_owner(handle.index);
+}
 
 Context* Context::create(const flinch_context_def& def) {
   const HostHooks hooks = HostHooks::from_def(def);

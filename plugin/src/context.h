@@ -7,8 +7,10 @@
 #include <string_view>
 
 #include "flinch/flinch.h"
+#include "classifier_table.h"
 #include "host_memory.h"
 #include "library_table.h"
+#include "world.h"
 #include "runtime/core/containers.h"
 
 namespace flinch::capi {
@@ -24,8 +26,9 @@ class Context {
   Context(const Context&) = delete;
   Context& operator=(const Context&) = delete;
 
-  /// Called once the context is in the handle table.
-  void bind_handle(flinch_context handle) { libraries_.bind_owner(handle); }
+  /// Called once the context is in the handle table: its objects' handles carry its slot.
+  void bind_handle(flinch_context handle);
+  flinch_context handle() const { return handle_; }
 
   /// Records "<function>: <detail>" as the last error, logs it at FLINCH_LOG_ERROR and returns
   /// `code`, so that a failing path reads `return context.fail(...)`.
@@ -36,13 +39,16 @@ class Context {
 
   std::pmr::memory_resource* memory() { return &memory_; }
   LibraryTable& libraries() { return libraries_; }
+  ClassifierTable& classifiers() { return classifiers_; }
+  WorldTable& worlds() { return worlds_; }
 
  private:
   Context(const flinch_context_def& def, const HostHooks& hooks);
   ~Context() = default;
 
-  // Declaration order is destruction order reversed: the libraries and the error text go back
-  // to the host's allocator while memory_ still exists.
+  // Declaration order is destruction order reversed: the worlds go first (their characters use
+  // the libraries and classifiers), then the classifiers and libraries, then the error text, all
+  // back to the host's allocator while memory_ still exists.
   HostHooks hooks_;
   HostMemoryResource memory_;
   flinch_log_fn log_;
@@ -51,7 +57,10 @@ class Context {
   uint32_t caller_api_version_;  // For reading def fields added in later minor versions.
   String last_error_;
   bool last_error_lost_ = false;  // The last error's text could not be stored (out of memory).
+  flinch_context handle_{};
   LibraryTable libraries_;
+  ClassifierTable classifiers_;
+  WorldTable worlds_;
 };
 
 }  // namespace flinch::capi

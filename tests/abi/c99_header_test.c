@@ -1,10 +1,12 @@
 /* SPDX-License-Identifier: MIT */
 /* Built with -std=c99 -pedantic -Wall -Wextra -Werror. flinch.h comes first, before any other
  * header, which proves that it is self-contained and strict C99. Then the program uses the ABI from
- * C: the version queries, a context created and destroyed, and the refusal of API versions that
- * the library must not accept (another major version, a newer minor version). */
+ * C: the version queries, a context created and destroyed, the refusal of API versions that the
+ * library must not accept (another major version, a newer minor version), and a world with a
+ * thrown ball, stepped and polled, with the errors of a NaN threat and an empty event queue. */
 #include <flinch/flinch.h>
 
+#include <math.h>
 #include <stdio.h>
 #include <string.h>
 
@@ -44,6 +46,49 @@ static void check_refused_version(uint32_t api_version, const char* what) {
   }
 }
 
+/* A world in Unreal's convention: a ball flies, a NaN one is refused, the empty queue is no error. */
+static void check_world(void) {
+  flinch_context_def def = flinch_default_context_def();
+  flinch_world_def world_def = flinch_default_world_def();
+  flinch_threat_def threat_def = flinch_default_threat_def();
+  flinch_threat_state state;
+  flinch_event event;
+  flinch_context ctx;
+  flinch_world world;
+  flinch_threat threat;
+  int32_t has_event = -1;
+  int i;
+
+  if (flinch_context_create(&def, &ctx) != FLINCH_OK) {
+    check(0, "a context for the world");
+    return;
+  }
+  world_def.axes = FLINCH_AXES_UNREAL;
+  check(flinch_world_create(ctx, &world_def, &world) == FLINCH_OK, "flinch_world_create");
+  threat_def.radius = 11.0f; /* centimetres */
+  threat_def.position[0] = 400.0f;
+  threat_def.position[2] = 150.0f;
+  threat_def.velocity[0] = -800.0f;
+  check(flinch_threat_spawn(world, &threat_def, &threat) == FLINCH_OK, "flinch_threat_spawn");
+  for (i = 0; i < 6; ++i) {
+    check(flinch_world_step(world, 1.0f / 60.0f) == FLINCH_OK, "flinch_world_step");
+  }
+  check(flinch_threat_get_state(world, threat, &state) == FLINCH_OK, "flinch_threat_get_state");
+  check(state.in_flight == 1 && state.position[0] < 400.0f && state.velocity[2] < 0.0f,
+        "the ball flies toward -X and falls along -Z");
+  check(flinch_world_poll_event(world, &event, &has_event) == FLINCH_OK && has_event == 0 &&
+            event.type == FLINCH_EVENT_NONE,
+        "an empty event queue is FLINCH_OK with out_has_event 0");
+  threat_def.velocity[1] = NAN;
+  check(flinch_threat_spawn(world, &threat_def, &threat) == FLINCH_ERROR_INVALID_ARGUMENT,
+        "a NaN velocity is refused");
+  check(strstr(flinch_context_last_error(ctx), "def->velocity[1] is NaN") != NULL,
+        "the error names the field");
+  check(flinch_world_destroy(world) == FLINCH_OK, "flinch_world_destroy");
+  check(flinch_world_destroy(world) == FLINCH_ERROR_INVALID_HANDLE, "a destroyed world is stale");
+  flinch_context_destroy(ctx);
+}
+
 int main(void) {
   const uint32_t api = flinch_get_version();
   const char* version = flinch_get_version_string();
@@ -73,6 +118,8 @@ int main(void) {
   /* API versions the library must refuse. */
   check_refused_version(FLINCH_API_VERSION + (1u << 16), "another major API version is refused");
   check_refused_version(FLINCH_API_VERSION + 1u, "a newer minor API version is refused");
+
+  check_world();
 
   printf("%d passed, %d failed\n", passed, failed);
   return failed == 0 ? 0 : 1;

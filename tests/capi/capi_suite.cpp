@@ -19,43 +19,14 @@
 #include "runtime/anim/skeleton.h"
 #include "runtime/io/archive.h"
 #include "runtime/io/library_archive.h"
+#include "capi/capi_fixture.h"
 
 namespace {
 
 // ---- fixtures -----------------------------------------------------------------------------------
 
-flinch::RawClip make_clip(const char* name, int frames, bool idle) {
-  flinch::RawClip clip;
-  clip.name = name;
-  clip.frame_rate = 30.0f;
-  clip.looping = idle;
-  clip.tags.is_idle = idle;
-  if (!idle) {
-    clip.tags.region = flinch::Region::kHead;
-    clip.tags.direction = flinch::Direction::kFront;
-    clip.tags.action = "duck";
-  }
-  // A constant pose: an idle loop's last frame must equal its first.
-  clip.root_translations.assign(static_cast<size_t>(frames), flinch::Vec3(0.0f, 0.95f, 0.0f));
-  clip.rotations.assign(static_cast<size_t>(frames) * flinch::kRoleCount, flinch::Quat::Identity());
-  return clip;
-}
-
-// A two-clip library archive: "idle" (31 frames at 30 Hz, 1 s) and "duck_front" (11 frames, 1/3 s).
-std::vector<std::byte> make_archive() {
-  flinch::RawLibrary raw;
-  auto skeleton = flinch::make_canonical_skeleton(flinch::default_canonical_offsets());
-  REQUIRE(skeleton.ok());
-  raw.skeleton = skeleton->to_raw();
-  raw.clips.push_back(make_clip("idle", 31, true));
-  raw.clips.push_back(make_clip("duck_front", 11, false));
-  auto library = flinch::Library::build(raw);
-  REQUIRE_MESSAGE(library.ok(), library.error().message);
-  return flinch::save_library(*library);
-}
-
 const std::vector<std::byte>& archive() {
-  static const std::vector<std::byte> bytes = make_archive();
+  static const std::vector<std::byte> bytes = flinch::capi_testing::two_clip_library_archive();
   return bytes;
 }
 
@@ -152,10 +123,11 @@ void set_raw_log_level(flinch_context_def& def, uint32_t value) {
 TEST_SUITE("c_abi") {
   // ---- versions and results ---------------------------------------------------------------------
 
-  TEST_CASE("the library reports the API version of this header and release 0.1.0") {
+  TEST_CASE("the library reports the API version of this header and release 0.2.0") {
     CHECK(flinch_get_version() == static_cast<uint32_t>(FLINCH_API_VERSION));
     CHECK(FLINCH_API_VERSION == ((FLINCH_API_VERSION_MAJOR << 16) | FLINCH_API_VERSION_MINOR));
-    CHECK(std::string(flinch_get_version_string()) == "0.1.0");
+    CHECK(FLINCH_API_VERSION_MINOR == 2);
+    CHECK(std::string(flinch_get_version_string()) == "0.2.0");
   }
 
   TEST_CASE("flinch_result_string names every result, and unknown values too") {
@@ -210,7 +182,7 @@ TEST_SUITE("c_abi") {
     CHECK(ctx.generation == 0);
     const char* message = flinch_last_create_error();
     CHECK_MESSAGE(contains(message, "(1.0)"), message);
-    CHECK_MESSAGE(contains(message, "(0.1)"), message);
+    CHECK_MESSAGE(contains(message, "(0.2)"), message);
     CHECK(log.has(FLINCH_LOG_ERROR, "(1.0)"));
   }
 
@@ -219,12 +191,15 @@ TEST_SUITE("c_abi") {
     def.api_version = static_cast<uint32_t>(FLINCH_API_VERSION) + 1u;
     flinch_context ctx{};
     CHECK(flinch_context_create(&def, &ctx) == FLINCH_ERROR_WRONG_VERSION);
+    CHECK(contains(flinch_last_create_error(), "(0.3)"));
     CHECK(contains(flinch_last_create_error(), "(0.2)"));
-    CHECK(contains(flinch_last_create_error(), "(0.1)"));
 
-    def.api_version = static_cast<uint32_t>(FLINCH_API_VERSION_MAJOR) << 16;  // 0.0
-    REQUIRE(flinch_context_create(&def, &ctx) == FLINCH_OK);
-    CHECK(flinch_context_destroy(ctx) == FLINCH_OK);
+    // Hosts compiled against 0.0 and 0.1 (the previous release) still load this library.
+    for (const uint32_t minor : {0u, 1u}) {
+      def.api_version = (static_cast<uint32_t>(FLINCH_API_VERSION_MAJOR) << 16) | minor;
+      REQUIRE(flinch_context_create(&def, &ctx) == FLINCH_OK);
+      CHECK(flinch_context_destroy(ctx) == FLINCH_OK);
+    }
   }
 
   TEST_CASE("a null def or a null out_context is refused") {

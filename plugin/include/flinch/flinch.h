@@ -20,12 +20,25 @@
  *   in one process never fight over them.
  *
  * Thread safety:
- * - A context and every object it owns may be used from one thread at a time; the host
- *   serialises calls on one context (destroying it included).
- * - Different contexts may be used from different threads concurrently.
- * - The process-wide table that maps context handles to contexts is protected by a mutex, so
- *   creating and destroying contexts on several threads at once is safe.
+ * - A context and every object it owns (libraries, classifiers, worlds, and the characters and
+ *   threats of its worlds) may be used from one thread at a time; the host serialises calls on
+ *   one context (destroying it included). A call on a world, character or threat is a call on
+ *   the world's context: two worlds of one context must not be stepped on two threads at once.
+ * - Different contexts may be used from different threads concurrently; give each thread its own
+ *   context (and its own library and classifier) to step worlds in parallel.
+ * - The process-wide table that maps context handles to contexts is protected by a mutex, and
+ *   handle generations come from one atomic counter, so creating and destroying contexts (and
+ *   objects in different contexts) on several threads at once is safe.
  * - Callbacks (log, alloc, free) run on the thread that made the call into Flinch.
+ *
+ * Axes and units: a world declares the host's convention (flinch_world_def.axes). Every position,
+ * velocity, impulse, length and rotation passed to or returned by a world, character or threat
+ * function is in that convention; Flinch converts at the boundary. Inside, Flinch works in metres,
+ * seconds, kilograms and radians, right-handed, +Y up, the ground at y = 0.
+ *
+ * Ownership: a context owns its libraries, classifiers and worlds; a world owns its characters
+ * and threats. Destroying an owner destroys what it owns. A library or classifier that characters
+ * use cannot be destroyed (FLINCH_ERROR_INVALID_ARGUMENT): destroy the characters first.
  *
  * Strings returned by Flinch are UTF-8 and NUL-terminated; Flinch owns them. Each function says
  * how long its string stays valid.
@@ -66,7 +79,7 @@ extern "C" {
 /** Major API version: a change here breaks source or binary compatibility. */
 #define FLINCH_API_VERSION_MAJOR 0
 /** Minor API version: grows when functions or def fields are added at the end. */
-#define FLINCH_API_VERSION_MINOR 1
+#define FLINCH_API_VERSION_MINOR 2
 /**
  * The API version this header describes, (major << 16) | minor. Pass it in
  * flinch_context_def.api_version (flinch_default_context_def does). A library accepts a caller
@@ -81,7 +94,7 @@ extern "C" {
 FLINCH_API uint32_t flinch_get_version(void);
 
 /**
- * The library's release version as "major.minor.patch", for instance "0.1.0".
+ * The library's release version as "major.minor.patch", for instance "0.2.0".
  * @return A static string; never NULL.
  */
 FLINCH_API const char* flinch_get_version_string(void);
@@ -145,6 +158,103 @@ typedef struct flinch_library {
   uint32_t generation; /**< Internal. 0 marks the null handle. */
 } flinch_library;
 
+/**
+ * A classifier (the trained action selector of a .fcls archive) loaded into a context. Like a
+ * library, it belongs to the context that loaded it. A zero-initialised value is the null handle.
+ */
+typedef struct flinch_classifier {
+  uint32_t index;      /**< Internal. Do not interpret. */
+  uint32_t generation; /**< Internal. 0 marks the null handle. */
+} flinch_classifier;
+
+/**
+ * A world: characters and the threats thrown at them, stepped together. It belongs to the context
+ * that created it, and knows it: world functions take the world alone. A zero-initialised value
+ * is the null handle.
+ */
+typedef struct flinch_world {
+  uint32_t index;              /**< Internal. Do not interpret. */
+  uint32_t generation;         /**< Internal. 0 marks the null handle. */
+  uint32_t context_generation; /**< Internal. Do not interpret. */
+} flinch_world;
+
+/**
+ * A character in a world. Pass it with its world to every character function. Destroying the world
+ * destroys it. A zero-initialised value is the null handle.
+ */
+typedef struct flinch_character {
+  uint32_t index;      /**< Internal. Do not interpret. */
+  uint32_t generation; /**< Internal. 0 marks the null handle. */
+} flinch_character;
+
+/**
+ * A threat (a ball) that Flinch flies in a world. Pass it with its world. A destroyed threat's
+ * handle is refused (FLINCH_ERROR_INVALID_HANDLE), never reaches another ball. A zero-initialised
+ * value is the null handle.
+ */
+typedef struct flinch_threat {
+  uint32_t index;      /**< Internal. Do not interpret. */
+  uint32_t generation; /**< Internal. 0 marks the null handle. */
+} flinch_threat;
+
+/* ---------------------------------------------------------------------------------------------
+ * Axes, transforms and roles
+ * ------------------------------------------------------------------------------------------- */
+
+/**
+ * A host's axes and units. A world converts every position, velocity, impulse, length and
+ * rotation that crosses the ABI between this convention and Flinch's own. Rotations of the
+ * left-handed conventions are converted as R' = M R M^T (M: the reflection between the frames), so
+ * a host passes and receives ordinary rotations of its own engine.
+ */
+typedef enum flinch_axes {
+  /** Flinch's own: metres, +Y up, right-handed; a character faces +Z and its left is +X. */
+  FLINCH_AXES_FLINCH = 0,
+  /** Unity's: metres, +Y up, left-handed; +Z forward, +X right. */
+  FLINCH_AXES_UNITY = 1,
+  /** Unreal Engine's: centimetres, +Z up, left-handed; +X forward, +Y right. */
+  FLINCH_AXES_UNREAL = 2
+} flinch_axes;
+
+/** A rigid transform: rotate, then translate. Copied field by field, never reinterpreted. */
+typedef struct flinch_transform {
+  /** [Units: the host's length unit (flinch_axes)] */
+  float translation[3];
+  /** A unit quaternion as x, y, z, w. [Limit: unit length within 1e-3 where Flinch reads one] */
+  float rotation[4];
+} flinch_transform;
+
+/**
+ * The canonical humanoid's roles, in the order of a role map (flinch_character_def.role_map) and
+ * of the joints of a library's skeleton.
+ */
+typedef enum flinch_role {
+  FLINCH_ROLE_PELVIS = 0, /**< The root. */
+  FLINCH_ROLE_SPINE,
+  FLINCH_ROLE_CHEST,
+  FLINCH_ROLE_NECK,
+  FLINCH_ROLE_HEAD,
+  FLINCH_ROLE_CLAVICLE_L,
+  FLINCH_ROLE_UPPER_ARM_L,
+  FLINCH_ROLE_FOREARM_L,
+  FLINCH_ROLE_HAND_L,
+  FLINCH_ROLE_CLAVICLE_R,
+  FLINCH_ROLE_UPPER_ARM_R,
+  FLINCH_ROLE_FOREARM_R,
+  FLINCH_ROLE_HAND_R,
+  FLINCH_ROLE_THIGH_L,
+  FLINCH_ROLE_SHIN_L,
+  FLINCH_ROLE_FOOT_L,
+  FLINCH_ROLE_TOE_L,
+  FLINCH_ROLE_THIGH_R,
+  FLINCH_ROLE_SHIN_R,
+  FLINCH_ROLE_FOOT_R,
+  FLINCH_ROLE_TOE_R
+} flinch_role;
+
+/** The number of roles: the length of a role map. */
+#define FLINCH_ROLE_COUNT 21
+
 /* ---------------------------------------------------------------------------------------------
  * Hooks
  * ------------------------------------------------------------------------------------------- */
@@ -197,8 +307,12 @@ typedef struct flinch_context_def {
   /** Lowest severity delivered to `log`. [Limit: FLINCH_LOG_DEBUG..FLINCH_LOG_ERROR]
    *  [Default: FLINCH_LOG_WARNING] */
   flinch_log_level log_level;
-  /** Allocates every byte the context and its objects own. Set together with `free`, or leave
-   *  both NULL. [Default: NULL = the C++ runtime's aligned operator new] */
+  /** Allocates the memory the context and its objects own: the context, its libraries, the
+   *  handle tables, the worlds and their characters' rigs, events and buffers. Not yet routed
+   *  through it (API 0.2): a classifier's evaluator arrays and the simulation inside a world
+   *  (the anticipation controllers, Bullet, retargeting tables), which use the C++ runtime's
+   *  heap; all of it is still freed when its object is destroyed. Set together with `free`, or
+   *  leave both NULL. [Default: NULL = the C++ runtime's aligned operator new] */
   flinch_alloc_fn alloc;
   /** Frees what `alloc` returned. Set together with `alloc`, or leave both NULL.
    *  [Default: NULL = the C++ runtime's aligned operator delete] */
@@ -238,9 +352,9 @@ FLINCH_API flinch_result flinch_context_create(const flinch_context_def* def,
 FLINCH_API const char* flinch_last_create_error(void);
 
 /**
- * Destroys a context and every object it owns (its libraries included), freeing all of their
- * memory through the context's free hook. The handle and every handle of its objects become
- * invalid.
+ * Destroys a context and every object it owns (its worlds with their characters and threats
+ * first, then its classifiers and libraries), freeing all of their memory through the context's
+ * free hook. The handle and every handle of its objects become invalid.
  * @return FLINCH_OK, or FLINCH_ERROR_INVALID_HANDLE when ctx is null, stale (destroyed already)
  *         or was never created.
  */
@@ -281,8 +395,11 @@ FLINCH_API flinch_result flinch_library_load(flinch_context ctx, const void* byt
 
 /**
  * Destroys a library and frees its memory. Its handle becomes invalid.
- * @return FLINCH_OK, or FLINCH_ERROR_INVALID_HANDLE when ctx or lib is invalid (lib destroyed
- *         already, or loaded by another context).
+ * @return FLINCH_OK;
+ *         FLINCH_ERROR_INVALID_HANDLE when ctx or lib is invalid (lib destroyed already, or
+ *         loaded by another context);
+ *         FLINCH_ERROR_INVALID_ARGUMENT when characters still use it (nothing is destroyed; the
+ *         message says how many): destroy them, or their worlds, first.
  */
 FLINCH_API flinch_result flinch_library_destroy(flinch_context ctx, flinch_library lib);
 
@@ -325,6 +442,493 @@ FLINCH_API flinch_result flinch_library_clip_name(flinch_context ctx, flinch_lib
  */
 FLINCH_API flinch_result flinch_library_clip_duration(flinch_context ctx, flinch_library lib,
                                                       uint32_t clip_index, float* out_seconds);
+
+/**
+ * The number of joints of a library's skeleton: the canonical humanoid, FLINCH_ROLE_COUNT joints
+ * in flinch_role order, named by role ("pelvis", "upper_arm_l", ...).
+ * @param out_count [out] The count. Written only on success.
+ * @return FLINCH_OK, FLINCH_ERROR_INVALID_HANDLE or FLINCH_ERROR_NULL_POINTER.
+ */
+FLINCH_API flinch_result flinch_library_joint_count(flinch_context ctx, flinch_library lib,
+                                                    uint32_t* out_count);
+
+/**
+ * Copies the name of a joint of the library's skeleton into a caller buffer, NUL-terminated. The
+ * contract is flinch_library_clip_name's: query the length with buffer = NULL and
+ * buffer_size = 0; a buffer too small gets an empty string and FLINCH_ERROR_BUFFER_TOO_SMALL.
+ * @param joint_index [Limit: < joint count]
+ * @return FLINCH_OK, FLINCH_ERROR_INVALID_HANDLE, FLINCH_ERROR_INVALID_ARGUMENT (joint_index out
+ *         of range), FLINCH_ERROR_NULL_POINTER or FLINCH_ERROR_BUFFER_TOO_SMALL.
+ */
+FLINCH_API flinch_result flinch_library_joint_name(flinch_context ctx, flinch_library lib,
+                                                   uint32_t joint_index, char* buffer,
+                                                   size_t buffer_size, size_t* out_length);
+
+/**
+ * The parents and bind pose of the library's skeleton, expressed in a host convention: exactly
+ * what a host without a rig of its own passes as the skeleton of flinch_character_def (with
+ * the names from flinch_library_joint_name), so that the samples need no model file.
+ * Query the count first with out_parents = out_bind_pose = NULL and joint_capacity = 0.
+ * @param axes            The convention of the bind pose (the world's). [Limit: a flinch_axes]
+ * @param out_parents     [out] Each joint's parent index, -1 for the root. joint_capacity
+ *                        entries; may be NULL only when joint_capacity is 0.
+ * @param out_bind_pose   [out] Each joint's bind (rest) transform in its parent's frame, in the
+ *                        units and axes of `axes`. joint_capacity entries; may be NULL only
+ *                        when joint_capacity is 0.
+ * @param joint_capacity  Entries in each array. [Limit: 0, or >= the joint count]
+ * @param out_joint_count [out] The joint count; may be NULL. Written whenever ctx, lib and axes
+ *                        are valid, also when the arrays are too small.
+ * @return FLINCH_OK (also for a count query);
+ *         FLINCH_ERROR_INVALID_HANDLE;
+ *         FLINCH_ERROR_INVALID_ARGUMENT when axes is not a flinch_axes value;
+ *         FLINCH_ERROR_NULL_POINTER when an array is NULL with a non-zero joint_capacity, or
+ *         both arrays and out_joint_count are NULL;
+ *         FLINCH_ERROR_BUFFER_TOO_SMALL when 0 < joint_capacity < joint count (nothing written).
+ */
+FLINCH_API flinch_result flinch_library_skeleton(flinch_context ctx, flinch_library lib,
+                                                 flinch_axes axes, int32_t* out_parents,
+                                                 flinch_transform* out_bind_pose,
+                                                 uint32_t joint_capacity,
+                                                 uint32_t* out_joint_count);
+
+/* ---------------------------------------------------------------------------------------------
+ * Classifier
+ * ------------------------------------------------------------------------------------------- */
+
+/**
+ * Loads a classifier archive (.fcls) from memory: the action selector that the bake trained for
+ * one clip library. Every byte is checked by Flinch's own reader; malformed data is refused.
+ * @param ctx            The context that will own the classifier.
+ * @param bytes          The archive. Flinch copies what it needs: the caller may free it on return.
+ * @param size           Size of the archive. [Units: bytes] [Limit: > 0]
+ * @param out_classifier [out] The new classifier; the null handle on failure.
+ * @return FLINCH_OK;
+ *         FLINCH_ERROR_INVALID_HANDLE for an invalid ctx;
+ *         FLINCH_ERROR_NULL_POINTER when bytes or out_classifier is NULL;
+ *         FLINCH_ERROR_INVALID_ARGUMENT when size is 0;
+ *         FLINCH_ERROR_CORRUPT_DATA when the archive fails a check (the reader's message, with the
+ *         field and byte offset, is the context's last error);
+ *         FLINCH_ERROR_WRONG_VERSION when its format version is not one this library reads;
+ *         FLINCH_ERROR_OUT_OF_MEMORY when an allocation fails.
+ * Whether it fits a library is checked by flinch_classifier_check_library and by
+ * flinch_character_create.
+ */
+FLINCH_API flinch_result flinch_classifier_load(flinch_context ctx, const void* bytes, size_t size,
+                                                flinch_classifier* out_classifier);
+
+/**
+ * Destroys a classifier and frees its memory. Its handle becomes invalid.
+ * @return FLINCH_OK;
+ *         FLINCH_ERROR_INVALID_HANDLE when ctx or cls is invalid (destroyed already, or loaded by
+ *         another context);
+ *         FLINCH_ERROR_INVALID_ARGUMENT when characters still use it (nothing is destroyed; the
+ *         message says how many): destroy them, or their worlds, first.
+ */
+FLINCH_API flinch_result flinch_classifier_destroy(flinch_context ctx, flinch_classifier cls);
+
+/**
+ * Checks that a classifier was baked from a library: the checksum of the library archive that the
+ * classifier records equals the checksum of the archive `lib` was loaded from, and each of its
+ * classes names the library clip its label points at (or "keep_idling" for label -1).
+ * flinch_character_create makes the same check.
+ * @return FLINCH_OK when they fit;
+ *         FLINCH_ERROR_INVALID_HANDLE;
+ *         FLINCH_ERROR_INVALID_ARGUMENT when they do not (the message names both checksums, or the
+ *         label, clip and class name that disagree).
+ */
+FLINCH_API flinch_result flinch_classifier_check_library(flinch_context ctx, flinch_classifier cls,
+                                                         flinch_library lib);
+
+/* ---------------------------------------------------------------------------------------------
+ * World
+ * ------------------------------------------------------------------------------------------- */
+
+/**
+ * How to create a world. Initialise it with flinch_default_world_def(), then change fields.
+ * Fields are only ever added at the end, behind a minor API version bump.
+ */
+typedef struct flinch_world_def {
+  /** The host's axes and units, for every value that crosses the ABI on this world.
+   *  [Limit: a flinch_axes value] [Default: FLINCH_AXES_FLINCH] */
+  flinch_axes axes;
+  /** Fixed step of Flinch's physics: flinch_world_step runs as many as fit in its dt and carries
+   *  the rest over. [Units: s] [Limit: 1/1000..1/30] [Default: 1/240] */
+  float physics_step;
+  /** Set by flinch_default_world_def() and checked by flinch_world_create. DO NOT SET. */
+  int32_t internal_value;
+} flinch_world_def;
+
+/** A world def holding every default, ready for flinch_world_create. */
+FLINCH_API flinch_world_def flinch_default_world_def(void);
+
+/**
+ * Creates an empty world in a context.
+ * @param def       Must come from flinch_default_world_def(). Copied.
+ * @param out_world [out] The new world; the null handle on failure.
+ * @return FLINCH_OK;
+ *         FLINCH_ERROR_INVALID_HANDLE for an invalid ctx;
+ *         FLINCH_ERROR_NULL_POINTER when def or out_world is NULL;
+ *         FLINCH_ERROR_UNINITIALIZED_DEF when def was not initialised by its default function;
+ *         FLINCH_ERROR_INVALID_ARGUMENT when a field is out of its limits or not finite (named);
+ *         FLINCH_ERROR_OUT_OF_MEMORY when an allocation fails or the context already has 256
+ *         worlds.
+ */
+FLINCH_API flinch_result flinch_world_create(flinch_context ctx, const flinch_world_def* def,
+                                             flinch_world* out_world);
+
+/**
+ * Destroys a world with its characters, threats and unpolled events. Its handle and theirs
+ * become invalid. The libraries and classifiers its characters used are free to be destroyed
+ * afterwards.
+ * @return FLINCH_OK, or FLINCH_ERROR_INVALID_HANDLE when world is null, stale (destroyed already,
+ *         or its context was) or was never created.
+ * A world call with an invalid world records its message in the world's context when that
+ * context still exists (flinch_context_last_error), and nowhere otherwise.
+ */
+FLINCH_API flinch_result flinch_world_destroy(flinch_world world);
+
+/**
+ * Advances the world: threats fly, characters recognise them, anticipate, respond to contacts and
+ * recover. Events that happen are queued for flinch_world_poll_event.
+ * @param dt Host time since the last step. The physics runs in fixed steps (physics_step); what
+ *           does not fill one is carried to the next call. [Units: s] [Limit: 0 < dt <= 0.25]
+ * @return FLINCH_OK, FLINCH_ERROR_INVALID_HANDLE, or FLINCH_ERROR_INVALID_ARGUMENT for a dt out
+ *         of its limits, NaN or infinite (nothing is stepped).
+ */
+FLINCH_API flinch_result flinch_world_step(flinch_world world, float dt);
+
+/**
+ * The world's time: the physics steps run so far times physics_step.
+ * @param out_seconds [out] [Units: s] Written only on success.
+ * @return FLINCH_OK, FLINCH_ERROR_INVALID_HANDLE or FLINCH_ERROR_NULL_POINTER.
+ */
+FLINCH_API flinch_result flinch_world_get_time(flinch_world world, float* out_seconds);
+
+/** What happened (flinch_event.type). */
+typedef enum flinch_event_type {
+  /** No event: the queue was empty (out_has_event is 0). */
+  FLINCH_EVENT_NONE = 0,
+  /** A character started the anticipation clip_index / clip_name against `threat`;
+   *  segment_name is the body segment the threat is predicted to hit and point the ball's
+   *  predicted centre at that contact. Follows a FLINCH_EVENT_THREAT_RECOGNISED. */
+  FLINCH_EVENT_ANTICIPATION_STARTED,
+  /** A physical response to `threat` ended: segment_name is the body segment touched first,
+   *  point the first contact point, impulse the total impulse of the threat on the body, damage
+   *  the damage metric (impact and the anticipation's effort). */
+  FLINCH_EVENT_CONTACT,
+  /** A character is back in its idle. */
+  FLINCH_EVENT_RECOVERED,
+  /** A hit that the host reported (flinch_character_report_hit) started a response:
+   *  segment_name is the body segment hit, point where. */
+  FLINCH_EVENT_HOST_HIT,
+  /** A character recognised `threat` and chose (after its reaction delay): clip_index is the clip
+   *  it will play, or -1 when it keeps idling (the classifier's choice, or a failure to
+   *  anticipate); segment_name and point are the predicted target and the ball's predicted
+   *  centre there. A FLINCH_EVENT_ANTICIPATION_STARTED follows when a clip was chosen. */
+  FLINCH_EVENT_THREAT_RECOGNISED
+} flinch_event_type;
+
+/**
+ * One event of a world. Positions and impulses are in the world's axes and units (an impulse is
+ * mass times a velocity in those units: kg cm/s for FLINCH_AXES_UNREAL).
+ */
+typedef struct flinch_event {
+  flinch_event_type type;
+  /** The character it happened to. It may have been destroyed since (the handle is then stale). */
+  flinch_character character;
+  /** The threat involved; the null handle when the event concerns no threat (always for
+   *  FLINCH_EVENT_HOST_HIT) or when the host had destroyed the threat when the event happened. */
+  flinch_threat threat;
+  /** World time of the event; for FLINCH_EVENT_CONTACT, of the first contact (the event itself
+   *  is queued when the response ends, with the whole impulse). [Units: s] */
+  float time;
+  /** The library clip chosen (FLINCH_EVENT_THREAT_RECOGNISED, FLINCH_EVENT_ANTICIPATION_STARTED),
+   *  -1 for none (keep idling, or an event about no clip). */
+  int32_t clip_index;
+  /** That clip's name, "" for none. Owned by the world: valid until the next
+   *  flinch_world_poll_event on this world or the world's destruction; copy it to keep it. */
+  const char* clip_name;
+  /** The body segment touched first (FLINCH_EVENT_CONTACT, FLINCH_EVENT_HOST_HIT) or predicted
+   *  to be (FLINCH_EVENT_THREAT_RECOGNISED, FLINCH_EVENT_ANTICIPATION_STARTED), -1 for none. */
+  int32_t segment_index;
+  /** That segment's name ("head", "forearm_l", ...), "" for none. Valid like clip_name. */
+  const char* segment_name;
+  /** The first contact point, or the ball's predicted centre at the predicted contact (see the
+   *  event types), in the world. [Units: the host's length unit] */
+  float point[3];
+  /** Total impulse the body received. [Units: kg * the host's length unit / s] */
+  float impulse[3];
+  /** Damage by the paper's metric: vulnerability-weighted impulse plus the clip's effort. */
+  float damage;
+} flinch_event;
+
+/**
+ * Takes the oldest event of the world, in the order they happened. Call it until out_has_event is
+ * 0 after each step; events wait in the queue until polled (or the world is destroyed).
+ * An empty queue is not an error: the call returns FLINCH_OK, writes 0 to out_has_event and sets
+ * out_event->type to FLINCH_EVENT_NONE (other fields zero, names ""), and records nothing.
+ * @param out_event     [out] The event.
+ * @param out_has_event [out] 1 when an event was written, 0 when the queue was empty.
+ * @return FLINCH_OK, FLINCH_ERROR_INVALID_HANDLE or FLINCH_ERROR_NULL_POINTER.
+ */
+FLINCH_API flinch_result flinch_world_poll_event(flinch_world world, flinch_event* out_event,
+                                                 int32_t* out_has_event);
+
+/* ---------------------------------------------------------------------------------------------
+ * Character
+ * ------------------------------------------------------------------------------------------- */
+
+/**
+ * How to create a character: the host's own skeleton, which library and classifier drive it, and
+ * where it stands. Initialise it with flinch_default_character_def(), then set the skeleton, the
+ * library and the classifier. Fields are only ever added at the end.
+ *
+ * The skeleton is the host's rig as the host animates it: Flinch animates the library's canonical
+ * skeleton and retargets each pose onto these joints (flinch_character_get_pose). Joints are
+ * given parents first. Every array is read during flinch_character_create only (copied).
+ */
+typedef struct flinch_character_def {
+  /** The clip library the character plays; of the world's context. [Default: null handle] */
+  flinch_library library;
+  /** The classifier baked from that library (checked, see flinch_classifier_check_library).
+   *  [Default: null handle] */
+  flinch_classifier classifier;
+  /** Joints of the host skeleton. [Limit: 1..4096] [Default: 0] */
+  uint32_t joint_count;
+  /** joint_count NUL-terminated names, used to find the roles when role_map is NULL or has -1
+   *  entries. [Limit: non-NULL, at most 4096 bytes each] [Default: NULL] */
+  const char* const* joint_names;
+  /** joint_count parent indices: -1 for a root, else an earlier joint. [Default: NULL] */
+  const int32_t* joint_parents;
+  /** joint_count bind (rest) transforms, each in its parent's frame (a root's in the character's
+   *  frame), in the world's axes and units. Finite, rotations unit length within 1e-3.
+   *  [Default: NULL] */
+  const flinch_transform* bind_pose;
+  /** NULL to find every role by joint name (Flinch's own role names, then the built-in naming
+   *  conventions: Mixamo, Unreal, CMU, 3ds Max, Daz/Poser, ...); or FLINCH_ROLE_COUNT host joint
+   *  indices in flinch_role order, where -1 leaves that role to the name matching.
+   *  [Limit: each -1 or < joint_count] [Default: NULL] */
+  const int32_t* role_map;
+  /** Where the character stands: a point on the ground (its up component 0 within 1 mm), in the
+   *  world. [Units: the host's length unit] [Default: 0, 0, 0] */
+  float position[3];
+  /** The character's heading: a rotation by this angle about the host's up axis, by the host's
+   *  own rotation convention, of a character facing the host's forward axis (+Z for
+   *  FLINCH_AXES_FLINCH and FLINCH_AXES_UNITY, +X for FLINCH_AXES_UNREAL). [Units: rad]
+   *  [Limit: finite] [Default: 0] */
+  float yaw;
+  /** Where in the idle clip the character starts. [Units: s] [Limit: finite, >= 0]
+   *  [Default: 0] */
+  float idle_phase;
+  /** A threat is recognised once its predicted time to impact is below this. [Units: s]
+   *  [Limit: 0.05..5] [Default: 1.6] */
+  float recognition_horizon;
+  /** From recognition to the choice and the start of the anticipation. [Units: s]
+   *  [Limit: 0..1] [Default: 0.08] */
+  float reaction_delay;
+  /** Probability that the choice is a random clip of the target region instead of the
+   *  classifier's. [Limit: 0..1] [Default: 0] */
+  float selection_noise;
+  /** Probability of not anticipating a threat at all (the character still responds to the hit).
+   *  [Limit: 0..1] [Default: 0] */
+  float failure_rate;
+  /** Seeds the noise and failure draws: equal seeds, equal runs. [Default: 1] */
+  uint64_t seed;
+  /** 0: the character never anticipates and only responds physically (a baseline); 1: it
+   *  anticipates. [Limit: 0 or 1] [Default: 1] */
+  int32_t anticipate;
+  /** Set by flinch_default_character_def() and checked by flinch_character_create. DO NOT SET. */
+  int32_t internal_value;
+} flinch_character_def;
+
+/** A character def holding every default; set at least the skeleton, library and classifier. */
+FLINCH_API flinch_character_def flinch_default_character_def(void);
+
+/**
+ * Creates a character in a world. Its host skeleton is converted to Flinch's axes and units and
+ * mapped onto the canonical roles; the canonical root translation is scaled by the host's pelvis
+ * rest height over the library's, so that a taller or shorter character keeps its feet on the
+ * ground. The library's body model and what-if data are built on the first character that uses
+ * the library (this call then takes longer) and shared by all later ones.
+ * @param def           Must come from flinch_default_character_def(). Read during the call only.
+ * @param out_character [out] The new character; the null handle on failure.
+ * @return FLINCH_OK;
+ *         FLINCH_ERROR_INVALID_HANDLE for an invalid world, or a library or classifier that is
+ *         not one of the world's context;
+ *         FLINCH_ERROR_NULL_POINTER when def, out_character or one of the skeleton arrays (or a
+ *         joint name) is NULL;
+ *         FLINCH_ERROR_UNINITIALIZED_DEF when def was not initialised by its default function;
+ *         FLINCH_ERROR_INVALID_ARGUMENT for a field out of its limits, a NaN or infinite value
+ *         (the field and joint are named), a skeleton whose rest pose has no up or no left-right
+ *         axis, a role map entry out of range, or a classifier that does not fit the library
+ *         (both checksums are named);
+ *         FLINCH_ERROR_NOT_FOUND when the joint names leave roles unmapped (every missing role is
+ *         named; pass a role map);
+ *         FLINCH_ERROR_OUT_OF_MEMORY when an allocation fails.
+ */
+FLINCH_API flinch_result flinch_character_create(flinch_world world,
+                                                 const flinch_character_def* def,
+                                                 flinch_character* out_character);
+
+/**
+ * Removes a character from its world. Its handle becomes invalid; the events it left in the queue
+ * stay there. A ball it was in contact with flies on.
+ * @return FLINCH_OK, or FLINCH_ERROR_INVALID_HANDLE when world or character is invalid (the
+ *         character destroyed already, or of another world).
+ */
+FLINCH_API flinch_result flinch_character_destroy(flinch_world world, flinch_character character);
+
+/** What a character is doing (flinch_character_get_state). */
+typedef enum flinch_character_state {
+  FLINCH_CHARACTER_IDLE = 0,     /**< Playing its idle. */
+  FLINCH_CHARACTER_ANTICIPATING, /**< Blending into or holding an anticipation clip. */
+  FLINCH_CHARACTER_RESPONDING,   /**< Its physics ragdoll takes a contact. */
+  FLINCH_CHARACTER_RECOVERING    /**< Blending back from the ragdoll, or back to the idle. */
+} flinch_character_state;
+
+/**
+ * @param out_state [out] Written only on success.
+ * @return FLINCH_OK, FLINCH_ERROR_INVALID_HANDLE or FLINCH_ERROR_NULL_POINTER.
+ */
+FLINCH_API flinch_result flinch_character_get_state(flinch_world world, flinch_character character,
+                                                    flinch_character_state* out_state);
+
+/** The frame of the joint transforms that flinch_character_get_pose writes. */
+typedef enum flinch_pose_space {
+  /** Each joint in its parent's frame (a root in the character's frame): what a host writes into
+   *  its skeleton's local transforms. */
+  FLINCH_POSE_LOCAL = 0,
+  /** Each joint in the character's frame: compose with flinch_character_get_placement for the
+   *  world. */
+  FLINCH_POSE_MODEL = 1
+} flinch_pose_space;
+
+/**
+ * The character's pose now, on the host's own joints (in the order of its def), in the world's
+ * axes and units. Joints that no role maps keep their bind rotation; translations are the bind
+ * ones except the root's, which carries the motion.
+ * Query the count first with out_joints = NULL and joint_capacity = 0.
+ * @param space           [Limit: a flinch_pose_space value]
+ * @param out_joints      [out] joint_capacity transforms; NULL only when joint_capacity is 0.
+ * @param joint_capacity  [Limit: 0, or >= the host joint count]
+ * @param out_joint_count [out] The host joint count; may be NULL. Written whenever world,
+ *                        character and space are valid, also when the buffer is too small.
+ * @return FLINCH_OK (also for a count query);
+ *         FLINCH_ERROR_INVALID_HANDLE;
+ *         FLINCH_ERROR_INVALID_ARGUMENT for a space outside the enum;
+ *         FLINCH_ERROR_NULL_POINTER when out_joints is NULL with a non-zero joint_capacity, or
+ *         out_joints and out_joint_count are both NULL;
+ *         FLINCH_ERROR_BUFFER_TOO_SMALL when 0 < joint_capacity < joint count (nothing written).
+ */
+FLINCH_API flinch_result flinch_character_get_pose(flinch_world world, flinch_character character,
+                                                   flinch_pose_space space,
+                                                   flinch_transform* out_joints,
+                                                   uint32_t joint_capacity,
+                                                   uint32_t* out_joint_count);
+
+/**
+ * The character's placement: its frame (the frame of FLINCH_POSE_MODEL and of a root's
+ * FLINCH_POSE_LOCAL transform) in the world, a rotation about the host's up axis and a point on
+ * the ground, in the world's axes and units.
+ * @param out_placement [out] Written only on success.
+ * @return FLINCH_OK, FLINCH_ERROR_INVALID_HANDLE or FLINCH_ERROR_NULL_POINTER.
+ */
+FLINCH_API flinch_result flinch_character_get_placement(flinch_world world,
+                                                        flinch_character character,
+                                                        flinch_transform* out_placement);
+
+/**
+ * Reports that the host's own physics hit the character (a projectile Flinch does not fly): the
+ * character responds physically on the body segment of that joint, and a FLINCH_EVENT_HOST_HIT is
+ * queued.
+ * @param host_joint_index A joint of the def's skeleton. A joint that plays no role stands for its
+ *                         nearest ancestor that does. [Limit: < joint_count]
+ * @param point            Where it hit, in the world. [Units: the host's length unit] Finite.
+ * @param impulse          The impulse it gave, in the world. [Units: kg * length unit / s]
+ *                         [Limit: finite, at most 1000 N s]
+ * @return FLINCH_OK;
+ *         FLINCH_ERROR_INVALID_HANDLE;
+ *         FLINCH_ERROR_NULL_POINTER when point or impulse is NULL;
+ *         FLINCH_ERROR_INVALID_ARGUMENT when host_joint_index is out of range, neither the joint
+ *         nor any ancestor plays a role (the joint is named), or a value is NaN, infinite or too
+ *         large (named).
+ */
+FLINCH_API flinch_result flinch_character_report_hit(flinch_world world,
+                                                     flinch_character character,
+                                                     uint32_t host_joint_index,
+                                                     const float point[3],
+                                                     const float impulse[3]);
+
+/* ---------------------------------------------------------------------------------------------
+ * Threats
+ * ------------------------------------------------------------------------------------------- */
+
+/**
+ * A ball thrown into a world: Flinch flies it (gravity, floor bounces) and the characters see it
+ * coming. Initialise it with flinch_default_threat_def(). Fields are only ever added at the end.
+ */
+typedef struct flinch_threat_def {
+  /** Its centre now, in the world. [Units: the host's length unit] [Limit: finite]
+   *  [Default: 0, 0, 0] */
+  float position[3];
+  /** [Units: the host's length unit / s] [Limit: finite] [Default: 0, 0, 0] */
+  float velocity[3];
+  /** [Units: kg] [Limit: 0.01..20] [Default: 0.45] */
+  float mass;
+  /** [Units: the host's length unit] [Limit: 0.01..0.5 m, i.e. 1..50 for FLINCH_AXES_UNREAL]
+   *  [Default: 0.11, a 0.11 m ball in metres: set 11 for FLINCH_AXES_UNREAL] */
+  float radius;
+  /** Bounciness; the floor's (0.5) multiplies it. [Limit: 0..1] [Default: 0.6] */
+  float restitution;
+  /** Set by flinch_default_threat_def() and checked by flinch_threat_spawn. DO NOT SET. */
+  int32_t internal_value;
+} flinch_threat_def;
+
+/** A threat def holding every default; set at least its position and velocity. */
+FLINCH_API flinch_threat_def flinch_default_threat_def(void);
+
+/**
+ * Throws a ball into a world.
+ * @param def        Must come from flinch_default_threat_def(). Copied.
+ * @param out_threat [out] The new threat; the null handle on failure.
+ * @return FLINCH_OK;
+ *         FLINCH_ERROR_INVALID_HANDLE for an invalid world;
+ *         FLINCH_ERROR_NULL_POINTER when def or out_threat is NULL;
+ *         FLINCH_ERROR_UNINITIALIZED_DEF when def was not initialised by its default function;
+ *         FLINCH_ERROR_INVALID_ARGUMENT when a field is NaN, infinite or out of its limits (the
+ *         field is named, for instance "def->velocity[1] is NaN");
+ *         FLINCH_ERROR_OUT_OF_MEMORY when an allocation fails or the world holds too many.
+ */
+FLINCH_API flinch_result flinch_threat_spawn(flinch_world world, const flinch_threat_def* def,
+                                             flinch_threat* out_threat);
+
+/**
+ * Destroys a threat: the ball leaves the world (one in contact with a character leaves as soon as
+ * it flies free of the body). Its handle becomes invalid.
+ * @return FLINCH_OK, or FLINCH_ERROR_INVALID_HANDLE when world or threat is invalid (the threat
+ *         destroyed already, or of another world).
+ */
+FLINCH_API flinch_result flinch_threat_destroy(flinch_world world, flinch_threat threat);
+
+/** A ball's state (flinch_threat_get_state), in the world's axes and units. */
+typedef struct flinch_threat_state {
+  float position[3]; /**< Its centre. [Units: the host's length unit] */
+  float velocity[3]; /**< [Units: the host's length unit / s] */
+  /** 1 while Flinch flies the ball; 0 once it has left the flight: it lay still on the floor or
+   *  10 s passed since it was thrown. position and velocity then hold its last state, and the
+   *  handle stays valid until flinch_threat_destroy. */
+  int32_t in_flight;
+} flinch_threat_state;
+
+/**
+ * The ball's state after the latest flinch_world_step (the spawn state before the first one).
+ * @param out_state [out] Written only on success.
+ * @return FLINCH_OK, FLINCH_ERROR_INVALID_HANDLE (also for a destroyed threat) or
+ *         FLINCH_ERROR_NULL_POINTER.
+ */
+FLINCH_API flinch_result flinch_threat_get_state(flinch_world world, flinch_threat threat,
+                                                 flinch_threat_state* out_state);
+
 
 #ifdef __cplusplus
 } /* extern "C" */

@@ -1,0 +1,380 @@
+// SPDX-License-Identifier: MIT
+// The C ABI's character functions: create (host skeleton → retargeter, library and classifier
+// checks, the scene's controller), destroy, state, pose, placement and host hits.
+#include <cmath>
+#include <optional>
+#include <string>
+
+#include "abi_call.h"
+#include "axes.h"
+#include "flinch/flinch.h"
+#include "host_rig.h"
+#include "runtime/anim/humanoid.h"
+#include "world.h"
+
+namespace flinch::capi {
+namespace {
+
+// Set by flinch_default_character_def and checked on create. 'FLCH' in ASCII.
+constexpr int32_t kCharacterDefCookie = 0x464C4348;
+
+// The C enum is the runtime's role order: a role map index is a Role.
+static_assert(FLINCH_ROLE_COUNT == kRoleCount);
+static_assert(FLINCH_ROLE_PELVIS == index_of(Role::kPelvis));
+static_assert(FLINCH_ROLE_HEAD == index_of(Role::kHead));
+static_assert(FLINCH_ROLE_HAND_L == index_of(Role::kHandL));
+static_assert(FLINCH_ROLE_HAND_R == index_of(Role::kHandR));
+static_assert(FLINCH_ROLE_TOE_L == index_of(Role::kToeL));
+static_assert(FLINCH_ROLE_TOE_R == index_of(Role::kToeR));
+
+// Largest distance of a character's position from the ground plane. [Units: m]
+constexpr float kGroundTolerance = 1e-3f;
+
+CharacterEntry* find_character(Call& call, World& world, const flinch_character& handle) {
+  CharacterEntry* entry = world.characters().find(handle);
+  if (entry == nullptr) {
+    call.fail(FLINCH_ERROR_INVALID_HANDLE, world.characters().describe_invalid(handle));
+  }
+  return entry;
+}
+
+// A field within [lo, hi] (finite), or the message that says it is not.
+std::optional<std::string> out_of_range(float value, float lo, float hi, const char* field,
+                                        const char* unit) {
+  if (const char* bad = non_finite_name(value); bad != nullptr) {
+    return std::string(field) + " is " + bad;
+  }
+  if (value >= lo && value <= hi) return std::nullopt;
+  return std::string(field) + " is " + number_text(value) + unit + "; it must be within [" +
+         number_text(lo) + ", " + number_text(hi) + "]" + unit;
+}
+
+flinch_result read_controller(Call& call, const flinch_character_def& def, ControllerDef& out) {
+  struct Field {
+    float value;
+    float lo, hi;
+    const char* name;
+    const char* unit;
+  };
+  const Field fields[] = {
+      {def.recognition_horizon, 0.05f, 5.0f, "def->recognition_horizon", " s"},
+      {def.reaction_delay, 0.0f, 1.0f, "def->reaction_delay", " s"},
+      {def.selection_noise, 0.0f, 1.0f, "def->selection_noise", ""},
+      {def.failure_rate, 0.0f, 1.0f, "def->failure_rate", ""},
+  };
+  for (const Field& f : fields) {
+    if (auto bad = out_of_range(f.value, f.lo, f.hi, f.name, f.unit)) {
+      return call.fail(FLINCH_ERROR_INVALID_ARGUMENT, *bad);
+    }
+  }
+  if (def.anticipate != 0 && def.anticipate != 1) {
+    return call.fail(FLINCH_ERROR_INVALID_ARGUMENT,
+                     "def->anticipate is " + std::to_string(def.anticipate) + "; it must be 0 or 1");
+  }
+  out.recognition_horizon_s = def.recognition_horizon;
+  out.reaction_delay_s = def.reaction_delay;
+  out.selection_noise = def.selection_noise;
+  out.failure_rate = def.failure_rate;
+  out.seed = def.seed;
+  out.anticipate = def.anticipate == 1;
+  if (const Status s = out.validate(); !s.ok()) {
+    return call.fail(FLINCH_ERROR_INVALID_ARGUMENT, s.error().message);
+  }
+  return FLINCH_OK;
+}
+
+// The character's frame in the scene: the host's yaw about its up axis, converted, and the
+// ground point.
+flinch_result read_placement(Call& call, const flinch_character_def& def,
+                             const AxesConversion& axes, Transform& out) {
+  if (auto bad = first_non_finite(def.position, 3, "def->position")) {
+    return call.fail(FLINCH_ERROR_INVALID_ARGUMENT, *bad);
+  }
+  if (auto bad = first_non_finite(&def.yaw, 1, "def->yaw")) {
+    return call.fail(FLINCH_ERROR_INVALID_ARGUMENT, *bad);
+  }
+  const Vec3 position = axes.to_flinch(def.position);
+  if (std::abs(position.y()) > kGroundTolerance) {
+    return call.fail(FLINCH_ERROR_INVALID_ARGUMENT,
+                     "def->position is " + number_text(axes.length_to_host(position.y())) +
+                         " (host units) off the ground along the host's up axis; a character "
+                         "stands on the ground (up component 0)");
+  }
+  const Quat host_yaw(Eigen::AngleAxisf(def.yaw, axes.host_up()));
+  out.rotation = axes.rotation_to_flinch(host_yaw).normalized();
+  out.translation = position;
+  return FLINCH_OK;
+}
+
+flinch_result create(Call& call, World& world, const flinch_character_def* def,
+                     flinch_character* out) {
+  if (out == nullptr) return call.fail(FLINCH_ERROR_NULL_POINTER, "out_character is NULL");
+  *out = flinch_character{0, 0};
+  if (def == nullptr) return call.fail(FLINCH_ERROR_NULL_POINTER, "def is NULL");
+  if (def->internal_value != kCharacterDefCookie) {
+    return call.fail(FLINCH_ERROR_UNINITIALIZED_DEF,
+                     "def was not initialised by flinch_default_character_def() (its "
+                     "internal_value is wrong)");
+  }
+  Context& context = call.context();
+  LibraryEntry* library = context.libraries().find(def->library);
+  if (library == nullptr) {
+    return call.fail(FLINCH_ERROR_INVALID_HANDLE,
+                     "def->library: " + context.libraries().describe_invalid(def->library));
+  }
+  ClassifierEntry* classifier = context.classifiers().find(def->classifier);
+  if (classifier == nullptr) {
+    return call.fail(FLINCH_ERROR_INVALID_HANDLE,
+                     "def->classifier: " + context.classifiers().describe_invalid(def->classifier));
+  }
+  if (const Status fits = check_pair(*classifier, *library); !fits.ok()) {
+    return call.fail(FLINCH_ERROR_INVALID_ARGUMENT,
+                     "def->classifier does not fit def->library: " + fits.error().message);
+  }
+  Transform placement;
+  if (const flinch_result r = read_placement(call, *def, world.axes(), placement); r != FLINCH_OK) {
+    return r;
+  }
+  if (const char* bad = non_finite_name(def->idle_phase); bad != nullptr) {
+    return call.fail(FLINCH_ERROR_INVALID_ARGUMENT, std::string("def->idle_phase is ") + bad);
+  }
+  if (def->idle_phase < 0.0f) {
+    return call.fail(FLINCH_ERROR_INVALID_ARGUMENT, "def->idle_phase is " +
+                                                        number_text(def->idle_phase) +
+                                                        " s; it must be >= 0");
+  }
+  ControllerDef controller;
+  if (const flinch_result r = read_controller(call, *def, controller); r != FLINCH_OK) return r;
+  std::optional<CharacterRig> rig;
+  if (const flinch_result r = build_host_rig(call, *def, world.axes(), library->library, rig);
+      r != FLINCH_OK) {
+    return r;
+  }
+  // The body model and what-if context of the library: built by its first character, shared.
+  if (const Status s = library->prepare_characters(); !s.ok()) {
+    return call.fail(to_flinch_result(s.error().code), s.error().message);
+  }
+  CharacterAssets assets;
+  assets.library = &library->library;
+  assets.body = &*library->body;
+  assets.classifier = &classifier->classifier;
+  assets.what_if = &*library->what_if;
+  if (world.characters().full()) {
+    return call.fail(FLINCH_ERROR_OUT_OF_MEMORY, "the world is full of characters");
+  }
+  const Result<uint32_t> id =
+      world.scene().add_character(assets, controller, placement, def->idle_phase);
+  if (!id.ok()) {
+    return call.fail(to_flinch_result(id.error().code),
+                     "cannot add the character to the world: " + id.error().message);
+  }
+  try {
+    *out = world.characters().emplace(context.memory(), *id, std::move(*rig), *library,
+                                      *classifier);
+  } catch (...) {
+    (void)world.scene().remove_character(*id);
+    throw;
+  }
+  return FLINCH_OK;
+}
+
+// `space_value` holds the enum argument's bits: a host may pass any integer, and copying an enum
+// argument that holds none of its enumerators is undefined behaviour in C++ (UBSan reports it).
+flinch_result get_pose(Call& call, World& world, const flinch_character& handle,
+                       uint32_t space_value, flinch_transform* out_joints,
+                       uint32_t joint_capacity, uint32_t* out_joint_count) {
+  CharacterEntry* c = find_character(call, world, handle);
+  if (c == nullptr) return FLINCH_ERROR_INVALID_HANDLE;
+  if (space_value != FLINCH_POSE_LOCAL && space_value != FLINCH_POSE_MODEL) {
+    return call.fail(FLINCH_ERROR_INVALID_ARGUMENT,
+                     "space is " + std::to_string(space_value) +
+                         "; it must be FLINCH_POSE_LOCAL (0) or FLINCH_POSE_MODEL (1)");
+  }
+  if (out_joints == nullptr && joint_capacity != 0) {
+    return call.fail(FLINCH_ERROR_NULL_POINTER, "out_joints is NULL but joint_capacity is " +
+                                                    std::to_string(joint_capacity) +
+                                                    "; pass joint_capacity 0 to query the count");
+  }
+  if (out_joints == nullptr && out_joint_count == nullptr) {
+    return call.fail(FLINCH_ERROR_NULL_POINTER,
+                     "out_joints and out_joint_count are both NULL; there is nowhere to return "
+                     "anything");
+  }
+  const auto count = static_cast<uint32_t>(c->local.size());
+  if (out_joint_count != nullptr) *out_joint_count = count;
+  if (out_joints == nullptr) return FLINCH_OK;
+  if (joint_capacity < count) {
+    return call.fail(FLINCH_ERROR_BUFFER_TOO_SMALL,
+                     "joint_capacity " + std::to_string(joint_capacity) +
+                         " is too small: the character's skeleton has " + std::to_string(count) +
+                         " joints");
+  }
+  const Result<const Pose*> pose = world.scene().character_pose(c->scene_id);
+  if (!pose.ok()) return call.fail(to_flinch_result(pose.error().code), pose.error().message);
+  const bool model = space_value == FLINCH_POSE_MODEL;
+  c->host_pose(**pose, model);
+  const Vector<Transform>& joints = model ? c->model : c->local;
+  for (uint32_t j = 0; j < count; ++j) world.axes().to_host(joints[j], out_joints[j]);
+  return FLINCH_OK;
+}
+
+flinch_result report_hit(Call& call, World& world, const flinch_character& handle,
+                         uint32_t host_joint_index, const float point[3],
+                         const float impulse[3]) {
+  CharacterEntry* c = find_character(call, world, handle);
+  if (c == nullptr) return FLINCH_ERROR_INVALID_HANDLE;
+  if (point == nullptr) return call.fail(FLINCH_ERROR_NULL_POINTER, "point is NULL");
+  if (impulse == nullptr) return call.fail(FLINCH_ERROR_NULL_POINTER, "impulse is NULL");
+  const auto count = static_cast<uint32_t>(c->rig.joint_role.size());
+  if (host_joint_index >= count) {
+    return call.fail(FLINCH_ERROR_INVALID_ARGUMENT,
+                     "host_joint_index " + std::to_string(host_joint_index) +
+                         " is out of range: the character's skeleton has " +
+                         std::to_string(count) + " joints");
+  }
+  if (auto bad = first_non_finite(point, 3, "point")) {
+    return call.fail(FLINCH_ERROR_INVALID_ARGUMENT, *bad);
+  }
+  if (auto bad = first_non_finite(impulse, 3, "impulse")) {
+    return call.fail(FLINCH_ERROR_INVALID_ARGUMENT, *bad);
+  }
+  const int role = c->rig.joint_role[host_joint_index];
+  if (role < 0) {
+    return call.fail(FLINCH_ERROR_INVALID_ARGUMENT,
+                     "host joint " + std::to_string(host_joint_index) + " '" +
+                         std::string(c->rig.names[host_joint_index]) + "' plays no role, and neither does any of its ancestors: it is not part "
+                         "of the body Flinch simulates");
+  }
+  const Vec3 point_flinch = world.axes().to_flinch(point);
+  const Vec3 impulse_flinch = world.axes().to_flinch(impulse);
+  if (auto bad = first_non_finite(impulse_flinch.data(), 3, "impulse (in N s)")) {
+    return call.fail(FLINCH_ERROR_INVALID_ARGUMENT, *bad + ": it overflows");
+  }
+  if (impulse_flinch.norm() > 1000.0f) {
+    return call.fail(FLINCH_ERROR_INVALID_ARGUMENT,
+                     "impulse has a magnitude of " + number_text(impulse_flinch.norm()) +
+                         " N s; it must be at most 1000 N s");
+  }
+  const Status s = world.scene().report_hit(c->scene_id, role_at(role), point_flinch,
+                                            impulse_flinch);
+  if (!s.ok()) return call.fail(to_flinch_result(s.error().code), s.error().message);
+  world.collect_events();
+  return FLINCH_OK;
+}
+
+flinch_character_state to_c(ControllerState state) {
+  switch (state) {
+    case ControllerState::kIdle:
+      return FLINCH_CHARACTER_IDLE;
+    case ControllerState::kAnticipate:
+      return FLINCH_CHARACTER_ANTICIPATING;
+    case ControllerState::kRespond:
+      return FLINCH_CHARACTER_RESPONDING;
+    case ControllerState::kRecover:
+      return FLINCH_CHARACTER_RECOVERING;
+  }
+  return FLINCH_CHARACTER_IDLE;
+}
+
+}  // namespace
+}  // namespace flinch::capi
+
+using flinch::capi::Call;
+using flinch::capi::CharacterEntry;
+using flinch::capi::with_world;
+using flinch::capi::World;
+
+flinch_character_def flinch_default_character_def(void) {
+  const flinch::ControllerDef controller;
+  flinch_character_def def{};
+  def.library = flinch_library{0, 0};
+  def.classifier = flinch_classifier{0, 0};
+  def.joint_count = 0;
+  def.joint_names = nullptr;
+  def.joint_parents = nullptr;
+  def.bind_pose = nullptr;
+  def.role_map = nullptr;
+  def.position[0] = def.position[1] = def.position[2] = 0.0f;
+  def.yaw = 0.0f;
+  def.idle_phase = 0.0f;
+  def.recognition_horizon = controller.recognition_horizon_s;
+  def.reaction_delay = controller.reaction_delay_s;
+  def.selection_noise = controller.selection_noise;
+  def.failure_rate = controller.failure_rate;
+  def.seed = controller.seed;
+  def.anticipate = controller.anticipate ? 1 : 0;
+  def.internal_value = flinch::capi::kCharacterDefCookie;
+  return def;
+}
+
+flinch_result flinch_character_create(flinch_world world, const flinch_character_def* def,
+                                      flinch_character* out_character) {
+  return with_world(world, "flinch_character_create", [&](Call& call, World& w) {
+    return flinch::capi::create(call, w, def, out_character);
+  });
+}
+
+flinch_result flinch_character_destroy(flinch_world world, flinch_character character) {
+  return with_world(world, "flinch_character_destroy", [&](Call& call, World& w) {
+    CharacterEntry* c = flinch::capi::find_character(call, w, character);
+    if (c == nullptr) return FLINCH_ERROR_INVALID_HANDLE;
+    // Its events are converted while its handle is still known.
+    w.collect_events();
+    const flinch::Status s = w.scene().remove_character(c->scene_id);
+    if (!s.ok()) return call.fail(flinch::capi::to_flinch_result(s.error().code), s.error().message);
+    w.characters().erase(character);
+    return FLINCH_OK;
+  });
+}
+
+flinch_result flinch_character_get_state(flinch_world world, flinch_character character,
+                                         flinch_character_state* out_state) {
+  return with_world(world, "flinch_character_get_state", [&](Call& call, World& w) {
+    CharacterEntry* c = flinch::capi::find_character(call, w, character);
+    if (c == nullptr) return FLINCH_ERROR_INVALID_HANDLE;
+    if (out_state == nullptr) return call.fail(FLINCH_ERROR_NULL_POINTER, "out_state is NULL");
+    const flinch::Result<flinch::ControllerState> state = w.scene().character_state(c->scene_id);
+    if (!state.ok()) {
+      return call.fail(flinch::capi::to_flinch_result(state.error().code), state.error().message);
+    }
+    *out_state = flinch::capi::to_c(*state);
+    return FLINCH_OK;
+  });
+}
+
+flinch_result flinch_character_get_pose(flinch_world world, flinch_character character,
+                                        flinch_pose_space space, flinch_transform* out_joints,
+                                        uint32_t joint_capacity, uint32_t* out_joint_count) {
+  const uint32_t space_value = flinch::capi::enum_bits(space);
+  return with_world(world, "flinch_character_get_pose", [&](Call& call, World& w) {
+    return flinch::capi::get_pose(call, w, character, space_value, out_joints, joint_capacity,
+                                  out_joint_count);
+  });
+}
+
+flinch_result flinch_character_get_placement(flinch_world world, flinch_character character,
+                                             flinch_transform* out_placement) {
+  return with_world(world, "flinch_character_get_placement", [&](Call& call, World& w) {
+    CharacterEntry* c = flinch::capi::find_character(call, w, character);
+    if (c == nullptr) return FLINCH_ERROR_INVALID_HANDLE;
+    if (out_placement == nullptr) {
+      return call.fail(FLINCH_ERROR_NULL_POINTER, "out_placement is NULL");
+    }
+    const flinch::Result<flinch::Transform> placement =
+        w.scene().character_placement(c->scene_id);
+    if (!placement.ok()) {
+      return call.fail(flinch::capi::to_flinch_result(placement.error().code),
+                       placement.error().message);
+    }
+    w.axes().to_host(*placement, *out_placement);
+    return FLINCH_OK;
+  });
+}
+
+flinch_result flinch_character_report_hit(flinch_world world, flinch_character character,
+                                          uint32_t host_joint_index, const float point[3],
+                                          const float impulse[3]) {
+  return with_world(world, "flinch_character_report_hit", [&](Call& call, World& w) {
+    return flinch::capi::report_hit(call, w, character, host_joint_index, point, impulse);
+  });
+}

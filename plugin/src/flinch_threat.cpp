@@ -1,0 +1,148 @@
+// SPDX-License-Identifier: MIT
+// The C ABI's threat functions: balls that Flinch flies in a world.
+#include <optional>
+#include <string>
+
+#include "abi_call.h"
+#include "axes.h"
+#include "flinch/flinch.h"
+#include "world.h"
+
+namespace flinch::capi {
+namespace {
+
+// Set by flinch_default_threat_def and checked on spawn. 'FLTH' in ASCII.
+constexpr int32_t kThreatDefCookie = 0x464C5448;
+
+// The runtime's limits (ThreatDef::validate), checked here first so that the message speaks the
+// host's units.
+constexpr float kMinMass = 0.01f, kMaxMass = 20.0f;        // [kg]
+constexpr float kMinRadius = 0.01f, kMaxRadius = 0.5f;     // [m]
+
+ThreatEntry* find_threat(Call& call, World& world, const flinch_threat& handle) {
+  ThreatEntry* entry = world.threats().find(handle);
+  if (entry == nullptr) call.fail(FLINCH_ERROR_INVALID_HANDLE, world.threats().describe_invalid(handle));
+  return entry;
+}
+
+flinch_result spawn(Call& call, World& world, const flinch_threat_def* def, flinch_threat* out) {
+  if (out == nullptr) return call.fail(FLINCH_ERROR_NULL_POINTER, "out_threat is NULL");
+  *out = flinch_threat{0, 0};
+  if (def == nullptr) return call.fail(FLINCH_ERROR_NULL_POINTER, "def is NULL");
+  if (def->internal_value != kThreatDefCookie) {
+    return call.fail(FLINCH_ERROR_UNINITIALIZED_DEF,
+                     "def was not initialised by flinch_default_threat_def() (its internal_value "
+                     "is wrong)");
+  }
+  struct Field {
+    const float* values;
+    size_t count;
+    const char* name;
+  };
+  const Field fields[] = {{def->position, 3, "def->position"},
+                         {def->velocity, 3, "def->velocity"},
+                         {&def->mass, 1, "def->mass"},
+                         {&def->radius, 1, "def->radius"},
+                         {&def->restitution, 1, "def->restitution"}};
+  for (const Field& f : fields) {
+    if (auto bad = first_non_finite(f.values, f.count, f.name)) {
+      return call.fail(FLINCH_ERROR_INVALID_ARGUMENT, *bad);
+    }
+  }
+  const AxesConversion& axes = world.axes();
+  if (!(def->mass >= kMinMass && def->mass <= kMaxMass)) {
+    return call.fail(FLINCH_ERROR_INVALID_ARGUMENT, "def->mass is " + number_text(def->mass) +
+                                                        " kg; it must be within [0.01, 20] kg");
+  }
+  const float radius = axes.length_to_flinch(def->radius);
+  if (!(radius >= kMinRadius && radius <= kMaxRadius)) {
+    return call.fail(FLINCH_ERROR_INVALID_ARGUMENT,
+                     "def->radius is " + number_text(def->radius) + " host units (" +
+                         number_text(radius) + " m); it must be within [" +
+                         number_text(axes.length_to_host(kMinRadius)) + ", " +
+                         number_text(axes.length_to_host(kMaxRadius)) +
+                         "] host units (0.01 to 0.5 m)");
+  }
+  if (!(def->restitution >= 0.0f && def->restitution <= 1.0f)) {
+    return call.fail(FLINCH_ERROR_INVALID_ARGUMENT, "def->restitution is " +
+                                                        number_text(def->restitution) +
+                                                        "; it must be within [0, 1]");
+  }
+  ThreatDef ball;
+  ball.mass = def->mass;
+  ball.radius = radius;
+  ball.restitution = def->restitution;
+  ball.position = axes.to_flinch(def->position);
+  ball.velocity = axes.to_flinch(def->velocity);
+  if (!is_finite(ball.position) || !is_finite(ball.velocity)) {
+    return call.fail(FLINCH_ERROR_INVALID_ARGUMENT,
+                     "def->position or def->velocity overflows when converted to metres");
+  }
+  const Result<uint32_t> id = world.scene().spawn_threat(ball);
+  if (!id.ok()) {
+    return call.fail(to_flinch_result(id.error().code),
+                     "cannot spawn the threat: " + id.error().message);
+  }
+  try {
+    *out = world.threats().emplace(ThreatEntry{*id, ball, true});
+  } catch (...) {
+    (void)world.scene().remove_threat(*id);
+    throw;
+  }
+  return FLINCH_OK;
+}
+
+}  // namespace
+}  // namespace flinch::capi
+
+using flinch::capi::Call;
+using flinch::capi::ThreatEntry;
+using flinch::capi::with_world;
+using flinch::capi::World;
+
+flinch_threat_def flinch_default_threat_def(void) {
+  const flinch::ThreatDef ball;
+  flinch_threat_def def{};
+  for (int i = 0; i < 3; ++i) {
+    def.position[i] = 0.0f;
+    def.velocity[i] = 0.0f;
+  }
+  def.mass = ball.mass;
+  def.radius = ball.radius;
+  def.restitution = ball.restitution;
+  def.internal_value = flinch::capi::kThreatDefCookie;
+  return def;
+}
+
+flinch_result flinch_threat_spawn(flinch_world world, const flinch_threat_def* def,
+                                  flinch_threat* out_threat) {
+  return with_world(world, "flinch_threat_spawn", [&](Call& call, World& w) {
+    return flinch::capi::spawn(call, w, def, out_threat);
+  });
+}
+
+flinch_result flinch_threat_destroy(flinch_world world, flinch_threat threat) {
+  return with_world(world, "flinch_threat_destroy", [&](Call& call, World& w) {
+    ThreatEntry* t = flinch::capi::find_threat(call, w, threat);
+    if (t == nullptr) return FLINCH_ERROR_INVALID_HANDLE;
+    if (w.scene().has_threat(t->scene_id) && !w.scene().remove_threat(t->scene_id).ok()) {
+      // A character holds the ball in its physics world: it leaves once it flies free.
+      w.remove_later(t->scene_id);
+    }
+    w.threats().erase(threat);
+    return FLINCH_OK;
+  });
+}
+
+flinch_result flinch_threat_get_state(flinch_world world, flinch_threat threat,
+                                      flinch_threat_state* out_state) {
+  return with_world(world, "flinch_threat_get_state", [&](Call& call, World& w) {
+    const ThreatEntry* t = flinch::capi::find_threat(call, w, threat);
+    if (t == nullptr) return FLINCH_ERROR_INVALID_HANDLE;
+    if (out_state == nullptr) return call.fail(FLINCH_ERROR_NULL_POINTER, "out_state is NULL");
+    w.axes().to_host(t->last.position, out_state->position);
+    w.axes().to_host(t->last.velocity, out_state->velocity);
+    out_state->in_flight = t->in_flight ? 1 : 0;
+    return FLINCH_OK;
+  });
+}

@@ -1,0 +1,139 @@
+// SPDX-License-Identifier: MIT
+// The C ABI's world functions: create, destroy, step, time and events.
+#include <cmath>
+#include <optional>
+#include <string>
+
+#include "abi_call.h"
+#include "axes.h"
+#include "flinch/flinch.h"
+#include "world.h"
+
+namespace flinch::capi {
+namespace {
+
+// Set by flinch_default_world_def and checked on create. 'FLWD' in ASCII.
+constexpr int32_t kWorldDefCookie = 0x464C5744;
+
+flinch_result create(Call& call, const flinch_world_def* def, flinch_world* out) {
+  if (out == nullptr) return call.fail(FLINCH_ERROR_NULL_POINTER, "out_world is NULL");
+  *out = flinch_world{0, 0, 0};
+  if (def == nullptr) return call.fail(FLINCH_ERROR_NULL_POINTER, "def is NULL");
+  if (def->internal_value != kWorldDefCookie) {
+    return call.fail(FLINCH_ERROR_UNINITIALIZED_DEF,
+                     "def was not initialised by flinch_default_world_def() (its internal_value "
+                     "is wrong)");
+  }
+  const uint32_t axes_value = enum_bits(def->axes);
+  const std::optional<AxesConversion> axes = AxesConversion::of(axes_value);
+  if (!axes) {
+    return call.fail(FLINCH_ERROR_INVALID_ARGUMENT,
+                     "def->axes is " + std::to_string(axes_value) +
+                         "; it must be FLINCH_AXES_FLINCH (0), FLINCH_AXES_UNITY (1) or "
+                         "FLINCH_AXES_UNREAL (2)");
+  }
+  if (auto bad = first_non_finite(&def->physics_step, 1, "def->physics_step")) {
+    return call.fail(FLINCH_ERROR_INVALID_ARGUMENT, *bad);
+  }
+  SceneDef scene_def;
+  scene_def.physics_step = def->physics_step;
+  if (!(def->physics_step >= 1.0f / 1000.0f && def->physics_step <= 1.0f / 30.0f)) {
+    return call.fail(FLINCH_ERROR_INVALID_ARGUMENT,
+                     "def->physics_step is " + number_text(def->physics_step) +
+                         " s; it must be within [1/1000, 1/30] s");
+  }
+  if (const Status s = scene_def.validate(); !s.ok()) {
+    return call.fail(FLINCH_ERROR_INVALID_ARGUMENT, s.error().message);
+  }
+  WorldTable& worlds = call.context().worlds();
+  if (worlds.full()) {
+    return call.fail(FLINCH_ERROR_OUT_OF_MEMORY,
+                     "the context already has " + std::to_string(worlds.max_slots()) +
+                         " worlds; destroy one first");
+  }
+  flinch_world handle = worlds.emplace(call.context().memory(), scene_def, *axes);
+  handle.context_generation = call.context().handle().generation;
+  worlds.find(handle)->bind_handle(handle);
+  *out = handle;
+  return FLINCH_OK;
+}
+
+flinch_result step(Call& call, World& world, float dt) {
+  if (const char* bad = non_finite_name(dt); bad != nullptr) {
+    return call.fail(FLINCH_ERROR_INVALID_ARGUMENT, std::string("dt is ") + bad);
+  }
+  if (!(dt > 0.0f && dt <= 0.25f)) {
+    return call.fail(FLINCH_ERROR_INVALID_ARGUMENT,
+                     "dt is " + number_text(dt) + " s; it must be within (0, 0.25] s");
+  }
+  const Status s = world.scene().step(dt);
+  if (!s.ok()) return call.fail(to_flinch_result(s.error().code), s.error().message);
+  world.after_step();
+  return FLINCH_OK;
+}
+
+}  // namespace
+}  // namespace flinch::capi
+
+using flinch::capi::Call;
+using flinch::capi::with_context;
+using flinch::capi::with_world;
+using flinch::capi::World;
+
+flinch_world_def flinch_default_world_def(void) {
+  flinch_world_def def{};
+  def.axes = FLINCH_AXES_FLINCH;
+  def.physics_step = 1.0f / 240.0f;
+  def.internal_value = flinch::capi::kWorldDefCookie;
+  return def;
+}
+
+flinch_result flinch_world_create(flinch_context ctx, const flinch_world_def* def,
+                                  flinch_world* out_world) {
+  return with_context(ctx, "flinch_world_create", [&](Call& call) {
+    return flinch::capi::create(call, def, out_world);
+  });
+}
+
+flinch_result flinch_world_destroy(flinch_world world) {
+  return with_world(world, "flinch_world_destroy", [&](Call& call, World&) {
+    call.context().worlds().erase(world);
+    return FLINCH_OK;
+  });
+}
+
+flinch_result flinch_world_step(flinch_world world, float dt) {
+  return with_world(world, "flinch_world_step", [&](Call& call, World& w) {
+    return flinch::capi::step(call, w, dt);
+  });
+}
+
+flinch_result flinch_world_get_time(flinch_world world, float* out_seconds) {
+  return with_world(world, "flinch_world_get_time", [&](Call& call, World& w) {
+    if (out_seconds == nullptr) return call.fail(FLINCH_ERROR_NULL_POINTER, "out_seconds is NULL");
+    *out_seconds = w.scene().time();
+    return FLINCH_OK;
+  });
+}
+
+flinch_result flinch_world_poll_event(flinch_world world, flinch_event* out_event,
+                                      int32_t* out_has_event) {
+  return with_world(world, "flinch_world_poll_event", [&](Call& call, World& w) {
+    if (out_event == nullptr) return call.fail(FLINCH_ERROR_NULL_POINTER, "out_event is NULL");
+    if (out_has_event == nullptr) {
+      return call.fail(FLINCH_ERROR_NULL_POINTER, "out_has_event is NULL");
+    }
+    if (w.pop_event(*out_event)) {
+      *out_has_event = 1;
+      return FLINCH_OK;
+    }
+    *out_event = flinch_event{};
+    out_event->type = FLINCH_EVENT_NONE;
+    out_event->clip_index = -1;
+    out_event->segment_index = -1;
+    out_event->clip_name = "";
+    out_event->segment_name = "";
+    *out_has_event = 0;
+    return FLINCH_OK;
+  });
+}

@@ -1,0 +1,156 @@
+// SPDX-License-Identifier: MIT
+#include "world.h"
+
+#include <string_view>
+#include <utility>
+
+#include "runtime/body/body_model.h"
+
+namespace flinch::capi {
+namespace {
+
+flinch_event_type event_type(SceneEvent::Type type) {
+  switch (type) {
+    case SceneEvent::Type::kAnticipationStarted:
+      return FLINCH_EVENT_ANTICIPATION_STARTED;
+    case SceneEvent::Type::kContact:
+      return FLINCH_EVENT_CONTACT;
+    case SceneEvent::Type::kRecovered:
+      return FLINCH_EVENT_RECOVERED;
+    case SceneEvent::Type::kHostHit:
+      return FLINCH_EVENT_HOST_HIT;
+    case SceneEvent::Type::kThreatRecognised:
+      return FLINCH_EVENT_THREAT_RECOGNISED;
+  }
+  return FLINCH_EVENT_NONE;
+}
+
+}  // namespace
+
+CharacterEntry::CharacterEntry(std::pmr::memory_resource* memory, uint32_t id,
+                               CharacterRig&& built, LibraryEntry& lib, ClassifierEntry& cls)
+    : scene_id(id),
+      rig(std::move(built)),
+      library(&lib),
+      classifier(&cls),
+      scaled(kRoleCount, memory),
+      local(static_cast<size_t>(rig.retargeter.source_joint_count()), memory),
+      model(static_cast<size_t>(rig.retargeter.source_joint_count()), memory) {
+  ++library->users;
+  ++classifier->users;
+}
+
+CharacterEntry::~CharacterEntry() {
+  --library->users;
+  --classifier->users;
+}
+
+void CharacterEntry::host_pose(const Pose& canonical, bool model_space) {
+  scaled.root_translation = canonical.root_translation * rig.root_scale;
+  for (size_t i = 0; i < scaled.rotations.size(); ++i) scaled.rotations[i] = canonical.rotations[i];
+  rig.retargeter.to_source(scaled, local);
+  if (!model_space) return;
+  for (size_t j = 0; j < local.size(); ++j) {
+    const int p = rig.parents[j];
+    model[j] = p < 0 ? local[j] : model[static_cast<size_t>(p)] * local[j];
+  }
+}
+
+World::World(std::pmr::memory_resource* memory, const SceneDef& def, const AxesConversion& axes)
+    : memory_(memory),
+      scene_(def),
+      axes_(axes),
+      characters_(memory, kCharacterNames),
+      threats_(memory, kThreatNames),
+      events_(memory),
+      removals_(memory),
+      polled_clip_name_(memory),
+      polled_segment_name_(memory) {}
+
+void World::bind_handle(const flinch_world& handle) {
+  const uint32_t slot = handle.index & WorldTable::kSlotMask;
+  characters_.bind_owner(slot);
+  threats_.bind_owner(slot);
+}
+
+void World::after_step() {
+  threats_.for_each([this](const flinch_threat&, ThreatEntry& threat) {
+    if (!threat.in_flight) return;
+    Result<ThreatDef> state = scene_.threat_state(threat.scene_id);
+    if (state.ok()) {
+      threat.last = *state;
+    } else {
+      threat.in_flight = false;  // Retired by the scene: at rest on the floor, or too old.
+    }
+  });
+  for (size_t i = 0; i < removals_.size();) {
+    if (!scene_.has_threat(removals_[i]) || scene_.remove_threat(removals_[i]).ok()) {
+      removals_.erase(removals_.begin() + static_cast<std::ptrdiff_t>(i));
+    } else {
+      ++i;
+    }
+  }
+  collect_events();
+}
+
+void World::remove_later(uint32_t scene_threat_id) { removals_.push_back(scene_threat_id); }
+
+flinch_character World::character_handle(uint32_t scene_id) const {
+  flinch_character found{};
+  characters_.for_each([&](const flinch_character& handle, const CharacterEntry& c) {
+    if (c.scene_id == scene_id) found = handle;
+  });
+  return found;
+}
+
+flinch_threat World::threat_handle(uint32_t scene_id) const {
+  flinch_threat found{};
+  if (scene_id == 0) return found;
+  threats_.for_each([&](const flinch_threat& handle, const ThreatEntry& t) {
+    if (t.scene_id == scene_id) found = handle;
+  });
+  return found;
+}
+
+void World::collect_events() {
+  if (scene_.pending_event_count() == 0) return;
+  for (const SceneEvent& e : scene_.take_events()) {
+    QueuedEvent q{flinch_event{}, String(memory_), e.segment};
+    flinch_event& out = q.event;
+    out.type = event_type(e.type);
+    out.character = character_handle(e.character);
+    out.threat = e.type == SceneEvent::Type::kHostHit ? flinch_threat{} : threat_handle(e.threat);
+    out.time = e.time;
+    out.clip_index = e.clip;
+    out.segment_index = e.segment;
+    axes_.to_host(e.point, out.point);
+    axes_.to_host(e.impulse, out.impulse);
+    out.damage = e.damage;
+    // The name is copied now: by the time the host polls, the character (and with it the
+    // library's last user) may be gone.
+    characters_.for_each([&](const flinch_character&, const CharacterEntry& c) {
+      if (c.scene_id == e.character && e.clip >= 0 && e.clip < c.library->library.clip_count()) {
+        q.clip_name.assign(c.library->library.clip(e.clip).name());
+      }
+    });
+    events_.push_back(std::move(q));
+  }
+}
+
+bool World::pop_event(flinch_event& out) {
+  collect_events();
+  if (events_.empty()) return false;
+  QueuedEvent& q = events_.front();
+  out = q.event;
+  polled_clip_name_.swap(q.clip_name);
+  polled_segment_name_.clear();
+  if (q.segment >= 0 && q.segment < kSegmentCount) {
+    polled_segment_name_.assign(segment_name(segment_at(q.segment)));
+  }
+  out.clip_name = polled_clip_name_.c_str();
+  out.segment_name = polled_segment_name_.c_str();
+  events_.pop_front();
+  return true;
+}
+
+}  // namespace flinch::capi

@@ -1,0 +1,122 @@
+// SPDX-License-Identifier: MIT
+// A world of the C ABI: one flinch::Scene, the host's axes and units, the characters and threats
+// in it (each a generation-checked handle over a scene id), and the queue of events converted to
+// the host's terms, waiting to be polled.
+#pragma once
+
+#include <cstdint>
+#include <deque>
+#include <memory_resource>
+
+#include "axes.h"
+#include "classifier_table.h"
+#include "flinch/flinch.h"
+#include "handle_table.h"
+#include "library_table.h"
+#include "runtime/anim/pose.h"
+#include "runtime/anim/retarget.h"
+#include "runtime/control/scene.h"
+
+namespace flinch::capi {
+
+/// How a character's canonical pose (the library's skeleton, which the scene animates) is put on
+/// the host's own skeleton.
+struct CharacterRig {
+  Retargeter retargeter;
+  Vector<String> names;    ///< The host's joint names, for messages.
+  Vector<int> parents;     ///< The host's parent indices.
+  Vector<int> joint_role;  ///< Per host joint: its role, else its nearest mapped ancestor's, or -1.
+  /// Host pelvis rest height / library pelvis rest height: the canonical root translation is
+  /// scaled by it, so that a taller or shorter host character keeps its feet on the ground.
+  float root_scale = 1.0f;
+};
+
+struct CharacterEntry {
+  CharacterEntry(std::pmr::memory_resource* memory, uint32_t id, CharacterRig&& built,
+                 LibraryEntry& lib, ClassifierEntry& cls);
+  ~CharacterEntry();
+  CharacterEntry(const CharacterEntry&) = delete;
+  CharacterEntry& operator=(const CharacterEntry&) = delete;
+
+  /// The host joints' transforms for the scene's canonical pose: each in its parent (local) or
+  /// in the character's frame (model), Flinch units and axes, into `local` (and `model`), which
+  /// are sized to the host's joint count. Allocates nothing.
+  void host_pose(const Pose& canonical, bool model_space);
+
+  uint32_t scene_id;
+  CharacterRig rig;
+  LibraryEntry* library;  ///< Its users count holds it alive (see LibraryEntry::users).
+  ClassifierEntry* classifier;
+  Pose scaled;             ///< Scratch: the canonical pose with its root translation scaled.
+  Vector<Transform> local;  ///< Scratch: host local transforms.
+  Vector<Transform> model;  ///< Scratch: host model transforms.
+};
+
+struct ThreatEntry {
+  uint32_t scene_id = 0;
+  ThreatDef last;         ///< The ball's state after the latest step (scene frame).
+  bool in_flight = true;  ///< False once the scene has retired the ball.
+};
+
+using CharacterTable = HandleTable<CharacterEntry, flinch_character>;
+using ThreatTable = HandleTable<ThreatEntry, flinch_threat>;
+inline constexpr CharacterTable::Names kCharacterNames{"character", "world", "created"};
+inline constexpr ThreatTable::Names kThreatNames{"threat", "world", "spawned"};
+
+class World {
+ public:
+  World(std::pmr::memory_resource* memory, const SceneDef& def, const AxesConversion& axes);
+  World(const World&) = delete;
+  World& operator=(const World&) = delete;
+
+  /// Called once the world has its handle: characters and threats carry its slot.
+  void bind_handle(const flinch_world& handle);
+
+  Scene& scene() { return scene_; }
+  const AxesConversion& axes() const { return axes_; }
+  CharacterTable& characters() { return characters_; }
+  ThreatTable& threats() { return threats_; }
+
+  /// After every scene step: records each threat's state (a retired one keeps its last), removes
+  /// the balls the host destroyed while a character held them once they fly free, and queues the
+  /// scene's events.
+  void after_step();
+  /// Moves the scene's events into the queue, converted to the host's terms. Called after every
+  /// call that can make events, and before a character leaves (its handle is still known then).
+  void collect_events();
+  /// The oldest queued event into `out`, its names copied into buffers that stay valid until the
+  /// next pop; false when the queue is empty.
+  bool pop_event(flinch_event& out);
+  size_t queued_events() const { return events_.size(); }
+
+  /// The host destroyed a threat that a character holds (the scene refuses to remove it then):
+  /// it is removed as soon as it flies free.
+  void remove_later(uint32_t scene_threat_id);
+
+ private:
+  struct QueuedEvent {
+    flinch_event event;  ///< Names not set yet.
+    String clip_name;
+    int segment = -1;
+  };
+
+  flinch_character character_handle(uint32_t scene_id) const;
+  flinch_threat threat_handle(uint32_t scene_id) const;
+
+  std::pmr::memory_resource* memory_;
+  Scene scene_;
+  AxesConversion axes_;
+  CharacterTable characters_;
+  ThreatTable threats_;
+  std::pmr::deque<QueuedEvent> events_;
+  Vector<uint32_t> removals_;  // Scene ids of destroyed threats still held by a character.
+  String polled_clip_name_;
+  String polled_segment_name_;
+};
+
+using WorldTable = HandleTable<World, flinch_world>;
+inline constexpr WorldTable::Names kWorldNames{"world", "context", "created"};
+/// Worlds per context: a character or threat handle keeps its world's slot in 8 bits.
+inline constexpr uint32_t kMaxWorldsPerContext = 256;
+
+}  // namespace flinch::capi
