@@ -144,33 +144,14 @@ cmd_asan() {
 
 # --- demo -------------------------------------------------------------------------------------------
 
-# The demo. Prefer the idle-character sample; until it exists, import the test mocap into a clip
-# library and inspect it.
+# The demo: the idle-character sample. It throws a seeded sequence of balls at an idle character
+# through the C ABI and writes out/demo/: demo.gltf, demo.bvh, a filmstrip per throw and the
+# summary table (extra arguments go to it, e.g. --throws 12 --seed 3).
 run_demo() {
-  local host="$BUILD_DIR/samples/idle_host/flinch-idle-host"
-  if [[ -x "$host" ]]; then
-    say "running $host"
-    "$host" "$@"
-    return
-  fi
-
-  local import="$BUILD_DIR/editor_tools/flinch-import"
-  local inspect="$BUILD_DIR/editor_tools/flinch-inspect"
-  local library="out/demo/mocap.flib"
-  [[ -x "$import" ]] || die "$import was not built"
-  [[ -x "$inspect" ]] || die "$inspect was not built"
-
-  local mocap=()
-  shopt -s nullglob
-  mocap=(tests/data/mocap/*.bvh tests/data/mocap/*.fbx)
-  shopt -u nullglob
-  ((${#mocap[@]} > 0)) || die "no .bvh or .fbx file in tests/data/mocap/"
-
-  mkdir -p "$(dirname "$library")"
-  say "importing ${#mocap[@]} mocap files from tests/data/mocap/ into $library"
-  "$import" -o "$library" "${mocap[@]}"
-  say "inspecting $library"
-  "$inspect" "$library"
+  local host="$BUILD_DIR/samples/idle_host"
+  [[ -x "$host" ]] || die "$host was not built"
+  say "running $host"
+  "$host" --headless --out out/demo "$@"
 }
 
 cmd_demo() {

@@ -1,0 +1,413 @@
+// SPDX-License-Identifier: MIT
+// idle_host: the main demo. A fixed-timestep game loop with one idle character and a launcher
+// that throws a seeded sequence of balls at it from varied directions, heights and speeds. Flinch
+// is reached through its C ABI only; the editor tools are linked for writing files.
+//
+// A second world holds the same character with anticipation off and receives the same throws, so
+// the summary can say what each throw would have done had the character kept idling.
+//
+// usage: idle_host [--headless] [--frames N] [--throws N] [--seed N] [--assets DIR] [--out DIR]
+// Writes to --out (default out/demo): demo.gltf (skeleton and balls, for Blender or any glTF
+// viewer), demo.bvh, throw_NN.png (a filmstrip per throw), summary.md (the table, also printed).
+#include <flinch/flinch.h>
+
+#include <cmath>
+#include <cstdint>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <iterator>
+#include <optional>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include "editor_tools/lib/common/file_io.h"
+#include "editor_tools/lib/export/motion_export.h"
+#include "editor_tools/lib/render/filmstrip.h"
+#include "runtime/anim/pose.h"
+#include "runtime/anim/skeleton.h"
+
+namespace {
+
+namespace fs = std::filesystem;
+
+constexpr float kFrame = 1.0f / 60.0f;
+constexpr float kFirstThrow = 1.0f;     // s of idling before the first ball
+constexpr float kThrowInterval = 3.0f;  // s between throws: time to respond and recover
+constexpr float kPi = 3.14159265f;
+
+struct Options {
+  fs::path assets = "assets";
+  fs::path out = "out/demo";
+  int throws = 8;
+  int frames = -1;  // -1: until the last throw has played out
+  uint64_t seed = 7;
+};
+
+[[noreturn]] void die(const std::string& message) {
+  std::fprintf(stderr, "idle_host: %s\n", message.c_str());
+  std::exit(1);
+}
+
+void check(flinch_context ctx, flinch_result r, const std::string& what) {
+  if (r != FLINCH_OK) {
+    die(what + ": " + flinch_result_string(r) + ": " + flinch_context_last_error(ctx));
+  }
+}
+
+Options parse(int argc, char** argv) {
+  Options o;
+  for (int i = 1; i < argc; ++i) {
+    const std::string a = argv[i];
+    auto value = [&]() -> std::string {
+      if (i + 1 >= argc) die(a + " needs a value");
+      return argv[++i];
+    };
+    if (a == "--headless") continue;  // always headless: the output is files
+    if (a == "--frames") o.frames = std::stoi(value());
+    else if (a == "--throws") o.throws = std::stoi(value());
+    else if (a == "--seed") o.seed = std::stoull(value());
+    else if (a == "--assets") o.assets = value();
+    else if (a == "--out") o.out = value();
+    else die("unknown argument " + a + " (see the comment at the top of samples/idle_host)");
+  }
+  if (o.throws < 1 || o.throws > 99) die("--throws must be within 1..99");
+  return o;
+}
+
+std::vector<char> read_bytes(const fs::path& path) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) die("cannot read " + path.string());
+  return {std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
+}
+
+// The launcher's own random numbers (SplitMix64): the sequence depends on the seed alone.
+struct Launcher {
+  uint64_t state;
+  double uniform(double lo, double hi) {
+    uint64_t z = (state += 0x9E3779B97F4A7C15ull);
+    z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ull;
+    z = (z ^ (z >> 27)) * 0x94D049BB133111EBull;
+    z ^= z >> 31;
+    return lo + (hi - lo) * static_cast<double>(z >> 11) / static_cast<double>(1ull << 53);
+  }
+};
+
+struct Throw {
+  float time = 0.0f;
+  float azimuth_deg = 0.0f;  // 0: from the front, 90: from the character's left
+  float height = 0.0f;       // aimed at this height above the ground [m]
+  float speed = 0.0f;        // [m/s]
+  bool wide = false;         // aimed to miss by a metre
+  flinch_threat_def def{};
+  // What happened, from the events.
+  std::string target = "-", clip = "keep idling", contact = "none";
+  float damage = 0.0f, idle_damage = 0.0f;
+  float contact_time = -1.0f;
+  flinch_threat threat{}, idle_threat{};
+};
+
+std::string direction_name(float azimuth_deg) {
+  static const char* names[] = {"front", "front-left", "left", "back-left",
+                                "back",  "back-right", "right", "front-right"};
+  const int sector = static_cast<int>(std::lround(azimuth_deg / 45.0f)) % 8;
+  return names[sector];
+}
+
+std::vector<Throw> plan_throws(const Options& o) {
+  Launcher rng{o.seed};
+  std::vector<Throw> throws;
+  for (int i = 0; i < o.throws; ++i) {
+    Throw t;
+    t.time = kFirstThrow + kThrowInterval * static_cast<float>(i);
+    t.azimuth_deg = static_cast<float>(rng.uniform(0.0, 360.0));
+    t.height = static_cast<float>(rng.uniform(0.3, 1.75));
+    t.speed = static_cast<float>(rng.uniform(6.0, 14.0));
+    t.wide = i % 4 == 3;  // every fourth throw misses
+    const float distance = static_cast<float>(rng.uniform(3.5, 6.0));
+    const float a = t.azimuth_deg * kPi / 180.0f;
+    const float dir[3] = {std::sin(a), 0.0f, std::cos(a)};
+    const float side[3] = {dir[2], 0.0f, -dir[0]};
+    const float offset = t.wide ? 1.0f : 0.0f;
+    const float from[3] = {distance * dir[0], 1.5f, distance * dir[2]};
+    const float to[3] = {offset * side[0], t.height, offset * side[2]};
+    const float flight = distance / t.speed;
+    t.def = flinch_default_threat_def();
+    for (int k = 0; k < 3; ++k) {
+      t.def.position[k] = from[k];
+      t.def.velocity[k] = (to[k] - from[k]) / flight;
+    }
+    t.def.velocity[1] += 0.5f * 9.81f * flight;
+    throws.push_back(t);
+  }
+  return throws;
+}
+
+// One world with one character on the library's own skeleton.
+struct HostWorld {
+  flinch_world world{};
+  flinch_character character{};
+};
+
+struct Rig {
+  std::vector<std::string> names;
+  std::vector<int32_t> parents;
+  std::vector<flinch_transform> bind_pose;
+};
+
+Rig library_rig(flinch_context ctx, flinch_library lib) {
+  Rig rig;
+  uint32_t count = 0;
+  check(ctx, flinch_library_skeleton(ctx, lib, FLINCH_AXES_FLINCH, nullptr, nullptr, 0, &count),
+        "skeleton");
+  rig.parents.resize(count);
+  rig.bind_pose.resize(count);
+  check(ctx, flinch_library_skeleton(ctx, lib, FLINCH_AXES_FLINCH, rig.parents.data(),
+                                     rig.bind_pose.data(), count, &count),
+        "skeleton");
+  for (uint32_t j = 0; j < count; ++j) {
+    size_t length = 0;
+    check(ctx, flinch_library_joint_name(ctx, lib, j, nullptr, 0, &length), "joint name");
+    std::string name(length + 1, '\0');
+    check(ctx, flinch_library_joint_name(ctx, lib, j, name.data(), name.size(), nullptr),
+          "joint name");
+    name.resize(length);
+    rig.names.push_back(name);
+  }
+  return rig;
+}
+
+HostWorld make_world(flinch_context ctx, flinch_library lib, flinch_classifier cls,
+                     const Rig& rig, bool anticipate) {
+  HostWorld w;
+  flinch_world_def world_def = flinch_default_world_def();
+  check(ctx, flinch_world_create(ctx, &world_def, &w.world), "world");
+  std::vector<const char*> names;
+  for (const std::string& n : rig.names) names.push_back(n.c_str());
+  flinch_character_def def = flinch_default_character_def();
+  def.library = lib;
+  def.classifier = cls;
+  def.joint_count = static_cast<uint32_t>(rig.names.size());
+  def.joint_names = names.data();
+  def.joint_parents = rig.parents.data();
+  def.bind_pose = rig.bind_pose.data();
+  def.idle_phase = 0.4f;
+  def.anticipate = anticipate ? 1 : 0;
+  check(ctx, flinch_character_create(w.world, &def, &w.character), "character");
+  return w;
+}
+
+// The throw an event belongs to: the latest one thrown at or before it.
+Throw* throw_at_time(std::vector<Throw>& throws, float time) {
+  Throw* current = nullptr;
+  for (Throw& t : throws) {
+    if (t.time <= time + 1e-4f) current = &t;
+  }
+  return current;
+}
+
+struct Recording {
+  std::vector<flinch::Pose> poses;
+  std::vector<float> times;
+  std::vector<flinch::tools::PoseMarker> ball;
+};
+
+flinch::Quat quat(const float q[4]) { return flinch::Quat(q[3], q[0], q[1], q[2]).normalized(); }
+flinch::Vec3 vec(const float v[3]) { return flinch::Vec3(v[0], v[1], v[2]); }
+
+// The character's pose (host joints = the canonical ones here) with its placement, in the world.
+flinch::Pose record_pose(flinch_context ctx, const HostWorld& w, size_t joints) {
+  std::vector<flinch_transform> local(joints);
+  check(ctx, flinch_character_get_pose(w.world, w.character, FLINCH_POSE_LOCAL, local.data(),
+                                       static_cast<uint32_t>(joints), nullptr),
+        "pose");
+  flinch_transform placement;
+  check(ctx, flinch_character_get_placement(w.world, w.character, &placement), "placement");
+  flinch::Pose pose(static_cast<int>(joints));
+  for (size_t j = 0; j < joints; ++j) pose.rotations[j] = quat(local[j].rotation);
+  const flinch::Quat p = quat(placement.rotation);
+  pose.rotations[0] = (p * pose.rotations[0]).normalized();
+  pose.root_translation = p * vec(local[0].translation) + vec(placement.translation);
+  return pose;
+}
+
+void handle_events(flinch_context ctx, flinch_world world, std::vector<Throw>& throws,
+                   bool idle_world, const std::vector<std::string>& joint_names) {
+  (void)joint_names;
+  flinch_event e;
+  int32_t has = 0;
+  for (;;) {
+    check(ctx, flinch_world_poll_event(world, &e, &has), "events");
+    if (!has) break;
+    Throw* t = throw_at_time(throws, e.time);
+    if (t == nullptr) continue;
+    if (idle_world) {
+      if (e.type == FLINCH_EVENT_CONTACT) t->idle_damage += e.damage;
+      continue;
+    }
+    switch (e.type) {
+      case FLINCH_EVENT_THREAT_RECOGNISED:
+        t->target = e.segment_name;
+        break;
+      case FLINCH_EVENT_ANTICIPATION_STARTED:
+        t->clip = e.clip_name;
+        break;
+      case FLINCH_EVENT_CONTACT:
+        t->contact = e.segment_name;
+        t->damage += e.damage;
+        if (t->contact_time < 0.0f) t->contact_time = e.time;
+        break;
+      default:
+        break;
+    }
+  }
+}
+
+std::string fixed(float v, int decimals) {
+  char buffer[32];
+  std::snprintf(buffer, sizeof buffer, "%.*f", decimals, static_cast<double>(v));
+  return buffer;
+}
+
+std::string summary_table(const std::vector<Throw>& throws) {
+  std::ostringstream s;
+  s << "| throw | from | aimed at | speed | recognised target | chosen clip | contact | damage | "
+       "damage keeping idle |\n|---|---|---|---|---|---|---|---|---|\n";
+  float total = 0.0f, total_idle = 0.0f;
+  for (size_t i = 0; i < throws.size(); ++i) {
+    const Throw& t = throws[i];
+    s << "| " << i + 1 << " | " << direction_name(t.azimuth_deg) << " ("
+      << fixed(t.azimuth_deg, 0) << "°) | " << fixed(t.height, 2) << " m"
+      << (t.wide ? ", 1 m wide" : "") << " | " << fixed(t.speed, 1) << " m/s | " << t.target
+      << " | " << t.clip << " | " << t.contact << " | " << fixed(t.damage, 2) << " | "
+      << fixed(t.idle_damage, 2) << " |\n";
+    total += t.damage;
+    total_idle += t.idle_damage;
+  }
+  s << "| all | | | | | | | " << fixed(total, 2) << " | " << fixed(total_idle, 2) << " |\n";
+  return s.str();
+}
+
+void write_filmstrips(const Options& o, const flinch::Skeleton& skeleton, const Recording& rec,
+                      const std::vector<Throw>& throws) {
+  for (size_t i = 0; i < throws.size(); ++i) {
+    const Throw& t = throws[i];
+    // From the throw to 2.4 s later: the flight, the anticipation, the hit, the way back.
+    size_t first = 0, last = 0;
+    for (size_t f = 0; f < rec.times.size(); ++f) {
+      if (rec.times[f] < t.time) first = f + 1;
+      if (rec.times[f] <= t.time + 2.4f) last = f;
+    }
+    if (last <= first) continue;
+    flinch::tools::FilmstripStyle style;
+    style.frame_count = 10;
+    style.title = "throw " + std::to_string(i + 1) + ": from the " + direction_name(t.azimuth_deg) +
+                  ", at " + fixed(t.height, 2) + " m, " + fixed(t.speed, 1) + " m/s" +
+                  (t.wide ? " (wide)" : "");
+    style.subtitle = "target " + t.target + " -> " + t.clip + "; contact " + t.contact +
+                     ", damage " + fixed(t.damage, 2) + " (keeping idle " +
+                     fixed(t.idle_damage, 2) + ")";
+    style.highlight_time = t.contact_time >= 0.0f ? t.contact_time - rec.times[first] : -1.0f;
+    style.highlight_label = "contact";
+    std::vector<float> times;
+    for (size_t f = first; f <= last; ++f) times.push_back(rec.times[f] - rec.times[first]);
+    const std::span<const flinch::Pose> poses(rec.poses.data() + first, last - first + 1);
+    const std::span<const flinch::tools::PoseMarker> ball(rec.ball.data() + first,
+                                                          last - first + 1);
+    char name[32];
+    std::snprintf(name, sizeof name, "throw_%02zu.png", i + 1);
+    const flinch::Status s =
+        flinch::tools::render_pose_filmstrip(skeleton, poses, times, style, o.out / name, ball);
+    if (!s.ok()) die(s.error().message);
+  }
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  const Options o = parse(argc, argv);
+  std::vector<Throw> throws = plan_throws(o);
+
+  flinch_context_def context_def = flinch_default_context_def();
+  flinch_context ctx{};
+  if (flinch_context_create(&context_def, &ctx) != FLINCH_OK) die(flinch_last_create_error());
+  const std::vector<char> lib_bytes = read_bytes(o.assets / "default.flib");
+  const std::vector<char> cls_bytes = read_bytes(o.assets / "default.fcls");
+  flinch_library lib{};
+  flinch_classifier cls{};
+  check(ctx, flinch_library_load(ctx, lib_bytes.data(), lib_bytes.size(), &lib),
+        (o.assets / "default.flib").string());
+  check(ctx, flinch_classifier_load(ctx, cls_bytes.data(), cls_bytes.size(), &cls),
+        (o.assets / "default.fcls").string());
+  const Rig rig = library_rig(ctx, lib);
+  const HostWorld game = make_world(ctx, lib, cls, rig, true);
+  const HostWorld idling = make_world(ctx, lib, cls, rig, false);
+
+  // The fixed-timestep loop.
+  const float end = throws.back().time + kThrowInterval;
+  const int frames = o.frames >= 0 ? o.frames : static_cast<int>(std::ceil(end / kFrame));
+  Recording rec;
+  size_t next = 0;
+  for (int f = 0; f < frames; ++f) {
+    const float now = static_cast<float>(f) * kFrame;
+    while (next < throws.size() && throws[next].time <= now + 1e-4f) {
+      Throw& t = throws[next++];
+      check(ctx, flinch_threat_spawn(game.world, &t.def, &t.threat), "throw");
+      check(ctx, flinch_threat_spawn(idling.world, &t.def, &t.idle_threat), "throw");
+    }
+    check(ctx, flinch_world_step(game.world, kFrame), "step");
+    check(ctx, flinch_world_step(idling.world, kFrame), "step");
+    handle_events(ctx, game.world, throws, false, rig.names);
+    handle_events(ctx, idling.world, throws, true, rig.names);
+    rec.poses.push_back(record_pose(ctx, game, rig.names.size()));
+    rec.times.push_back(now + kFrame);
+    flinch::tools::PoseMarker ball;
+    if (next > 0) {
+      flinch_threat_state state;
+      if (flinch_threat_get_state(game.world, throws[next - 1].threat, &state) == FLINCH_OK &&
+          state.in_flight) {
+        ball.position = vec(state.position);
+        ball.radius_m = throws[next - 1].def.radius;
+      }
+    }
+    rec.ball.push_back(ball);
+  }
+
+  // Files: the skeleton as the runtime's type, for the exporters.
+  flinch::RawSkeleton raw;
+  raw.names = rig.names;
+  raw.parents.assign(rig.parents.begin(), rig.parents.end());
+  for (const flinch_transform& b : rig.bind_pose) {
+    raw.bind_local.push_back({quat(b.rotation), vec(b.translation)});
+  }
+  auto skeleton = flinch::Skeleton::build(raw);
+  if (!skeleton.ok()) die(skeleton.error().message);
+  std::error_code ec;
+  fs::create_directories(o.out, ec);
+  if (ec) die("cannot create " + o.out.string() + ": " + ec.message());
+  const flinch::tools::BallTrack track{"ball", rec.ball};
+  flinch::tools::ExportedMotion motion;
+  motion.skeleton = &*skeleton;
+  motion.poses = rec.poses;
+  motion.frame_rate = 60.0f;
+  motion.balls = std::span<const flinch::tools::BallTrack>(&track, 1);
+  motion.name = "idle_host";
+  if (flinch::Status s = flinch::tools::write_gltf(motion, o.out / "demo.gltf"); !s.ok()) {
+    die(s.error().message);
+  }
+  if (flinch::Status s = flinch::tools::write_bvh(motion, o.out / "demo.bvh"); !s.ok()) {
+    die(s.error().message);
+  }
+  write_filmstrips(o, *skeleton, rec, throws);
+  const std::string table = summary_table(throws);
+  const std::string report = "# idle_host: " + std::to_string(throws.size()) +
+                             " throws, seed " + std::to_string(o.seed) + "\n\n" + table;
+  if (flinch::Status s = flinch::tools::write_file_text(o.out / "summary.md", report); !s.ok()) {
+    die(s.error().message);
+  }
+  std::printf("%s\nwrote %s: demo.gltf, demo.bvh, throw_NN.png, summary.md\n", table.c_str(),
+              o.out.string().c_str());
+  flinch_context_destroy(ctx);
+  return 0;
+}
