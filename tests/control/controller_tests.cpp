@@ -4,6 +4,7 @@
 #include <doctest/doctest.h>
 
 #include <cmath>
+#include <set>
 #include <string>
 #include <vector>
 
@@ -193,6 +194,36 @@ TEST_CASE("controller: a hit reported by the host plays a physical response, the
   // A joint the body model does not carry goes to its nearest carried ancestor.
   CHECK(scene.report_hit(*id, Role::kToeL, chest, Vec3(1.0f, 0.0f, 0.0f)).ok());
   CHECK_FALSE(scene.report_hit(*id, Role::kChest, chest, Vec3(NAN, 0.0f, 0.0f)).ok());
+}
+
+TEST_CASE("controller: the remedies for super-human characters: failure and selection noise") {
+  const ThreatDef ball = throw_at(Vec3::Zero(), 0.0f, 3.0f, 1.62f, 0.5f);
+  ControllerDef always_fails;
+  always_fails.failure_rate = 1.0f;
+  const Run failed = run_scene({{10, ball}}, 3.0f, always_fails);
+  CHECK(failed.anticipations == 0);
+  CHECK(failed.contacts == 1);  // it still takes the hit physically
+  // With full selection noise, the choices over many seeds are not all the classifier's.
+  std::set<std::string> clips;
+  for (uint64_t seed = 1; seed <= 8; ++seed) {
+    ControllerDef noisy;
+    noisy.selection_noise = 1.0f;
+    noisy.seed = seed;
+    clips.insert(run_scene({{10, ball}}, 1.0f, noisy).first_clip);
+  }
+  CHECK(clips.size() >= 3);
+  // A longer reaction delay starts the anticipation later.
+  ControllerDef slow;
+  slow.reaction_delay_s = 0.25f;
+  const Run quick = run_scene({{10, ball}}, 1.0f);
+  const Run late = run_scene({{10, ball}}, 1.0f, slow);
+  auto start_of = [](const Run& r) {
+    for (const SceneEvent& e : r.events) {
+      if (e.type == SceneEvent::Type::kThreatRecognised) return e.time;
+    }
+    return -1.0f;
+  };
+  CHECK(start_of(late) - start_of(quick) == doctest::Approx(0.25f - 0.08f).epsilon(0.1));
 }
 
 TEST_CASE("controller: the same throws give the same events") {
