@@ -233,8 +233,7 @@ flinch::Pose record_pose(flinch_context ctx, const HostWorld& w, size_t joints) 
 }
 
 void handle_events(flinch_context ctx, flinch_world world, std::vector<Throw>& throws,
-                   bool idle_world, const std::vector<std::string>& joint_names) {
-  (void)joint_names;
+                   bool idle_world) {
   flinch_event e;
   int32_t has = 0;
   for (;;) {
@@ -358,8 +357,8 @@ int main(int argc, char** argv) {
     }
     check(ctx, flinch_world_step(game.world, kFrame), "step");
     check(ctx, flinch_world_step(idling.world, kFrame), "step");
-    handle_events(ctx, game.world, throws, false, rig.names);
-    handle_events(ctx, idling.world, throws, true, rig.names);
+    handle_events(ctx, game.world, throws, false);
+    handle_events(ctx, idling.world, throws, true);
     rec.poses.push_back(record_pose(ctx, game, rig.names.size()));
     rec.times.push_back(now + kFrame);
     flinch::tools::PoseMarker ball;
