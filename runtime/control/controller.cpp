@@ -447,11 +447,13 @@ bool CharacterController::will_touch(const ThreatDef& ball, float horizon) const
   // model_ is current when this runs (update computes it through model_now()).
   BallFlight flight{ball.position, ball.velocity, ball.radius, ball.restitution};
   const int steps = static_cast<int>(std::ceil(horizon / step_));
+  std::optional<PlacedCapsules> capsules;  // placed on the first frame that comes near
   for (int k = 0; k <= steps; ++k) {
     if (k > 0) flight.advance(step_);
     const float reach = kClaimMargin + flight.radius + flight.velocity.norm() * step_;
     if ((flight.position - pelvis).norm() > kBodyReach + reach) continue;
-    if (nearest_capsule(*assets_.body, model_, flight.position).clearance <= reach) return true;
+    if (!capsules) capsules = place_capsules(*assets_.body, model_);
+    if (nearest_capsule(*capsules, flight.position).clearance <= reach) return true;
   }
   return false;
 }

@@ -5,6 +5,7 @@
 // recognition (time to impact and target body part).
 #pragma once
 
+#include <array>
 #include <span>
 
 #include "runtime/anim/math.h"
@@ -36,5 +37,14 @@ struct CapsuleDistance {
 /// The nearest capsule of the body in `joint_model` (model transforms of the canonical skeleton).
 CapsuleDistance nearest_capsule(const BodyModel& body, std::span<const Transform> joint_model,
                                 const Vec3& point);
+
+/// A pose's capsules placed once (axis end points and radii), for sweeping many points against
+/// one pose: nearest_capsule(placed, p) equals nearest_capsule(body, joint_model, p) bit for bit.
+struct PlacedCapsules {
+  std::array<Vec3, kSegmentCount> a, b;  ///< Axis end points. [Units: m]
+  std::array<float, kSegmentCount> radius{};
+};
+PlacedCapsules place_capsules(const BodyModel& body, std::span<const Transform> joint_model);
+CapsuleDistance nearest_capsule(const PlacedCapsules& capsules, const Vec3& point);
 
 }  // namespace flinch

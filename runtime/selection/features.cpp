@@ -35,9 +35,10 @@ ThreatPrediction predict_threat(const BodyModel& body, std::span<const Transform
   ThreatPrediction p;
   float closest = 1e9f;
   const int steps = static_cast<int>(std::ceil(horizon / step));
+  const PlacedCapsules capsules = place_capsules(body, joint_model);  // the pose does not move
   for (int k = 0; k <= steps; ++k) {
     if (k > 0) flight.advance(step);
-    const CapsuleDistance d = nearest_capsule(body, joint_model, flight.position);
+    const CapsuleDistance d = nearest_capsule(capsules, flight.position);
     const float clearance = d.clearance - ball.radius;
     if (clearance < closest) {
       closest = clearance;
