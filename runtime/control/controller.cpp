@@ -15,12 +15,11 @@ namespace {
 
 // The whole body fits in a sphere of this radius around the pelvis (arms up, a long step).
 constexpr float kBodyReach = 1.4f;
-// Capsule margin of the contact look-ahead: the ragdoll's shoulders and head can sit a few
-// centimetres from the animation's (the what-if fast path's sweep margin, for the same reason).
-constexpr float kClaimMargin = 0.12f;
-// The ragdoll is built this long before the earliest possible contact, so that it has settled
-// onto the animation when the ball arrives (the what-if's lead time).
-constexpr float kClaimLead = 0.04f;
+// The contact look-ahead is the what-if fast path's, so that the game's ragdoll starts when the
+// bake's did: the capsule margin (the ragdoll's shoulders and head sit a few centimetres from the
+// animation's) and the lead that lets the ragdoll settle onto the animation before the ball.
+constexpr float kClaimMargin = WhatIfOptions{}.sweep_margin;
+constexpr float kClaimLead = WhatIfOptions{}.lead_time;
 // A response lets go once the held balls cannot touch the body within this look-ahead.
 constexpr float kReleaseLookahead = 0.5f;
 // A response never lasts longer than this, whatever the balls do (one stuck between the legs).
@@ -34,8 +33,6 @@ constexpr float kThreatOverAfter = 0.15f;
 constexpr float kReplanMargin = 0.1f;
 // A recognised miss is looked at again after this long (a bounce may bring it back).
 constexpr float kIgnoreRetry = 0.25f;
-
-Transform apply_to(const Transform& frame, const Transform& t) { return frame * t; }
 
 // The first time within [0, horizon] at which the ball's centre is within `reach` of `centre`
 // seen from above, or +inf. The cheap cull before any sweep: gravity and floor bounces change only
@@ -152,14 +149,6 @@ CharacterController::CharacterController(uint32_t id, const CharacterAssets& ass
 
 CharacterController::~CharacterController() = default;
 
-size_t CharacterController::idle_memory_bytes() const {
-  const size_t joints = model_.size();
-  const size_t pose_bytes = joints * sizeof(Quat);
-  return 4 * pose_bytes + 2 * joints * sizeof(Transform) +
-         (scratch_.model.size() * 3) * sizeof(Transform) + 2 * pose_bytes +
-         tracked_.capacity() * sizeof(Tracked) + ignored_.capacity() * sizeof(Ignored);
-}
-
 // ---- motion ---------------------------------------------------------------------------------
 
 void CharacterController::base_motion(float t, Pose& out) {
@@ -251,6 +240,21 @@ void CharacterController::update(float t0, int steps, std::span<SceneThreat> thr
 
 // ---- recognition and choice -----------------------------------------------------------------
 
+// The sweep in the frame of the playback the character follows: the idle's placement is the
+// frame the bake saw (its identity), so the features there are the ones it trained on.
+CharacterController::FramedPrediction CharacterController::predict_in_playback_frame(
+    float now, const SceneThreat& threat) {
+  FramedPrediction out;
+  out.frame = source_at(now).placement;
+  const Transform inv = out.frame.inverse();
+  const std::vector<Transform>& model = model_now();
+  for (size_t j = 0; j < model.size(); ++j) work_model_[j] = inv * model[j];
+  out.ball = to_frame(to_model(threat.ball), out.frame);
+  out.prediction =
+      predict_threat(*assets_.body, work_model_, out.ball, def_.recognition_horizon_s);
+  return out;
+}
+
 void CharacterController::recognise(float now, std::span<SceneThreat> threats) {
   // Forget what no longer exists or is long over.
   std::erase_if(tracked_, [&](const Tracked& t) {
@@ -273,14 +277,7 @@ void CharacterController::recognise(float now, std::span<SceneThreat> threats) {
     auto ignored = std::find_if(ignored_.begin(), ignored_.end(),
                                 [&](const Ignored& i) { return i.threat == threat.id; });
     if (ignored != ignored_.end() && now < ignored->retry_at) continue;
-    const ThreatDef ball = to_model(threat.ball);
-    // The sweep, in the frame of the playback the character follows (the frame the bake saw).
-    const Transform frame = source_at(now).placement;
-    const Transform inv = frame.inverse();
-    const std::vector<Transform>& model = model_now();
-    for (size_t j = 0; j < model.size(); ++j) work_model_[j] = apply_to(inv, model[j]);
-    const ThreatPrediction p = predict_threat(*assets_.body, work_model_, to_frame(ball, frame),
-                                              def_.recognition_horizon_s);
+    const ThreatPrediction p = predict_in_playback_frame(now, threat).prediction;
     if (p.will_hit || p.miss_distance <= def_.miss_tolerance_m) {
       if (ignored != ignored_.end()) ignored_.erase(ignored);
       tracked_.push_back({threat.id, now + def_.reaction_delay_s, now + p.time});
@@ -320,13 +317,10 @@ bool CharacterController::act_on(float now, Tracked& tracked, const SceneThreat&
   const bool noisy = rng_.uniform(0.0, 1.0) < def_.selection_noise;
   const uint64_t pick = rng_.next();
   // Predict again from where the ball is now: the choice sees what the bake's features saw.
-  const Transform frame = source_at(now).placement;
-  const Transform inv = frame.inverse();
-  const std::vector<Transform>& model = model_now();
-  for (size_t j = 0; j < model.size(); ++j) work_model_[j] = apply_to(inv, model[j]);
-  const ThreatDef ball = to_frame(to_model(threat.ball), frame);
-  const ThreatPrediction p =
-      predict_threat(*assets_.body, work_model_, ball, def_.recognition_horizon_s);
+  const FramedPrediction framed = predict_in_playback_frame(now, threat);
+  const ThreatPrediction& p = framed.prediction;
+  const ThreatDef& ball = framed.ball;
+  const Transform& frame = framed.frame;
   if (!p.will_hit && p.miss_distance > def_.miss_tolerance_m) return false;
   int clip = Candidate::kKeepIdling;
   if (!fail) {
@@ -427,7 +421,6 @@ void CharacterController::settle(float now, std::vector<SceneEvent>& out) {
     state_ = ControllerState::kIdle;
     active_clip_ = -1;
     active_threat_ = 0;
-    responded_ = false;
     SceneEvent e;
     e.type = SceneEvent::Type::kRecovered;
     e.character = id_;
@@ -506,7 +499,6 @@ void CharacterController::start_response(float now) {
   host_contact_ = false;
   first_segment_ = -1;
   first_threat_ = 0;
-  responded_ = true;
   state_ = ControllerState::kRespond;
 }
 

@@ -25,6 +25,7 @@
 
 #include "runtime/control/scene.h"
 #include "runtime/core/random.h"
+#include "runtime/selection/features.h"
 
 namespace flinch {
 
@@ -62,8 +63,6 @@ class CharacterController {
   /// The clip being anticipated or returned from, -1 for none.
   int active_clip() const { return active_clip_; }
   bool responding() const { return ragdoll_ != nullptr; }
-  /// Bytes this controller holds beyond its own object, idle (no ragdoll). For the memory report.
-  size_t idle_memory_bytes() const;
 
  private:
   CharacterController(uint32_t id, const CharacterAssets& assets, const ControllerDef& def,
@@ -91,6 +90,12 @@ class CharacterController {
   const std::vector<Transform>& model_now();
   ClipPlayback source_at(float t) const;
 
+  struct FramedPrediction {
+    Transform frame;  ///< The playback's placement in the model frame.
+    ThreatDef ball;   ///< The ball in that frame.
+    ThreatPrediction prediction;
+  };
+  FramedPrediction predict_in_playback_frame(float now, const SceneThreat& threat);
   void recognise(float now, std::span<SceneThreat> threats);
   void decide(float now, std::span<SceneThreat> threats, std::vector<SceneEvent>& out);
   bool act_on(float now, Tracked& tracked, const SceneThreat& threat,
@@ -129,7 +134,6 @@ class CharacterController {
   int active_clip_ = -1;
   uint32_t active_threat_ = 0;
   float active_impact_ = 0.0f;
-  bool responded_ = false;  ///< A response happened since the last idle.
 
   // Crossfade from a frozen pose (the ragdoll's, or the motion before a re-plan).
   Pose fade_from_;
