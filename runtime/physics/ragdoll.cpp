@@ -140,6 +140,7 @@ Result<std::unique_ptr<Ragdoll>> Ragdoll::build(PhysicsWorld& world, const Skele
   }
   std::unique_ptr<Ragdoll> r(new Ragdoll(world, body, def));
   const float dt = world.step_size();
+  WorldArena::Scope scope(world.arena());  // the bodies and joints live with their world
 
   for (Segment s : all_segments()) {
     const size_t i = static_cast<size_t>(index_of(s));

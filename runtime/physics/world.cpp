@@ -3,6 +3,7 @@
 
 #include <btBulletDynamicsCommon.h>
 
+#include <algorithm>
 #include <cmath>
 
 namespace flinch {
@@ -51,20 +52,21 @@ btDefaultCollisionConstructionInfo small_pools() {
 
 }  // namespace
 
-PhysicsWorld::PhysicsWorld(float step)
-    : step_(step),
-      config_(std::make_unique<btDefaultCollisionConfiguration>(small_pools())),
-      dispatcher_(std::make_unique<btCollisionDispatcher>(config_.get())),
-      broadphase_(std::make_unique<btDbvtBroadphase>()),
-      solver_(std::make_unique<btSequentialImpulseConstraintSolver>()),
-      world_(std::make_unique<btDiscreteDynamicsWorld>(dispatcher_.get(), broadphase_.get(),
-                                                       solver_.get(), config_.get())) {
+PhysicsWorld::PhysicsWorld(float step) : step_(step) {
+  WorldArena::install_hook();
+  WorldArena::Scope scope(arena_);
+  config_ = std::make_unique<btDefaultCollisionConfiguration>(small_pools());
+  dispatcher_ = std::make_unique<btCollisionDispatcher>(config_.get());
+  broadphase_ = std::make_unique<btDbvtBroadphase>();
+  solver_ = std::make_unique<btSequentialImpulseConstraintSolver>();
+  world_ = std::make_unique<btDiscreteDynamicsWorld>(dispatcher_.get(), broadphase_.get(),
+                                                     solver_.get(), config_.get());
   world_->setGravity(btVector3(0, -9.81f, 0));
   world_->getDispatchInfo().m_deterministicOverlappingPairs = true;
   // Above Bullet's default 10 solver iterations: with 10, one of 10,000 random impacts (a 1 kg
   // ball on a foot pressed to the floor) stretched a joint 3.8 cm; with 12, 14 or 20 the worst is
   // 2.6 cm. 14 keeps a margin and costs a fifth less per step than 20 (docs/decisions.md).
-  world_->getSolverInfo().m_numIterations = 14;
+  world_->getSolverInfo().m_numIterations = kSolverIterations;
   // Every penetration is resolved by split impulse (Bullet's default does so only past 4 cm), so
   // pushing bodies apart never shows as a contact impulse: the ledger holds momentum exchange only.
   world_->getSolverInfo().m_splitImpulse = true;
@@ -86,6 +88,7 @@ PhysicsWorld::~PhysicsWorld() {
 
 Result<int> PhysicsWorld::add_threat(const ThreatDef& def) {
   if (Status s = def.validate(); !s.ok()) return s.error();
+  WorldArena::Scope scope(arena_);
   Threat t;
   t.shape = std::make_unique<btSphereShape>(def.radius);
   btVector3 inertia(0, 0, 0);
@@ -115,11 +118,18 @@ Vec3 PhysicsWorld::threat_velocity(int threat) const {
   return from_bt(threats_[static_cast<size_t>(threat)].body->getLinearVelocity());
 }
 
+void PhysicsWorld::set_solver_iterations(int iterations) {
+  world_->getSolverInfo().m_numIterations = std::clamp(iterations, 1, 100);
+}
+
+int PhysicsWorld::solver_iterations() const { return world_->getSolverInfo().m_numIterations; }
+
 void PhysicsWorld::register_segment_body(btRigidBody* body, int segment) {
   body->setUserIndex(segment);
 }
 
 void PhysicsWorld::step() {
+  WorldArena::Scope scope(arena_);
   // Exactly one internal step: with substeps the manifolds would hold only the last one's
   // impulses (engineering facts §1.5).
   world_->stepSimulation(step_, 0, step_);

@@ -12,6 +12,7 @@
 #include "runtime/anim/math.h"
 #include "runtime/body/body_model.h"
 #include "runtime/core/result.h"
+#include "runtime/physics/bullet_memory.h"
 
 class btBroadphaseInterface;
 class btCollisionDispatcher;
@@ -58,6 +59,10 @@ enum CollisionGroup : int {
   kGroupThreat = 1 << 2,
 };
 
+/// Solver iterations of every world, the bake's what-ifs included (docs/decisions.md, "Bake
+/// speed").
+inline constexpr int kSolverIterations = 14;
+
 class PhysicsWorld {
  public:
   /// `step` is the fixed time step (default 1/240 s).
@@ -69,12 +74,19 @@ class PhysicsWorld {
   float step_size() const { return step_; }
   float time() const { return time_; }
   btDiscreteDynamicsWorld& bullet() { return *world_; }
+  /// Where this world's Bullet objects live: hold a WorldArena::Scope on it while adding objects
+  /// (Ragdoll::build does), or they go to the general heap.
+  WorldArena& arena() { return arena_; }
 
   /// Adds a ball; CCD is on so that a 30 m/s throw does not pass through a forearm in one step.
   /// Returns its index. Fails on an invalid def.
   Result<int> add_threat(const ThreatDef& def);
   Vec3 threat_position(int threat) const;
   Vec3 threat_velocity(int threat) const;
+
+  /// Solver iterations from the next step on (kSolverIterations unless changed). [Limit: 1..100]
+  void set_solver_iterations(int iterations);
+  int solver_iterations() const;
 
   /// Registers a character body so that contacts with it are booked to `segment`.
   void register_segment_body(btRigidBody* body, int segment);
@@ -89,6 +101,7 @@ class PhysicsWorld {
 
   float step_;
   float time_ = 0.0f;
+  WorldArena arena_;  // first: every Bullet object below lives in it, so it goes last
   std::unique_ptr<btDefaultCollisionConfiguration> config_;
   std::unique_ptr<btCollisionDispatcher> dispatcher_;
   std::unique_ptr<btBroadphaseInterface> broadphase_;

@@ -30,6 +30,10 @@
  *   handle generations come from one atomic counter, so creating and destroying contexts (and
  *   objects in different contexts) on several threads at once is safe.
  * - Callbacks (log, alloc, free) run on the thread that made the call into Flinch.
+ * - Bullet: from the first world on, Flinch routes Bullet's allocations through Bullet's
+ *   process-wide hook (btAlignedAllocSetCustomAligned), so that each character's physics keeps
+ *   its memory together. A host that links the same shared Bullet library must not install its
+ *   own Bullet allocator; Bullet objects the host makes itself still work, on the C heap.
  *
  * Axes and units: a world declares the host's convention (flinch_world_def.axes). Every position,
  * velocity, impulse, length and rotation passed to or returned by a world, character or threat
