@@ -114,7 +114,7 @@ flinch_threat World::threat_handle(uint32_t scene_id) const {
 
 void World::collect_events() {
   if (scene_.pending_event_count() == 0) return;
-  for (const SceneEvent& e : scene_.take_events()) {
+  for (const SceneEvent& e : scene_.events()) {
     QueuedEvent q{flinch_event{}, String(memory_), e.segment};
     flinch_event& out = q.event;
     out.type = event_type(e.type);
@@ -135,6 +135,7 @@ void World::collect_events() {
     });
     events_.push_back(std::move(q));
   }
+  scene_.clear_events();
 }
 
 bool World::pop_event(flinch_event& out) {

@@ -4,8 +4,8 @@
 #include <algorithm>
 #include <cmath>
 #include <optional>
-#include <utility>
 #include <string>
+#include <utility>
 
 #include "runtime/control/controller.h"
 #include "runtime/physics/ball_flight.h"
@@ -242,8 +242,8 @@ Result<ControllerState> Scene::character_state(uint32_t id) const {
 const CharacterController* Scene::character(uint32_t id) const { return find_character(id); }
 
 std::vector<SceneEvent> Scene::take_events() {
-  std::vector<SceneEvent> out;
-  out.swap(events_);
+  std::vector<SceneEvent> out(events_.begin(), events_.end());
+  events_.clear();
   return out;
 }
 

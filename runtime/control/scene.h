@@ -163,7 +163,11 @@ class Scene {
   Result<ControllerState> character_state(uint32_t id) const;
   const CharacterController* character(uint32_t id) const;
 
-  /// Events since the last call, oldest first; the caller takes them.
+  /// Events since the last clear_events(), oldest first.
+  std::span<const SceneEvent> events() const { return events_; }
+  /// Forgets the events; the queue keeps its capacity, so a game loop allocates nothing here.
+  void clear_events() { events_.clear(); }
+  /// events() copied, then clear_events(): for callers that keep them.
   std::vector<SceneEvent> take_events();
   size_t pending_event_count() const { return events_.size(); }
 
