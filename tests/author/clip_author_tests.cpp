@@ -9,6 +9,7 @@
 
 #include "editor_tools/lib/author/clip_author.h"
 #include "editor_tools/lib/author/motion_checks.h"
+#include "tests/support/require_ok.h"
 
 namespace flinch::tools {
 namespace {
@@ -20,9 +21,9 @@ struct Fixture {
         "feet": { "width": 0.19, "forward": -0.03, "toe_out": 7 },
         "joints": { "upper_arm": { "side": -84 }, "forearm": { "flex": 14 } } })",
                                    "stance.json");
-    REQUIRE_MESSAGE(src.ok(), src.error().message);
+    REQUIRE_OK(src);
     auto s = resolve_stance(*src, skeleton);
-    REQUIRE_MESSAGE(s.ok(), s.error().message);
+    REQUIRE_OK(s);
     return std::move(s).value();
   }();
 
@@ -34,7 +35,7 @@ struct Fixture {
         std::to_string(duration) + R"(, "apex_time": 0.4, "ends_at_stance": )" +
         (ends_at_stance ? "true" : "false") + R"(, "keys": [)" + keys + "]}";
     auto src = parse_clip_source(json, "clips/t.json");
-    REQUIRE_MESSAGE(src.ok(), src.error().message);
+    REQUIRE_OK(src);
     return author_clip(*src, stance, skeleton);
   }
 
@@ -81,7 +82,7 @@ TEST_SUITE("author") {
         { "time": 0.55, "pelvis": { "offset": [0.08, -0.06, 0], "twist": 10 },
           "feet": { "left": { "step_to": [0.25, 0.05], "yaw": 15, "lift": 0.06 } } })",
                           false);
-    REQUIRE_MESSAGE(clip.ok(), clip.error().message);
+    REQUIRE_OK(clip);
     const ModelFrames m = fx.frames(*clip);
     const Vec3 right0 = joint(m, 0, Role::kFootR);
     float max_height = 0.0f;
@@ -108,7 +109,7 @@ TEST_SUITE("author") {
         { "time": 0.2, "pelvis": { "offset": [-0.06, -0.02, 0] }, "feet": { "left": "planted" } },
         { "time": 0.45, "feet": { "left": { "lift": 0.25 } } },
         { "time": 0.8, "feet": { "left": "planted" } })");
-    REQUIRE_MESSAGE(clip.ok(), clip.error().message);
+    REQUIRE_OK(clip);
     const ModelFrames m = fx.frames(*clip);
     const size_t top = static_cast<size_t>(std::lround(0.45 * kAuthorFrameRate));
     CHECK(joint(m, top, Role::kFootL).y() - fx.stance.sole.foot_height ==
@@ -137,7 +138,7 @@ TEST_SUITE("author") {
   TEST_CASE("channels start at the stance and return to it") {
     Fixture fx;
     auto clip = fx.author(R"({ "time": 0.4, "joints": { "chest": { "flex": 20 } } })");
-    REQUIRE_MESSAGE(clip.ok(), clip.error().message);
+    REQUIRE_OK(clip);
     const auto poses = clip_poses(*clip, kRoleCount);
     const size_t chest = static_cast<size_t>(index_of(Role::kChest));
     CHECK(poses.front().rotations[chest].angularDistance(fx.stance.pose.rotations[chest]) < 1e-6f);

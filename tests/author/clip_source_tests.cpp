@@ -6,6 +6,7 @@
 #include <string>
 
 #include "editor_tools/lib/author/clip_source.h"
+#include "tests/support/require_ok.h"
 
 namespace flinch::tools {
 namespace {
@@ -45,7 +46,7 @@ void check_names(const std::string& message, const std::string& key, const std::
 TEST_SUITE("author") {
   TEST_CASE("a valid clip parses with sparse channels and foot keys") {
     auto r = parse_clip_source(clip_json(kGoodKeys), kFile);
-    REQUIRE_MESSAGE(r.ok(), r.error().message);
+    REQUIRE_OK(r);
     const ClipSource& c = *r;
     CHECK(c.name == "test_clip");
     CHECK(c.tags.region == Region::kHead);
@@ -130,7 +131,7 @@ TEST_SUITE("author") {
     auto ok = parse_clip_source(R"({ "name": "idle", "duration": 4, "loop": true,
                                      "keys": [ { "time": 1 } ] })",
                                 "idle.json", true);
-    REQUIRE_MESSAGE(ok.ok(), ok.error().message);
+    REQUIRE_OK(ok);
     CHECK(ok->tags.is_idle);
     CHECK(!ok->mirror);
   }
@@ -140,7 +141,7 @@ TEST_SUITE("author") {
         "feet": { "width": 0.2, "forward": -0.02, "toe_out": 6 },
         "joints": { "upper_arm": { "side": -80 }, "neck": { "flex": 3 } } })",
                                  "stance.json");
-    REQUIRE_MESSAGE(s.ok(), s.error().message);
+    REQUIRE_OK(s);
     CHECK(s->joints[static_cast<size_t>(index_of(Role::kUpperArmL))].side == -80.0f);
     CHECK(s->joints[static_cast<size_t>(index_of(Role::kUpperArmR))].side == -80.0f);
     auto bad = parse_stance_source(R"({ "pelvis": { "knee_flex": 8 },

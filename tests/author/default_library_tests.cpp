@@ -14,6 +14,7 @@
 #include "editor_tools/lib/author/motion_checks.h"
 #include "editor_tools/lib/common/file_io.h"
 #include "runtime/io/library_archive.h"
+#include "tests/support/require_ok.h"
 
 namespace flinch::tools {
 namespace {
@@ -27,7 +28,7 @@ const std::filesystem::path kArchive =
 const AuthoredLibrary& library() {
   static const AuthoredLibrary lib = [] {
     auto built = author_library(kLibraryDir);
-    REQUIRE_MESSAGE(built.ok(), built.error().message);
+    REQUIRE_OK(built);
     return std::move(built).value();
   }();
   return lib;
@@ -51,7 +52,7 @@ const std::vector<ClipReport>& reports() {
 
 std::vector<std::byte> archive_bytes(const RawLibrary& raw) {
   auto lib = Library::build(raw);
-  REQUIRE_MESSAGE(lib.ok(), lib.error().message);
+  REQUIRE_OK(lib);
   return save_library(*lib);
 }
 
@@ -210,19 +211,19 @@ TEST_SUITE("author") {
 
   TEST_CASE("authoring the library is deterministic") {
     auto again = author_library(kLibraryDir);
-    REQUIRE_MESSAGE(again.ok(), again.error().message);
+    REQUIRE_OK(again);
     CHECK(archive_bytes(again->library) == archive_bytes(library().library));
   }
 
   TEST_CASE("the committed assets/default.flib is the library its sources build") {
     auto committed = read_file_bytes(kArchive);
-    REQUIRE_MESSAGE(committed.ok(), committed.error().message);
+    REQUIRE_OK(committed);
     const bool same = *committed == archive_bytes(library().library);
     CHECK_MESSAGE(same,
                   "assets/default.flib is stale: build the flinch_default_library target "
                   "(it runs flinch-author) and commit the regenerated file");
     auto loaded = load_library(*committed);
-    REQUIRE_MESSAGE(loaded.ok(), loaded.error().message);
+    REQUIRE_OK(loaded);
     CHECK(loaded->idle_index() == 0);
   }
 }

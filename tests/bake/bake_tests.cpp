@@ -20,6 +20,7 @@
 #include "editor_tools/lib/train/selector_training.h"
 #include "runtime/io/classifier_archive.h"
 #include "runtime/io/library_archive.h"
+#include "tests/support/require_ok.h"
 
 namespace flinch::tools {
 namespace {
@@ -55,7 +56,7 @@ const SmallBake& small() {
     }
     raw.clips = std::move(clips);
     auto lib = Library::build(raw);
-    REQUIRE_MESSAGE(lib.ok(), lib.error().message);
+    REQUIRE_OK(lib);
     BodyModel body = BodyModel::build(lib->skeleton()).value();
     auto* out = new SmallBake{std::move(lib).value(), body, {}, 0};
     out->context = make_what_if_context(out->library, out->body).value();
@@ -116,7 +117,7 @@ TEST_SUITE("bake") {
     auto c = parse_bake_config(
         R"({"brawn": 0.2, "vulnerability": {"threat_type": "rock", "head": 2.5, "hand_l": 0.05}})",
         "b");
-    REQUIRE_MESSAGE(c.ok(), c.error().message);
+    REQUIRE_OK(c);
     CHECK(c->brawn == doctest::Approx(0.2));
     CHECK(c->vulnerability.threat_type == "rock");
     CHECK(c->vulnerability[Segment::kHead] == doctest::Approx(2.5f));
@@ -135,7 +136,7 @@ TEST_SUITE("bake") {
         R"({"target": ["head", "legs"], "time_to_impact_s": [0.3, 0.5], "miss_share": 0,
             "aim_offset_m": [0, 0]})",
         "b");
-    REQUIRE_MESSAGE(c.ok(), c.error().message);
+    REQUIRE_OK(c);
     const TargetBands bands = target_bands(s.library, s.body);
     // Bands in body order, from the floor up, each within the body's height.
     CHECK(bands.region[3].lo == doctest::Approx(0.0));               // legs reach the floor
@@ -240,7 +241,7 @@ TEST_SUITE("bake") {
     const TrainingGrid grid = one_point_grid();
     auto a = train_selector(*straight, s.library, grid);
     auto b = train_selector(*again, s.library, grid);
-    REQUIRE_MESSAGE(a.ok(), a.error().message);
+    REQUIRE_OK(a);
     REQUIRE(b.ok());
     CHECK(save_classifier(*a) == save_classifier(*b));
     auto loaded = load_classifier(save_classifier(*a));
@@ -278,7 +279,7 @@ TEST_SUITE("bake") {
     EvalOptions options;
     options.timing_repeats = 1;
     auto e = evaluate(s.library, s.checksum, classifier, training, heldout, options);
-    REQUIRE_MESSAGE(e.ok(), e.error().message);
+    REQUIRE_OK(e);
     CHECK(e->heldout == static_cast<int>(heldout.observations.size()));
     CHECK(e->libsvm_identical == e->heldout);
     const std::vector<std::string> names = {"oracle", "svm",   "keep_idling",          "random",

@@ -13,6 +13,7 @@
 #include "runtime/anim/pose.h"
 #include "runtime/anim/skeleton.h"
 #include "runtime/body/body_model.h"
+#include "tests/support/require_ok.h"
 
 namespace flinch {
 namespace {
@@ -28,7 +29,7 @@ Skeleton default_skeleton() {
 
 BodyModel default_model(const Skeleton& skeleton, float mass = 70.0f) {
   auto m = BodyModel::build(skeleton, BodyModelDef{mass});
-  REQUIRE_MESSAGE(m.ok(), (m.ok() ? "" : m.error().message));
+  REQUIRE_OK(m);
   return std::move(m).value();
 }
 
@@ -54,7 +55,7 @@ Clip make_clip(const Skeleton& skeleton, float frame_rate, int frames, const Fra
     raw.rotations.insert(raw.rotations.end(), pose.rotations.begin(), pose.rotations.end());
   }
   auto clip = Clip::build(raw, kRoleCount);
-  REQUIRE_MESSAGE(clip.ok(), (clip.ok() ? "" : clip.error().message));
+  REQUIRE_OK(clip);
   return std::move(clip).value();
 }
 

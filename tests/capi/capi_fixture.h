@@ -28,6 +28,7 @@
 #include "runtime/anim/skeleton.h"
 #include "runtime/io/library_archive.h"
 #include "support/default_library.h"
+#include "support/require_ok.h"
 
 namespace flinch::capi_testing {
 
@@ -64,7 +65,7 @@ inline std::vector<std::byte> two_clip_library_archive() {
   raw.clips.push_back(constant_clip("idle", 31, true));
   raw.clips.push_back(constant_clip("duck_front", 11, false));
   auto library = flinch::Library::build(raw);
-  REQUIRE_MESSAGE(library.ok(), library.error().message);
+  REQUIRE_OK(library);
   return flinch::save_library(*library);
 }
 

@@ -24,6 +24,7 @@
 #include "editor_tools/lib/import/source_scene.h"
 #include "runtime/anim/humanoid.h"
 #include "support/default_library.h"
+#include "tests/support/require_ok.h"
 #include "tests/support/temp_dir.h"
 
 namespace flinch::tools {
@@ -415,7 +416,7 @@ TEST_SUITE("export") {
                     "Yposition Zposition Zrotation Xrotation Yrotation\n") != std::string::npos);
     CHECK(text.find("Frames: 181\nFrame Time: 0.016666667\n") != std::string::npos);
     Result<SourceScene> scene = load_source_scene(file);
-    REQUIRE_MESSAGE(scene.ok(), scene.error().message);
+    REQUIRE_OK(scene);
     // The 21 joints plus an End Site on each of the 5 leaves (head, hands, toes).
     CHECK(scene->joints.size() == 26);
     for (const char* leaf : {"head", "hand_l", "hand_r", "toe_l", "toe_r"}) {
@@ -437,7 +438,7 @@ TEST_SUITE("export") {
     SourceLoadOptions options;
     options.resample_rate = kRate;
     Result<SourceScene> scene = load_source_scene(file, options);
-    REQUIRE_MESSAGE(scene.ok(), scene.error().message);
+    REQUIRE_OK(scene);
     // Exactly the joints: the bone meshes and the ball are not part of the skeleton.
     CHECK(scene->joints.size() == static_cast<size_t>(skeleton.joint_count()));
     check_round_trip(skeleton, poses, *scene);
@@ -472,7 +473,7 @@ TEST_SUITE("export") {
     for (const std::string name : {"bind.bvh", "bind.gltf"}) {
       CAPTURE(name);
       Result<SourceScene> scene = load_source_scene(dir / name, options);
-      REQUIRE_MESSAGE(scene.ok(), scene.error().message);
+      REQUIRE_OK(scene);
       check_round_trip(skeleton, poses, *scene);
     }
   }

@@ -22,6 +22,7 @@
 #include "runtime/anim/humanoid.h"
 #include "runtime/anim/pose.h"
 #include "runtime/anim/skeleton.h"
+#include "tests/support/require_ok.h"
 #include "tests/support/temp_dir.h"
 
 namespace {
@@ -210,7 +211,7 @@ TEST_SUITE("import") {
       ImportOptions options;
       options.unit = spec.unit_option;
       auto imported = import_file(data_file(spec.file), options);
-      REQUIRE_MESSAGE(imported.ok(), imported.error().message);
+      REQUIRE_OK(imported);
       CHECK(imported->report.convention == spec.convention);
       CHECK(imported->report.unit == spec.unit);
       CHECK(imported->report.up_axis == "+y");
@@ -351,7 +352,7 @@ TEST_SUITE("import") {
                                          data_file("mocap/cmu_run_excerpt_75f.bvh")};
     std::vector<flinch::tools::ImportedClipReport> reports;
     auto library = flinch::tools::import_files(files, {}, &reports);
-    REQUIRE_MESSAGE(library.ok(), library.error().message);
+    REQUIRE_OK(library);
     REQUIRE(library->clips.size() == 2);
     REQUIRE(reports.size() == 2);
     auto pab = import_file(files[0]);
@@ -385,7 +386,7 @@ TEST_SUITE("import") {
       ]})");
     std::vector<flinch::tools::ImportedClipReport> reports;
     auto library = import_manifest(manifest, &reports);
-    REQUIRE_MESSAGE(library.ok(), library.error().message);
+    REQUIRE_OK(library);
     REQUIRE(library->clips.size() == 5);  // 3 + mirrors of the 2 non-idle clips
     const auto& c = library->clips;
     CHECK(c[0].name == "idle");
@@ -458,7 +459,7 @@ TEST_SUITE("import") {
     ImportOptions options;
     options.role_map = {{"upper_arm_l", "LeftUpperArmX"}};
     auto fixed = import_file(file, options);
-    REQUIRE_MESSAGE(fixed.ok(), fixed.error().message);
+    REQUIRE_OK(fixed);
     CHECK(fixed->report.convention == "cmu_motionbuilder+explicit");
     options.role_map_file =
         dir.write("map.json", R"({"upper_arm_l": "LeftUpperArmX", "elbow": "X"})");

@@ -13,6 +13,7 @@
 #include <vector>
 
 #include "runtime/io/archive.h"
+#include "tests/support/require_ok.h"
 
 namespace flinch {
 namespace {
@@ -146,7 +147,7 @@ TEST_SUITE("io") {
     w.end_chunk();
     const Bytes b = w.finish();
     auto reader = open_test(b);
-    REQUIRE_MESSAGE(reader.ok(), reader.error().message);
+    REQUIRE_OK(reader);
     REQUIRE(reader->chunks().size() == 1);
     ChunkCursor c(reader->chunks()[0]);
     uint8_t u8 = 0;
@@ -197,7 +198,7 @@ TEST_SUITE("io") {
   TEST_CASE("reader accepts a good archive and exposes its chunks") {
     const Bytes b = sample_archive();
     auto reader = open_test(b);
-    REQUIRE_MESSAGE(reader.ok(), reader.error().message);
+    REQUIRE_OK(reader);
     CHECK(reader->version() == 3);
     CHECK(reader->checksum() == compute_archive_checksum(b));
     REQUIRE(reader->chunks().size() == 2);

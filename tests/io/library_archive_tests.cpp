@@ -24,6 +24,7 @@
 #include "runtime/anim/library.h"
 #include "runtime/io/archive.h"
 #include "runtime/io/library_archive.h"
+#include "tests/support/require_ok.h"
 
 namespace flinch {
 namespace {
@@ -137,7 +138,7 @@ RawLibrary golden_raw() {
 
 Library golden_library() {
   auto library = Library::build(golden_raw());
-  REQUIRE_MESSAGE(library.ok(), library.error().message);
+  REQUIRE_OK(library);
   return std::move(library).value();
 }
 
@@ -262,7 +263,7 @@ TEST_SUITE("io") {
     const Bytes golden = golden_bytes();
     CHECK(golden.size() < 8192);  // keeps the every-bit-flip test fast
     auto loaded = load_library(golden);
-    REQUIRE_MESSAGE(loaded.ok(), loaded.error().message);
+    REQUIRE_OK(loaded);
     const Library expected = golden_library();
     REQUIRE(loaded->clip_count() == 3);
     CHECK(loaded->skeleton().is_canonical());
@@ -314,7 +315,7 @@ TEST_SUITE("io") {
   TEST_CASE("golden library_v1.flib re-saves byte for byte") {
     const Bytes golden = golden_bytes();
     auto loaded = load_library(golden);
-    REQUIRE_MESSAGE(loaded.ok(), loaded.error().message);
+    REQUIRE_OK(loaded);
     CHECK(save_library(*loaded) == golden);
   }
 
@@ -324,7 +325,7 @@ TEST_SUITE("io") {
     CHECK(save_library(library) == saved);
     CHECK(save_library(golden_library()) == saved);
     auto loaded = load_library(saved);
-    REQUIRE_MESSAGE(loaded.ok(), loaded.error().message);
+    REQUIRE_OK(loaded);
     CHECK(save_library(*loaded) == saved);
   }
 
@@ -341,7 +342,7 @@ TEST_SUITE("io") {
     auto library = Library::build(raw);
     REQUIRE(library.ok());
     auto loaded = load_library(save_library(*library));
-    REQUIRE_MESSAGE(loaded.ok(), loaded.error().message);
+    REQUIRE_OK(loaded);
     const Clip& a = library->clip(1);
     const Clip& b = loaded->clip(1);
     REQUIRE(a.frame_count() == b.frame_count());
@@ -363,7 +364,7 @@ TEST_SUITE("io") {
   TEST_CASE("library_checksum is the header's checksum and fails like load_library") {
     const Bytes golden = golden_bytes();
     auto checksum = library_checksum(golden);
-    REQUIRE_MESSAGE(checksum.ok(), checksum.error().message);
+    REQUIRE_OK(checksum);
     uint64_t stored = 0;
     for (size_t i = 0; i < 8; ++i) {
       stored |= static_cast<uint64_t>(golden[kArchiveChecksumOffset + i]) << (8 * i);
@@ -649,7 +650,7 @@ TEST_SUITE("io") {
       RawLibrary no_clips = good;
       no_clips.clips.clear();
       auto empty = load_library(encode(no_clips));
-      REQUIRE_MESSAGE(empty.ok(), empty.error().message);
+      REQUIRE_OK(empty);
       CHECK(empty->clip_count() == 0);
       CHECK(empty->idle_index() == -1);
     }

@@ -16,6 +16,7 @@
 #include "runtime/physics/ball_flight.h"
 #include "runtime/physics/ragdoll.h"
 #include "support/default_library.h"
+#include "tests/support/require_ok.h"
 
 namespace flinch {
 namespace {
@@ -55,7 +56,7 @@ TrackResult track_clip(const Fixture& fx, const Clip& clip) {
   PhysicsWorld world(kStep);
   auto ragdoll = Ragdoll::build(world, skeleton, fx.body, RagdollDef{}, fk(skeleton, clip, 0.0f),
                                 fk(skeleton, clip, -kStep));
-  REQUIRE_MESSAGE(ragdoll.ok(), ragdoll.error().message);
+  REQUIRE_OK(ragdoll);
   TrackResult r;
   double sum = 0.0;
   long count = 0;

@@ -16,6 +16,7 @@
 #include "runtime/io/library_archive.h"
 #include "runtime/physics/what_if.h"
 #include "support/default_library.h"
+#include "tests/support/require_ok.h"
 
 namespace flinch {
 namespace {
@@ -84,7 +85,7 @@ TEST_SUITE("physics") {
     // Seen 6 m away at 9 m/s: 0.67 s to impact, time enough for the duck to reach its apex.
     const Scenario s = throw_at(Vec3(0.0f, 1.62f, 0.0f), 0.0f, 6.0f, 9.0f, 0.0f);
     auto idle = simulate(fx.context, s, Candidate{});
-    REQUIRE_MESSAGE(idle.ok(), idle.error().message);
+    REQUIRE_OK(idle);
     CHECK(idle->contact);
     CHECK(idle->contact_segment == index_of(Segment::kHead));
     CHECK(idle->impulse[static_cast<size_t>(index_of(Segment::kHead))] > 1.0f);

@@ -19,6 +19,7 @@
 #endif
 
 #include "runtime/core/random.h"
+#include "tests/support/require_ok.h"
 
 namespace flinch {
 namespace {
@@ -64,7 +65,7 @@ TEST_SUITE("selection") {
     const ClassifierArchive a = small_archive();
     const std::vector<std::byte> bytes = save_classifier(a);
     auto loaded = load_classifier(bytes);
-    REQUIRE_MESSAGE(loaded.ok(), loaded.error().message);
+    REQUIRE_OK(loaded);
     CHECK(save_classifier(*loaded) == bytes);
     CHECK(loaded->class_names == a.class_names);
     CHECK(loaded->library_checksum == a.library_checksum);
@@ -130,7 +131,7 @@ TEST_SUITE("selection") {
       params.c = 4.0;
       params.kernel = kernel;
       auto model = tools::SvmModel::train(scaled, train_y, params);
-      REQUIRE_MESSAGE(model.ok(), model.error().message);
+      REQUIRE_OK(model);
       std::vector<std::string> names;
       for (int f = 0; f < 6; ++f) {
         std::string name = "feature_";  // (appending dodges GCC 12's false -Wrestrict on "f" + s)
@@ -138,7 +139,7 @@ TEST_SUITE("selection") {
         names.push_back(name);
       }
       auto classifier = Classifier::build(model->to_def(names, scaling));
-      REQUIRE_MESSAGE(classifier.ok(), classifier.error().message);
+      REQUIRE_OK(classifier);
       CHECK(classifier->class_count() == 5);
       ClassifierScratch scratch = classifier->make_scratch();
       int mismatches = 0, correct = 0;
@@ -185,7 +186,7 @@ TEST_SUITE("selection") {
   TEST_CASE("the shipped assets/default.fcls: baked from assets/default.flib, libsvm's choices") {
     const auto library_bytes = testing::read_source_file("assets/default.flib");
     auto archive = load_classifier(testing::read_source_file("assets/default.fcls"));
-    REQUIRE_MESSAGE(archive.ok(), archive.error().message);
+    REQUIRE_OK(archive);
     CHECK(archive->library_checksum == library_checksum(library_bytes).value());
     const Library library = load_library(library_bytes).value();
     for (size_t c = 0; c < archive->class_names.size(); ++c) {

@@ -22,6 +22,7 @@
 #include "support/default_library.h"
 #if FLINCH_HAVE_TOOLS
 #include "editor_tools/lib/import/start_state.h"
+#include "tests/support/require_ok.h"
 #endif
 
 namespace flinch {
@@ -63,9 +64,9 @@ const Fixture& fixture() {
     auto raw = tools::import_start_state(
         std::filesystem::path(FLINCH_TEST_DATA_DIR) / "mocap/pab_idle_crossarms.fbx",
         out.library.skeleton(), "crossarms");
-    REQUIRE_MESSAGE(raw.ok(), raw.error().message);
+    REQUIRE_OK(raw);
     auto clip = Clip::build(*raw, out.library.skeleton().joint_count());
-    REQUIRE_MESSAGE(clip.ok(), clip.error().message);
+    REQUIRE_OK(clip);
     out.guard.emplace(std::move(clip).value());
 #endif
     return out;
@@ -107,7 +108,7 @@ Run run_transition(const Fixture& fx, const ClipPlayback& from, const Clip& exam
   const Skeleton& skeleton = fx.library.skeleton();
   SynthesisScratch scratch(skeleton.joint_count());
   auto tr = Transition::plan(fx.rig(), from, example, 0.0f, timing, scratch);
-  REQUIRE_MESSAGE(tr.ok(), tr.error().message);
+  REQUIRE_OK(tr);
   Run run;
   run.support = tr->support().side;
   run.time_scale = tr->time_scale();
