@@ -55,8 +55,8 @@ float horizontal_entry_time(const ThreatDef& ball, const Vec3& centre, float rea
 
 Status ControllerDef::validate() const {
   auto within = [](float v, float lo, float hi) { return std::isfinite(v) && v >= lo && v <= hi; };
-  auto fail = [](const char* what) {
-    return Status(Error{ErrorCode::kInvalidArgument, std::string("controller def: ") + what});
+  auto fail = [](const std::string& what) {
+    return Status(Error{ErrorCode::kInvalidArgument, "controller def: " + what});
   };
   if (!within(recognition_horizon_s, 0.05f, 5.0f))
     return fail("recognition_horizon_s must be within [0.05, 5] s");
@@ -68,6 +68,11 @@ Status ControllerDef::validate() const {
   if (!within(return_blend_s, 0.02f, 2.0f)) return fail("return_blend_s must be within [0.02, 2] s");
   if (!within(replan_blend_s, 0.02f, 1.0f)) return fail("replan_blend_s must be within [0.02, 1] s");
   if (!within(apex_hold_s, 0.0f, 3.0f)) return fail("apex_hold_s must be within [0, 3] s");
+  if (settle_solver_iterations < 1 || settle_solver_iterations > kSolverIterations) {
+    return fail("settle_solver_iterations must be within [1, kSolverIterations = " +
+                std::to_string(kSolverIterations) + "]");
+  }
+  if (!within(settle_after_s, 0.0f, 1.0f)) return fail("settle_after_s must be within [0, 1] s");
   return {};
 }
 
@@ -220,6 +225,7 @@ void CharacterController::update(float t0, int steps, std::span<SceneThreat> thr
       if (will_touch(ball, kReleaseLookahead)) can_touch = true;
     }
     const float quiet_since = std::max(last_contact_, response_start_);
+    settling_ = !can_touch && now - quiet_since >= def_.settle_after_s;
     if ((!can_touch && now - quiet_since >= def_.response_hold_s) ||
         now - response_start_ >= kMaxResponse) {
       end_response(now, threats, out);
@@ -473,6 +479,7 @@ void CharacterController::claim_threats(float now, float dt, std::span<SceneThre
     auto added = world_->add_threat(ball);
     if (!added.ok()) continue;
     held_.push_back({threat.id, *added});
+    settling_ = false;
     threat.holder = id_;
     if (first_threat_ == 0) first_threat_ = threat.id;
   }
@@ -499,11 +506,13 @@ void CharacterController::start_response(float now) {
   host_contact_ = false;
   first_segment_ = -1;
   first_threat_ = 0;
+  settling_ = false;
   state_ = ControllerState::kRespond;
 }
 
 void CharacterController::step_response(float t0, int steps, std::span<SceneThreat> threats) {
   const Skeleton& skeleton = *rig_.skeleton;
+  world_->set_solver_iterations(settling_ ? def_.settle_solver_iterations : kSolverIterations);
   for (int k = 1; k <= steps; ++k) {
     const float t = t0 + static_cast<float>(k) * step_;
     animate(t, work_pose_);
@@ -597,6 +606,7 @@ void CharacterController::host_hit(float now, Segment segment, const Vec3& point
   }
   host_contact_ = true;
   last_contact_ = now;
+  settling_ = false;
   SceneEvent e;
   e.type = SceneEvent::Type::kHostHit;
   e.character = id_;

@@ -63,6 +63,11 @@ class CharacterController {
   /// The clip being anticipated or returned from, -1 for none.
   int active_clip() const { return active_clip_; }
   bool responding() const { return ragdoll_ != nullptr; }
+  /// Responding, and no ball can touch the body any more: the solver runs
+  /// ControllerDef::settle_solver_iterations.
+  bool settling() const { return ragdoll_ != nullptr && settling_; }
+  /// The ragdoll while responding, else null.
+  const Ragdoll* ragdoll() const { return ragdoll_.get(); }
 
  private:
   CharacterController(uint32_t id, const CharacterAssets& assets, const ControllerDef& def,
@@ -150,6 +155,7 @@ class CharacterController {
   float response_start_ = 0.0f;
   float last_contact_ = -1.0f;
   float ledger_total_ = 0.0f;
+  bool settling_ = false;  ///< See settling(); decided at the end of each update.
   std::array<Vec3, kSegmentCount> host_impulse_;
   bool host_contact_ = false;
   int first_segment_ = -1;

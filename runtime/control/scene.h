@@ -62,6 +62,13 @@ struct ControllerDef {
   /// Once the threat is over, the anticipation holds this long past its apex before the
   /// character transitions back to the idle. [Units: s] [Limit: 0..3]
   float apex_hold_s = 0.15f;
+  /// Solver iterations while a response settles: no held ball can touch the body any more and
+  /// settle_after_s passed since the last contact. The bake never simulates this phase (a what-if
+  /// stops once no contact is possible), so it can be cheaper than the impact, which always runs
+  /// the bake's kSolverIterations. [Limit: 1..kSolverIterations]
+  int settle_solver_iterations = 6;
+  /// [Units: s] [Limit: 0..1]
+  float settle_after_s = 0.05f;
 
   Status validate() const;
 };

@@ -1,7 +1,9 @@
 // SPDX-License-Identifier: MIT
 // Frame cost of the anticipation scene (issue 7): one 60 Hz Scene::step for 1, 100 and 1,000
-// characters, all idle, all anticipating, all responding, and 1,000 idle + 50 anticipating, on
-// the committed default library and classifier. Targets per character and 60 Hz frame: idle
+// characters, all idle, all anticipating, all responding (BM_FrameResponding: every frame of the
+// response; BM_FrameImpact: only the frames around the contact, before the response settles),
+// and 1,000 idle + 50 anticipating, on the committed default library and classifier. Targets per
+// character and 60 Hz frame: idle
 // <= 2 us, anticipating <= 30 us, responding <= 300 us; the mixed scene within 2 ms. The counter
 // us_per_character is the frame time divided by the characters in the measured state.
 //
@@ -36,14 +38,28 @@ struct Prepared {
   std::vector<uint32_t> ids;
 };
 
-enum class Mode { kIdle, kAnticipating, kResponding };
+// kImpact: responding, and not yet settling (the frames around the contact, which run the bake's
+// full solver; ControllerDef::settle_solver_iterations covers the rest of a response).
+enum class Mode { kIdle, kAnticipating, kResponding, kImpact };
+
+bool all_in(const Prepared& p, int n, Mode mode) {
+  for (int i = 0; i < n; ++i) {
+    const CharacterController& c = *p.scene->character(p.ids[static_cast<size_t>(i)]);
+    const bool in = mode == Mode::kIdle           ? c.state() == ControllerState::kIdle
+                    : mode == Mode::kAnticipating ? c.state() == ControllerState::kAnticipate
+                    : mode == Mode::kResponding   ? c.state() == ControllerState::kRespond
+                                                  : c.responding() && !c.settling();
+    if (!in) return false;
+  }
+  return true;
+}
 
 // A scene of `n` characters in `mode` (and `idle_extra` idle ones beside them).
 Prepared prepare(int n, Mode mode, int idle_extra = 0) {
   Prepared p;
   p.scene = std::make_unique<Scene>();
   ControllerDef def;
-  def.anticipate = mode != Mode::kResponding;
+  def.anticipate = mode == Mode::kIdle || mode == Mode::kAnticipating;
   for (int i = 0; i < n + idle_extra; ++i) {
     Transform at = Transform::identity();
     at.translation = spot(i);
@@ -59,44 +75,27 @@ Prepared prepare(int n, Mode mode, int idle_extra = 0) {
                                : testing::throw_at(spot(i), 0.0f, 3.0f, 1.3f, 0.3f);
     (void)p.scene->spawn_threat(ball);
   }
-  const ControllerState wanted =
-      mode == Mode::kAnticipating ? ControllerState::kAnticipate : ControllerState::kRespond;
-  for (int frame = 0; frame < 120; ++frame) {
-    (void)p.scene->step(kFrame);
-    bool all = true;
-    for (int i = 0; i < n; ++i) all = all && *p.scene->character_state(p.ids[i]) == wanted;
-    if (all) break;
-  }
-  (void)p.scene->take_events();
+  for (int frame = 0; frame < 120 && !all_in(p, n, mode); ++frame) (void)p.scene->step(kFrame);
+  p.scene->clear_events();
   return p;
-}
-
-bool all_in(const Prepared& p, int n, ControllerState s) {
-  for (int i = 0; i < n; ++i) {
-    if (*p.scene->character_state(p.ids[static_cast<size_t>(i)]) != s) return false;
-  }
-  return true;
 }
 
 void run_frames(benchmark::State& state, Mode mode, int idle_extra = 0) {
   const int n = static_cast<int>(state.range(0));
-  const ControllerState wanted = mode == Mode::kIdle           ? ControllerState::kIdle
-                                 : mode == Mode::kAnticipating ? ControllerState::kAnticipate
-                                                               : ControllerState::kRespond;
   Prepared p = prepare(n, mode, idle_extra);
   int64_t frames = 0;
   for (auto _ : state) {
-    if (!all_in(p, n, wanted)) {
+    if (!all_in(p, n, mode)) {
       state.PauseTiming();
       p = prepare(n, mode, idle_extra);
-      if (!all_in(p, n, wanted)) {
+      if (!all_in(p, n, mode)) {
         state.SkipWithError("could not prepare every character in the wanted state");
         break;
       }
       state.ResumeTiming();
     }
     (void)p.scene->step(kFrame);
-    (void)p.scene->take_events();
+    p.scene->clear_events();
     ++frames;
   }
   state.counters["characters"] = static_cast<double>(n);
@@ -108,6 +107,7 @@ void run_frames(benchmark::State& state, Mode mode, int idle_extra = 0) {
 void BM_FrameIdle(benchmark::State& state) { run_frames(state, Mode::kIdle); }
 void BM_FrameAnticipating(benchmark::State& state) { run_frames(state, Mode::kAnticipating); }
 void BM_FrameResponding(benchmark::State& state) { run_frames(state, Mode::kResponding); }
+void BM_FrameImpact(benchmark::State& state) { run_frames(state, Mode::kImpact); }
 // 50 anticipating characters beside 1,000 idle ones: the target is 2 ms per frame.
 void BM_FrameMixed1000Idle50Anticipating(benchmark::State& state) {
   run_frames(state, Mode::kAnticipating, 1000);
@@ -116,6 +116,7 @@ void BM_FrameMixed1000Idle50Anticipating(benchmark::State& state) {
 BENCHMARK(BM_FrameIdle)->Arg(1)->Arg(100)->Arg(1000)->Unit(benchmark::kMicrosecond);
 BENCHMARK(BM_FrameAnticipating)->Arg(1)->Arg(100)->Arg(1000)->Unit(benchmark::kMicrosecond);
 BENCHMARK(BM_FrameResponding)->Arg(1)->Arg(100)->Arg(1000)->Unit(benchmark::kMicrosecond);
+BENCHMARK(BM_FrameImpact)->Arg(1)->Arg(100)->Arg(1000)->Unit(benchmark::kMicrosecond);
 BENCHMARK(BM_FrameMixed1000Idle50Anticipating)->Arg(50)->Unit(benchmark::kMicrosecond);
 
 // One choice: the frame on which a character recognises a threat after its reaction delay and
@@ -144,6 +145,7 @@ BENCHMARK(BM_Choice)->Unit(benchmark::kMicrosecond);
 // Bullet world and ragdoll).
 void BM_MemoryPerCharacter(benchmark::State& state) {
   constexpr int kCount = 100;
+  (void)assets();  // loaded once per process, not per character
   double idle_bytes = 0.0, responding_bytes = 0.0;
   for (auto _ : state) {
     const size_t before = mallinfo2().uordblks;

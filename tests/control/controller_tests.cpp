@@ -9,7 +9,9 @@
 #include <vector>
 
 #include "runtime/control/controller.h"
+#include "runtime/physics/ragdoll.h"
 #include "tests/support/default_character.h"
+#include "tests/support/require_ok.h"
 
 namespace flinch {
 namespace {
@@ -40,7 +42,7 @@ Run run_scene(const std::vector<std::pair<int, ThreatDef>>& throws, float second
   const DefaultCharacter& a = character_assets();
   Scene scene;
   auto id = scene.add_character(a.assets(), def, Transform::identity(), idle_phase);
-  REQUIRE_MESSAGE(id.ok(), id.error().message);
+  REQUIRE_OK(id);
   Run run;
   const int frames = static_cast<int>(std::lround(seconds * 60.0f));
   const float rest_pelvis = (*scene.character_pose(*id))->root_translation.y();
@@ -255,6 +257,91 @@ TEST_CASE("controller: a ball rolled along the floor into the feet: a short resp
   for (ControllerState s : run.states) responding += s == ControllerState::kRespond ? 1 : 0;
   CHECK(responding < 120);  // at most a couple of seconds, never the whole run
   CHECK(run.finite);
+}
+
+// What a response looks like frame by frame: joint positions in the scene, whether it settles,
+// and the widest joint gap of the ragdoll while settling.
+struct ResponseTrace {
+  std::vector<std::vector<Vec3>> joints;
+  std::vector<bool> responding, settling;
+  std::vector<SceneEvent> contacts;
+  float settling_gap = 0.0f;
+};
+
+ResponseTrace trace_response(const ThreatDef& ball, const ControllerDef& def) {
+  const DefaultCharacter& a = character_assets();
+  Scene scene;
+  const uint32_t id = *scene.add_character(a.assets(), def, Transform::identity(), 0.3f);
+  std::vector<Transform> model(static_cast<size_t>(a.library.skeleton().joint_count()));
+  ResponseTrace tr;
+  for (int f = 0; f < 150; ++f) {
+    if (f == 5) REQUIRE(scene.spawn_threat(ball).ok());
+    REQUIRE(scene.step(1.0f / 60.0f).ok());
+    for (const SceneEvent& e : scene.take_events()) {
+      if (e.type == SceneEvent::Type::kContact) tr.contacts.push_back(e);
+    }
+    const CharacterController& c = *scene.character(id);
+    local_to_model(a.library.skeleton(), c.pose(), model);
+    std::vector<Vec3> at;
+    for (const Transform& m : model) at.push_back(c.placement().apply(m.translation));
+    tr.joints.push_back(std::move(at));
+    tr.responding.push_back(c.responding());
+    tr.settling.push_back(c.settling());
+    if (c.settling()) {
+      for (Segment s : all_segments())
+        tr.settling_gap = std::max(tr.settling_gap, c.ragdoll()->joint_gap(s));
+    }
+  }
+  return tr;
+}
+
+TEST_CASE("controller: a response settles on fewer solver iterations once no ball can reach") {
+  // Settling changes nothing the bake saw (contacts, damage, when the response ends) and moves
+  // the body by at most a few centimetres against the full solve, without opening its joints.
+  struct Case {
+    ThreatDef ball;
+    bool anticipate;
+  };
+  std::vector<Case> cases;
+  for (float azimuth : {0.0f, 120.0f, 240.0f}) {
+    cases.push_back({throw_at(Vec3::Zero(), azimuth, 4.2f, 1.3f, 0.3f), false});
+    cases.push_back({throw_at(Vec3::Zero(), azimuth, 5.4f, 1.62f, 0.6f), true});
+  }
+  int settling_frames = 0, responding_frames = 0;
+  for (const Case& c : cases) {
+    CAPTURE(c.ball.velocity);
+    ControllerDef full;
+    full.anticipate = c.anticipate;
+    full.settle_solver_iterations = kSolverIterations;
+    ControllerDef settled = full;
+    settled.settle_solver_iterations = ControllerDef{}.settle_solver_iterations;
+    REQUIRE(settled.settle_solver_iterations < kSolverIterations);
+    const ResponseTrace a = trace_response(c.ball, full), b = trace_response(c.ball, settled);
+    REQUIRE(a.contacts.size() == b.contacts.size());
+    for (size_t i = 0; i < a.contacts.size(); ++i) {
+      CHECK(a.contacts[i].time == b.contacts[i].time);
+      CHECK(a.contacts[i].segment == b.contacts[i].segment);
+      CHECK(a.contacts[i].damage == b.contacts[i].damage);
+    }
+    CHECK(a.responding == b.responding);  // the same frames respond: the same release
+    float worst = 0.0f;
+    for (size_t f = 0; f < a.joints.size(); ++f) {
+      for (size_t j = 0; j < a.joints[f].size(); ++j) {
+        worst = std::max(worst, (a.joints[f][j] - b.joints[f][j]).norm());
+      }
+      settling_frames += b.settling[f] ? 1 : 0;
+      responding_frames += b.responding[f] ? 1 : 0;
+    }
+    CHECK(worst < 0.04f);
+    CHECK(b.settling_gap < std::max(a.settling_gap, 0.005f) + 0.005f);
+  }
+  // Most of a response is settling: that is where the saving is.
+  CHECK(settling_frames > responding_frames / 2);
+  ControllerDef bad;
+  bad.settle_solver_iterations = 0;
+  const Status refused = bad.validate();
+  REQUIRE_FALSE(refused.ok());
+  CHECK(refused.error().message.find("settle_solver_iterations") != std::string::npos);
 }
 
 TEST_CASE("scene: stale ids, bad steps and bad threats are refused, naming them") {
