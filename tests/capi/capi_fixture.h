@@ -17,8 +17,11 @@
 #include <Eigen/Geometry>
 #include <cmath>
 #include <cstddef>
+#include <cstdint>
 #include <functional>
+#include <map>
 #include <memory>
+#include <new>
 #include <numbers>
 #include <string>
 #include <vector>
@@ -56,6 +59,49 @@ inline flinch::RawClip constant_clip(const char* name, int frames, bool idle) {
   clip.rotations.assign(static_cast<size_t>(frames) * flinch::kRoleCount, flinch::Quat::Identity());
   return clip;
 }
+
+// A host allocator that counts, checks that every free matches an allocation (same size and
+// alignment), and can be told to fail after a number of allocations.
+struct CountingAllocator {
+  std::map<void*, std::pair<size_t, size_t>> live;
+  size_t allocations = 0;
+  size_t frees = 0;
+  size_t mismatched_frees = 0;
+  size_t fail_after = SIZE_MAX;  // Allocations allowed before alloc returns NULL.
+
+  size_t live_bytes() const {
+    size_t total = 0;
+    for (const auto& [ptr, block] : live) total += block.first;
+    return total;
+  }
+
+  static void* alloc(void* user_data, size_t size, size_t alignment) {
+    auto* self = static_cast<CountingAllocator*>(user_data);
+    if (self->allocations >= self->fail_after) return nullptr;
+    void* ptr = ::operator new (size, std::align_val_t{alignment});
+    ++self->allocations;
+    self->live[ptr] = {size, alignment};
+    return ptr;
+  }
+
+  static void free(void* user_data, void* ptr, size_t size, size_t alignment) {
+    auto* self = static_cast<CountingAllocator*>(user_data);
+    ++self->frees;
+    const auto it = self->live.find(ptr);
+    if (it == self->live.end() || it->second != std::make_pair(size, alignment)) {
+      ++self->mismatched_frees;
+      return;  // Not ours, or freed with the wrong size: leak it rather than corrupt the heap.
+    }
+    self->live.erase(it);
+    ::operator delete (ptr, size, std::align_val_t{alignment});
+  }
+
+  void install(flinch_context_def& def) {
+    def.alloc = &CountingAllocator::alloc;
+    def.free = &CountingAllocator::free;
+    def.user_data = this;
+  }
+};
 
 inline std::vector<std::byte> two_clip_library_archive() {
   flinch::RawLibrary raw;

@@ -53,30 +53,6 @@ HostSkeleton with_extra_joints(const HostSkeleton& s) {
   return out;
 }
 
-struct CountingAllocator {
-  std::map<void*, std::pair<size_t, size_t>> live;
-  size_t allocations = 0;
-  size_t mismatched_frees = 0;
-
-  static void* alloc(void* user_data, size_t size, size_t alignment) {
-    auto* self = static_cast<CountingAllocator*>(user_data);
-    void* ptr = ::operator new (size, std::align_val_t{alignment});
-    ++self->allocations;
-    self->live[ptr] = {size, alignment};
-    return ptr;
-  }
-  static void free(void* user_data, void* ptr, size_t size, size_t alignment) {
-    auto* self = static_cast<CountingAllocator*>(user_data);
-    const auto it = self->live.find(ptr);
-    if (it == self->live.end() || it->second != std::make_pair(size, alignment)) {
-      ++self->mismatched_frees;
-      return;
-    }
-    self->live.erase(it);
-    ::operator delete (ptr, size, std::align_val_t{alignment});
-  }
-};
-
 flinch_threat_def ball_def(float x, float y, float z, float vx, float vy, float vz) {
   flinch_threat_def def = flinch_default_threat_def();
   def.position[0] = x;
@@ -752,9 +728,7 @@ TEST_SUITE("c_abi_world") {
   TEST_CASE("all host memory is returned when the context is destroyed") {
     CountingAllocator counter;
     flinch_context_def cdef = flinch_default_context_def();
-    cdef.alloc = &CountingAllocator::alloc;
-    cdef.free = &CountingAllocator::free;
-    cdef.user_data = &counter;
+    counter.install(cdef);
     flinch_context ctx{};
     REQUIRE(flinch_context_create(&cdef, &ctx) == FLINCH_OK);
     const std::vector<std::byte>& flib = default_flib();
@@ -785,19 +759,9 @@ TEST_SUITE("c_abi_world") {
   }
 
   TEST_CASE("a host allocator that runs out during world or character creation leaks nothing") {
-    struct FailingAllocator : CountingAllocator {
-      size_t fail_after = SIZE_MAX;
-      static void* alloc(void* user_data, size_t size, size_t alignment) {
-        auto* self = static_cast<FailingAllocator*>(user_data);
-        if (self->allocations >= self->fail_after) return nullptr;
-        return CountingAllocator::alloc(user_data, size, alignment);
-      }
-    };
-    FailingAllocator counter;
+    CountingAllocator counter;
     flinch_context_def cdef = flinch_default_context_def();
-    cdef.alloc = &FailingAllocator::alloc;
-    cdef.free = &CountingAllocator::free;
-    cdef.user_data = &counter;
+    counter.install(cdef);
     flinch_context ctx{};
     REQUIRE(flinch_context_create(&cdef, &ctx) == FLINCH_OK);
     flinch_library lib{};
