@@ -134,6 +134,12 @@ TEST_CASE("controller: two balls in quick succession are both handled") {
   const ThreatDef second = throw_at(Vec3::Zero(), 90.0f, 4.0f, 1.2f, 0.5f);
   const Run run = run_scene({{10, first}, {25, second}}, 5.0f);
   INFO("anticipations " << run.anticipations << ", contacts " << run.contacts);
+  // Each ball is recognised and chosen for on its own (a clip, or keeping idle).
+  std::set<uint32_t> recognised;
+  for (const SceneEvent& e : run.events) {
+    if (e.type == SceneEvent::Type::kThreatRecognised) recognised.insert(e.threat);
+  }
+  CHECK(recognised.size() == 2);
   CHECK(run.anticipations >= 1);
   CHECK(run.recovered >= 1);
   CHECK(run.states.back() == ControllerState::kIdle);
