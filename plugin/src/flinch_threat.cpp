@@ -125,10 +125,9 @@ flinch_result flinch_threat_destroy(flinch_world world, flinch_threat threat) {
   return with_world(world, "flinch_threat_destroy", [&](Call& call, World& w) {
     ThreatEntry* t = flinch::capi::find_threat(call, w, threat);
     if (t == nullptr) return FLINCH_ERROR_INVALID_HANDLE;
-    if (w.scene().has_threat(t->scene_id) && !w.scene().remove_threat(t->scene_id).ok()) {
-      // A character holds the ball in its physics world: it leaves once it flies free.
-      w.remove_later(t->scene_id);
-    }
+    // A ball a character holds in its physics world leaves once it flies free; one the scene
+    // already retired is simply forgotten.
+    if (w.scene().has_threat(t->scene_id)) (void)w.scene().remove_threat_when_free(t->scene_id);
     w.threats().erase(threat);
     return FLINCH_OK;
   });

@@ -63,7 +63,6 @@ World::World(std::pmr::memory_resource* memory, const SceneDef& def, const AxesC
       characters_(memory, kCharacterNames),
       threats_(memory, kThreatNames),
       events_(memory),
-      removals_(memory),
       polled_clip_name_(memory),
       polled_segment_name_(memory) {}
 
@@ -80,20 +79,14 @@ void World::after_step() {
     if (state.ok()) {
       threat.last = *state;
     } else {
-      threat.in_flight = false;  // Retired by the scene: at rest on the floor, or too old.
+      // Retired by the scene (at rest on the floor, or too old). Its scene id is forgotten: the
+      // id's 16-bit generation comes round again, and a later ball must not be taken for it.
+      threat.in_flight = false;
+      threat.scene_id = 0;
     }
   });
-  for (size_t i = 0; i < removals_.size();) {
-    if (!scene_.has_threat(removals_[i]) || scene_.remove_threat(removals_[i]).ok()) {
-      removals_.erase(removals_.begin() + static_cast<std::ptrdiff_t>(i));
-    } else {
-      ++i;
-    }
-  }
   collect_events();
 }
-
-void World::remove_later(uint32_t scene_threat_id) { removals_.push_back(scene_threat_id); }
 
 flinch_character World::character_handle(uint32_t scene_id) const {
   flinch_character found{};

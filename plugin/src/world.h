@@ -89,10 +89,6 @@ class World {
   bool pop_event(flinch_event& out);
   size_t queued_events() const { return events_.size(); }
 
-  /// The host destroyed a threat that a character holds (the scene refuses to remove it then):
-  /// it is removed as soon as it flies free.
-  void remove_later(uint32_t scene_threat_id);
-
  private:
   struct QueuedEvent {
     flinch_event event;  ///< Names not set yet.
@@ -109,7 +105,6 @@ class World {
   CharacterTable characters_;
   ThreatTable threats_;
   std::pmr::deque<QueuedEvent> events_;
-  Vector<uint32_t> removals_;  // Scene ids of destroyed threats still held by a character.
   String polled_clip_name_;
   String polled_segment_name_;
 };

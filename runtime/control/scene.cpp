@@ -93,7 +93,14 @@ Status Scene::remove_character(uint32_t id) {
   CharacterController* c = find_character(id);
   if (c == nullptr) return no_such("character", id);
   c->release_threats(live_threats_);
+  const Classifier* classifier = c->classifier();
   characters_[slot_of(id)].reset();
+  // Scratches are found by the classifier's address. Once no character uses a classifier, the
+  // host may destroy it and build another, of another size, at the same address.
+  const bool in_use = std::any_of(characters_.begin(), characters_.end(), [&](const auto& other) {
+    return other && other->classifier() == classifier;
+  });
+  if (!in_use) std::erase_if(scratch_, [&](const auto& s) { return s.first == classifier; });
   return {};
 }
 
@@ -128,6 +135,14 @@ Status Scene::remove_threat(uint32_t id) {
   }
   std::erase_if(live_threats_, [&](const SceneThreat& s) { return s.id == id; });
   threat_alive_[slot_of(id)] = 0;
+  return {};
+}
+
+Status Scene::remove_threat_when_free(uint32_t id) {
+  SceneThreat* t = find_threat(id);
+  if (t == nullptr) return no_such("threat", id);
+  if (t->holder == 0) return remove_threat(id);
+  t->leaving = true;
   return {};
 }
 
@@ -182,7 +197,7 @@ void Scene::expire_threats() {
     const SceneThreat& t = live_threats_[i];
     const bool resting =
         t.ball.position.y() <= t.ball.radius + 1e-3f && t.ball.velocity.norm() < kRestSpeed;
-    if (t.holder == 0 && (t.age > kThreatLifetime || resting)) {
+    if (t.holder == 0 && (t.leaving || t.age > kThreatLifetime || resting)) {
       threat_alive_[slot_of(t.id)] = 0;
       live_threats_.erase(live_threats_.begin() + static_cast<std::ptrdiff_t>(i));
     } else {

@@ -129,6 +129,7 @@ struct SceneThreat {
   ThreatDef ball;
   uint32_t holder = 0;  ///< Character whose physics world flies it now; 0 = the scene flies it.
   float age = 0.0f;     ///< [Units: s]
+  bool leaving = false;  ///< Removed while held: it leaves once it flies free.
 };
 
 /// Characters and threats. Ids are small integers stable for an object's life; the C ABI wraps
@@ -149,7 +150,10 @@ class Scene {
 
   /// Throws a ball into the scene; Flinch flies it. Fails on an invalid def (NaN, out of range).
   Result<uint32_t> spawn_threat(const ThreatDef& ball);
+  /// Fails while a character's physics world holds the ball (see remove_threat_when_free).
   Status remove_threat(uint32_t id);
+  /// Removes the ball now, or, while a character holds it, as soon as it flies free.
+  Status remove_threat_when_free(uint32_t id);
   bool has_threat(uint32_t id) const;
   /// The ball's state now.
   Result<ThreatDef> threat_state(uint32_t id) const;
@@ -179,6 +183,8 @@ class Scene {
   size_t pending_event_count() const { return events_.size(); }
 
   size_t character_count() const;
+  /// Classifier working memories held: one per classifier that a character uses.
+  size_t classifier_scratch_count() const { return scratch_.size(); }
   size_t threat_count() const;
 
  private:

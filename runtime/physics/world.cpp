@@ -122,8 +122,6 @@ void PhysicsWorld::set_solver_iterations(int iterations) {
   world_->getSolverInfo().m_numIterations = std::clamp(iterations, 1, 100);
 }
 
-int PhysicsWorld::solver_iterations() const { return world_->getSolverInfo().m_numIterations; }
-
 void PhysicsWorld::register_segment_body(btRigidBody* body, int segment) {
   body->setUserIndex(segment);
 }

@@ -86,7 +86,6 @@ class PhysicsWorld {
 
   /// Solver iterations from the next step on (kSolverIterations unless changed). [Limit: 1..100]
   void set_solver_iterations(int iterations);
-  int solver_iterations() const;
 
   /// Registers a character body so that contacts with it are booked to `segment`.
   void register_segment_body(btRigidBody* body, int segment);
