@@ -15,6 +15,7 @@
 #include <malloc.h>
 
 #include <memory>
+#include <optional>
 #include <vector>
 
 #include "runtime/control/controller.h"
@@ -124,16 +125,18 @@ BENCHMARK(BM_FrameMixed1000Idle50Anticipating)->Arg(50)->Unit(benchmark::kMicros
 void BM_Choice(benchmark::State& state) {
   ControllerDef def;
   def.reaction_delay_s = 0.0f;
+  std::optional<Scene> scene;  // built and torn down while the timer is paused
   for (auto _ : state) {
     state.PauseTiming();
-    Scene scene;
-    const uint32_t id = *scene.add_character(assets().assets(), def, Transform::identity(), 0.2f);
-    (void)scene.step(kFrame);
-    (void)scene.spawn_threat(testing::throw_at(Vec3::Zero(), 0.0f, 7.0f, 1.62f, 1.1f));
+    scene.reset();
+    scene.emplace();
+    const uint32_t id = *scene->add_character(assets().assets(), def, Transform::identity(), 0.2f);
+    (void)scene->step(kFrame);
+    (void)scene->spawn_threat(testing::throw_at(Vec3::Zero(), 0.0f, 7.0f, 1.62f, 1.1f));
     state.ResumeTiming();
-    (void)scene.step(kFrame);  // recognises, chooses and plans in this frame
+    (void)scene->step(kFrame);  // recognises, chooses and plans in this frame
     state.PauseTiming();
-    if (*scene.character_state(id) != ControllerState::kAnticipate) {
+    if (*scene->character_state(id) != ControllerState::kAnticipate) {
       state.SkipWithError("the character did not anticipate");
     }
     state.ResumeTiming();

@@ -217,7 +217,8 @@ TEST_CASE("controller: the remedies for super-human characters: failure and sele
     ControllerDef noisy;
     noisy.selection_noise = 1.0f;
     noisy.seed = seed;
-    clips.insert(run_scene({{10, ball}}, 1.0f, noisy).first_clip);
+    const std::string clip = run_scene({{10, ball}}, 1.0f, noisy).first_clip;
+    if (!clip.empty()) clips.insert(clip);  // keeping idle starts no clip
   }
   CHECK(clips.size() >= 3);
   // A longer reaction delay starts the anticipation later.
@@ -314,6 +315,7 @@ TEST_CASE("controller: a response settles on fewer solver iterations once no bal
     cases.push_back({throw_at(Vec3::Zero(), azimuth, 5.4f, 1.62f, 0.6f), true});
   }
   int settling_frames = 0, responding_frames = 0;
+  float worst_of_all = 0.0f;
   for (const Case& c : cases) {
     CAPTURE(c.ball.velocity);
     ControllerDef full;
@@ -339,15 +341,52 @@ TEST_CASE("controller: a response settles on fewer solver iterations once no bal
       responding_frames += b.responding[f] ? 1 : 0;
     }
     CHECK(worst < 0.04f);
+    worst_of_all = std::max(worst_of_all, worst);
     CHECK(b.settling_gap < std::max(a.settling_gap, 0.005f) + 0.005f);
   }
   // Most of a response is settling: that is where the saving is.
   CHECK(settling_frames > responding_frames / 2);
+  // ...and settling really ran another solver: the bodies did not move bit for bit alike.
+  CHECK(worst_of_all > 1e-4f);
   ControllerDef bad;
   bad.settle_solver_iterations = 0;
   const Status refused = bad.validate();
   REQUIRE_FALSE(refused.ok());
   CHECK(refused.error().message.find("settle_solver_iterations") != std::string::npos);
+}
+
+TEST_CASE("scene: a held ball removed by the host leaves once the character lets go of it") {
+  const DefaultCharacter& a = character_assets();
+  Scene scene;
+  const uint32_t id =
+      *scene.add_character(a.assets(), reacting_only(), Transform::identity(), 0.3f);
+  const auto ball = scene.spawn_threat(throw_at(Vec3::Zero(), 0.0f, 3.0f, 1.3f, 0.3f));
+  REQUIRE_OK(ball);
+  for (int f = 0; f < 60 && !scene.character(id)->responding(); ++f)
+    REQUIRE(scene.step(1.0f / 60.0f).ok());
+  REQUIRE(scene.character(id)->responding());
+  CHECK_FALSE(scene.remove_threat(*ball).ok());  // held by the character's physics world
+  REQUIRE(scene.remove_threat_when_free(*ball).ok());
+  CHECK(scene.has_threat(*ball));
+  for (int f = 0; f < 300 && scene.character(id)->responding(); ++f)
+    REQUIRE(scene.step(1.0f / 60.0f).ok());
+  REQUIRE_FALSE(scene.character(id)->responding());
+  REQUIRE(scene.step(1.0f / 60.0f).ok());
+  CHECK_FALSE(scene.has_threat(*ball));
+}
+
+TEST_CASE("scene: a classifier's working memory goes with the last character that uses it") {
+  // Scratches are found by the classifier's address, which a destroyed classifier hands on.
+  const DefaultCharacter& a = character_assets();
+  Scene scene;
+  const uint32_t first = *scene.add_character(a.assets(), {}, Transform::identity(), 0.0f);
+  const uint32_t second = *scene.add_character(a.assets(), {}, Transform::identity(), 0.5f);
+  REQUIRE(scene.step(1.0f / 60.0f).ok());
+  CHECK(scene.classifier_scratch_count() == 1);
+  REQUIRE(scene.remove_character(first).ok());
+  CHECK(scene.classifier_scratch_count() == 1);  // the second still uses it
+  REQUIRE(scene.remove_character(second).ok());
+  CHECK(scene.classifier_scratch_count() == 0);
 }
 
 TEST_CASE("scene: stale ids, bad steps and bad threats are refused, naming them") {

@@ -5,6 +5,7 @@
 #include <btBulletDynamicsCommon.h>
 #include <doctest/doctest.h>
 
+#include <future>
 #include <memory>
 #include <thread>
 #include <vector>
@@ -110,23 +111,62 @@ TEST_SUITE("bullet memory") {
     shape.reset();
   }
 
+  TEST_CASE("the current arena is the calling thread's own") {
+    // Thread one holds a scope on `a` while thread two allocates in a scope on `b`.
+    WorldArena::install_hook();
+    WorldArena a, b;
+    std::promise<void> a_entered, b_done;
+    size_t a_blocks_seen_by_b = 99, b_blocks = 0, a_blocks = 0;
+    std::thread one([&] {
+      WorldArena::Scope in_a(a);
+      a_entered.set_value();
+      b_done.get_future().wait();
+      void* block = btAlignedAlloc(64, 16);
+      a_blocks = a.live_blocks();
+      btAlignedFree(block);
+    });
+    a_entered.get_future().wait();
+    {
+      WorldArena::Scope in_b(b);
+      void* block = btAlignedAlloc(64, 16);
+      b_blocks = b.live_blocks();
+      a_blocks_seen_by_b = a.live_blocks();
+      btAlignedFree(block);
+    }
+    b_done.set_value();
+    one.join();
+    CHECK(b_blocks == 1);
+    CHECK(a_blocks_seen_by_b == 0);
+    CHECK(a_blocks == 1);
+    CHECK(a.live_blocks() == 0);
+    CHECK(b.live_blocks() == 0);
+  }
+
   TEST_CASE("worlds on two threads each use their own arena") {
-    auto simulate = [](float* out) {
+    struct Outcome {
+      float height = 0.0f;
+      size_t blocks = 0;  // what the world's arena holds at the end
+    };
+    auto simulate = [](Outcome* out) {
       PhysicsWorld world(1.0f / 240.0f);
       ThreatDef ball;
       ball.position = Vec3(0.0f, 2.0f, 0.0f);
       ball.velocity = Vec3(1.0f, 0.0f, 0.0f);
       (void)world.add_threat(ball);
       for (int k = 0; k < 480; ++k) world.step();
-      *out = world.threat_position(0).y();
+      *out = {world.threat_position(0).y(), world.arena().live_blocks()};
     };
-    float a = 0.0f, b = 0.0f, alone = 0.0f;
+    Outcome a, b, alone;
     std::thread ta(simulate, &a), tb(simulate, &b);
     ta.join();
     tb.join();
     simulate(&alone);
-    CHECK(a == alone);
-    CHECK(b == alone);
+    CHECK(alone.blocks > 0);
+    // Had one thread's blocks gone to the other's arena, the counts would differ.
+    CHECK(a.blocks == alone.blocks);
+    CHECK(b.blocks == alone.blocks);
+    CHECK(a.height == alone.height);
+    CHECK(b.height == alone.height);
   }
 }
 
