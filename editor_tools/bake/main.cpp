@@ -239,10 +239,8 @@ int run_bake_command(int argc, char** argv) {
   if (!config.ok()) return die(config.error().message);
   auto lib = load(cmd.library);
   if (!lib.ok()) return die(lib.error().message);
-  auto context = make_what_if_context((*lib)->library, (*lib)->body);
+  auto context = make_bake_context((*lib)->library, (*lib)->body, *config);
   if (!context.ok()) return die(context.error().message);
-  context->vulnerability = config->vulnerability;
-  context->damage.brawn = static_cast<float>(config->brawn);
   auto checksum = library_checksum((*lib)->bytes);
   if (!checksum.ok()) return die(checksum.error().message);
   cmd.options.journal =

@@ -46,28 +46,45 @@ BakeStageTimes& BakeStageTimes::operator+=(const BakeStageTimes& o) {
   return *this;
 }
 
-Observation observe(const WhatIfContext& c, const BakeConfig& config, int64_t index,
-                    BakeStageTimes* times) {
-  const auto t0 = Clock::now();
+Result<WhatIfContext> make_bake_context(const Library& library, const BodyModel& body,
+                                        const BakeConfig& config) {
+  auto context = make_what_if_context(library, body);
+  if (!context.ok()) return context.error();
+  context->vulnerability = config.vulnerability;
+  context->damage.brawn = static_cast<float>(config.brawn);
+  return context;
+}
+
+Scenario bake_scenario(const WhatIfContext& c, const BakeConfig& config, int64_t index) {
   const Library& lib = *c.library;
-  const Clip& idle = lib.clip(lib.idle_index());
   std::optional<TargetBands> bands;
   if (!config.target.empty()) bands = target_bands(lib, *c.body);
-  const Scenario s = sample_scenario(config, index, idle.duration(), bands ? &*bands : nullptr);
+  return sample_scenario(config, index, lib.clip(lib.idle_index()).duration(),
+                         bands ? &*bands : nullptr);
+}
+
+Observation observe_scenario(const WhatIfContext& c, const Scenario& s,
+                             std::span<const int> candidates, BakeStageTimes* times) {
+  const auto t0 = Clock::now();
+  const Library& lib = *c.library;
   Pose pose(lib.skeleton().joint_count());
-  idle.sample(s.start_phase, pose);
+  lib.clip(lib.idle_index()).sample(s.start_phase, pose);
   std::vector<Transform> model(static_cast<size_t>(lib.skeleton().joint_count()));
   local_to_model(lib.skeleton(), pose, model);
   const ThreatPrediction prediction = predict_threat(*c.body, model, s.ball, s.duration);
   Observation o;
-  o.index = index;
   o.features = threat_features(s.ball, prediction);
   Scenario timed = s;
   timed.impact_time = prediction.time;
+  std::vector<int> mask;
+  if (candidates.empty()) {
+    mask = masked_candidates(lib, prediction.region);
+    candidates = mask;
+  }
   BakeStageTimes spent;
   spent.sampling_s = seconds_since(t0);
   float best = std::numeric_limits<float>::infinity();
-  for (int candidate : masked_candidates(lib, prediction.region)) {
+  for (int candidate : candidates) {
     auto r = simulate(c, timed, Candidate{candidate});
     // A scenario the sampler made is valid by construction; a failure is a bug, scored +inf.
     const float damage = r.ok() ? r->damage : std::numeric_limits<float>::max();
@@ -90,6 +107,16 @@ Observation observe(const WhatIfContext& c, const BakeConfig& config, int64_t in
                                           spent.sweep_s - spent.physics_s);
     *times += spent;
   }
+  return o;
+}
+
+Observation observe(const WhatIfContext& c, const BakeConfig& config, int64_t index,
+                    BakeStageTimes* times) {
+  const auto t0 = Clock::now();
+  const Scenario s = bake_scenario(c, config, index);
+  if (times != nullptr) times->sampling_s += seconds_since(t0);
+  Observation o = observe_scenario(c, s, {}, times);
+  o.index = index;
   return o;
 }
 

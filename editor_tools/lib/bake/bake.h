@@ -8,6 +8,7 @@
 
 #include <cstdint>
 #include <filesystem>
+#include <span>
 
 #include "editor_tools/lib/bake/bake_config.h"
 #include "editor_tools/lib/bake/observations.h"
@@ -30,7 +31,7 @@ struct BakeStageTimes {
   double sweep_s = 0.0;      ///< The what-if fast path's capsule tests.
   double physics_s = 0.0;    ///< Bullet worlds, ragdolls and steps.
   double labelling_s = 0.0;  ///< The oracle's choice, the journal, collecting results.
-  int64_t simulated = 0;      ///< What-ifs that needed Bullet (the fast path skipped the rest).
+  int64_t simulated = 0;     ///< What-ifs that needed Bullet (the fast path skipped the rest).
   int64_t physics_steps = 0;
 
   BakeStageTimes& operator+=(const BakeStageTimes& o);
@@ -44,8 +45,21 @@ struct BakeTimings {
   int64_t resumed = 0;  ///< Observations taken from the journal.
 };
 
-/// One observation: a pure function of (context, config, index).
-/// `times`, when given, gets this observation's stage times added.
+/// The what-if context of a bake: the library's, with the config's vulnerability and brawn.
+Result<WhatIfContext> make_bake_context(const Library& library, const BodyModel& body,
+                                        const BakeConfig& config);
+
+/// Scenario `index` of a config, exactly as the bake draws it.
+Scenario bake_scenario(const WhatIfContext& context, const BakeConfig& config, int64_t index);
+
+/// One observation of a given scenario: recognise the threat from the idle pose at the
+/// scenario's phase, then simulate every candidate of `candidates` (empty: the paper's mask for
+/// the recognised region) and label the cheapest. The bake and the noise-floor study share it.
+/// `times`, when given, gets this observation's stage times added (sampling: the recognition).
+Observation observe_scenario(const WhatIfContext& context, const Scenario& scenario,
+                             std::span<const int> candidates = {}, BakeStageTimes* times = nullptr);
+
+/// One observation of the bake: a pure function of (context, config, index).
 Observation observe(const WhatIfContext& context, const BakeConfig& config, int64_t index,
                     BakeStageTimes* times = nullptr);
 
