@@ -38,7 +38,8 @@ usage: ./flinch.sh <command> [args]
   bake-default
           setup + build, then bake assets/default.fcls from assets/default.flib with the committed
           config assets/bake/default.json (byte for byte the committed file; about 10 minutes on
-          2 cores), bake the held-out set and write the evaluation to out/bake/
+          2 cores), bake the held-out set and write the evaluation, with the noise-floor study
+          (about 9 minutes more), to out/bake/
   clean   remove build/, build-asan/ and out/
   help    show this text
 EOF
@@ -188,9 +189,10 @@ cmd_bake_default() {
   say "baking the held-out set $out/heldout.fobs"
   "$bake" --config assets/bake/heldout.json --library assets/default.flib -o "$out/heldout.fobs" \
     --threads "$JOBS" --progress
-  say "evaluating into $out/evaluation/"
+  say "evaluating into $out/evaluation/, with the noise floor of 400 held-out throws"
   "$eval" --library assets/default.flib --classifier assets/default.fcls \
-    --training "$out/default.fobs" --heldout "$out/heldout.fobs" -o "$out/evaluation"
+    --training "$out/default.fobs" --heldout "$out/heldout.fobs" -o "$out/evaluation" \
+    --noise-floor assets/bake/heldout.json --noise-scenarios 400 --threads "$JOBS"
 }
 
 # --- clean ------------------------------------------------------------------------------------------

@@ -8,12 +8,21 @@
 // regret against the oracle, top-1 agreement and damage reduction against keeping idling of the
 // SVM and of the baselines (keep idling, random, k-NN with k = 1 and 5 on the same training
 // data, a region/direction rule), per recognised target region, with the time of one choice.
+//
+// With --noise-floor <heldout.json> (the config the held-out set was baked from), it also
+// re-simulates the first --noise-scenarios held-out throws (default 200) --noise-samples times
+// (default 8) with the ball moved by 3 mm, 1 cm and 3 cm, on --threads threads, and adds how
+// close any selector can get to the oracle (editor_tools/lib/eval/noise_floor.h) to the report.
 #include <cstdio>
+#include <exception>
 #include <filesystem>
+#include <nlohmann/json.hpp>
 #include <string>
 
+#include "editor_tools/lib/bake/bake.h"
 #include "editor_tools/lib/common/file_io.h"
 #include "editor_tools/lib/eval/evaluation.h"
+#include "editor_tools/lib/eval/noise_floor.h"
 #include "editor_tools/lib/render/damage_plot.h"
 #include "runtime/io/classifier_archive.h"
 #include "runtime/io/library_archive.h"
@@ -29,7 +38,9 @@ int fail(const std::string& message) {
 int usage() {
   std::fprintf(stderr,
                "usage: flinch-eval --library <lib.flib> --classifier <model.fcls>\n"
-               "                   --training <train.fobs> --heldout <heldout.fobs> -o <dir>\n");
+               "                   --training <train.fobs> --heldout <heldout.fobs> -o <dir>\n"
+               "                   [--noise-floor <heldout.json> [--noise-scenarios N]\n"
+               "                    [--noise-samples N] [--threads N]]\n");
   return 2;
 }
 
@@ -41,8 +52,50 @@ Result<ObservationSet> read_observations(const std::string& path) {
   return set;
 }
 
+// A whole positive number, or an error that names the flag.
+Result<int> parse_count(const std::string& flag, const std::string& value) {
+  size_t used = 0;
+  int n = 0;
+  try {
+    n = std::stoi(value, &used);
+  } catch (const std::exception&) {
+    used = 0;
+  }
+  if (used != value.size() || n < 1) {
+    return Error{ErrorCode::kInvalidArgument, flag + " '" + value + "': a whole number >= 1"};
+  }
+  return n;
+}
+
+// Selector `selector`'s regret over the oracle's on the first `n` held-out scenarios.
+double regret_share_on_first(const Evaluation& e, size_t selector, int n) {
+  const std::vector<float>& oracle = e.selectors[0].damages;
+  const std::vector<float>& chosen = e.selectors[selector].damages;
+  double regret = 0.0, best = 0.0;
+  for (size_t i = 0; i < static_cast<size_t>(n) && i < oracle.size(); ++i) {
+    regret += static_cast<double>(chosen[i]) - static_cast<double>(oracle[i]);
+    best += static_cast<double>(oracle[i]);
+  }
+  return best > 0.0 ? regret / best : 0.0;
+}
+
+// The noise-floor study on the held-out set, as Markdown and JSON.
+Result<NoiseFloor> noise_floor(const Library& library, const std::string& config_path,
+                               const ObservationSet& heldout, const NoiseFloorOptions& options) {
+  auto config = load_bake_config(config_path);
+  if (!config.ok()) return config.error();
+  auto body = BodyModel::build(library.skeleton());
+  if (!body.ok()) return body.error();
+  auto context = make_bake_context(library, *body, *config);
+  if (!context.ok()) return context.error();
+  auto floor = measure_noise_floor(*context, *config, heldout, options);
+  if (!floor.ok()) return Error{floor.error().code, config_path + ": " + floor.error().message};
+  return floor;
+}
+
 int run(int argc, char** argv) {
-  std::string library_path, classifier_path, training_path, heldout_path, out;
+  std::string library_path, classifier_path, training_path, heldout_path, out, noise_config;
+  NoiseFloorOptions noise;
   for (int i = 1; i < argc; i += 2) {
     if (i + 1 >= argc) return usage();
     const std::string flag = argv[i];
@@ -57,6 +110,14 @@ int run(int argc, char** argv) {
       heldout_path = value;
     } else if (flag == "-o") {
       out = value;
+    } else if (flag == "--noise-floor") {
+      noise_config = value;
+    } else if (flag == "--noise-scenarios" || flag == "--noise-samples" || flag == "--threads") {
+      auto n = parse_count(flag, value);
+      if (!n.ok()) return fail(n.error().message);
+      (flag == "--threads"         ? noise.threads
+       : flag == "--noise-samples" ? noise.samples
+                                   : noise.scenarios) = *n;
     } else {
       return fail("unknown argument '" + flag + "'");
     }
@@ -85,17 +146,27 @@ int run(int argc, char** argv) {
   std::error_code ec;
   std::filesystem::create_directories(out, ec);
   if (ec) return fail(out + ": cannot create the directory (" + ec.message() + ")");
-  const std::string markdown = evaluation_markdown(*evaluation);
+  std::string markdown = evaluation_markdown(*evaluation);
+  auto json = nlohmann::ordered_json::parse(evaluation_json(*evaluation));
+  if (!noise_config.empty()) {
+    auto floor = noise_floor(*library, noise_config, *heldout, noise);
+    if (!floor.ok()) return fail(floor.error().message);
+    floor->selector_regret_share = regret_share_on_first(*evaluation, 1, floor->scenarios);
+    floor->spacing = measure_training_spacing(*training, *heldout, floor->scenarios);
+    floor->has_spacing = true;
+    markdown += noise_floor_markdown(*floor);
+    json["noise_floor"] = nlohmann::ordered_json::parse(noise_floor_json(*floor));
+  }
   const std::filesystem::path dir(out);
   if (Status s = write_file_text(dir / "evaluation.md", markdown); !s.ok())
     return fail(s.error().message);
-  if (Status s = write_file_text(dir / "evaluation.json", evaluation_json(*evaluation)); !s.ok())
+  if (Status s = write_file_text(dir / "evaluation.json", json.dump(2) + "\n"); !s.ok())
     return fail(s.error().message);
   std::vector<DamageSeries> series;
   for (const SelectorScore& s : evaluation->selectors) series.push_back({s.name, s.damages});
-  if (Status s = render_damage_plot(series, "Damage on " + std::to_string(evaluation->heldout) +
-                                                " held-out scenarios",
-                                    dir / "damage.png");
+  if (Status s = render_damage_plot(
+          series, "Damage on " + std::to_string(evaluation->heldout) + " held-out scenarios",
+          dir / "damage.png");
       !s.ok()) {
     return fail(s.error().message);
   }

@@ -15,6 +15,7 @@
 
 #include "editor_tools/lib/bake/bake.h"
 #include "editor_tools/lib/eval/evaluation.h"
+#include "editor_tools/lib/eval/noise_floor.h"
 #include "editor_tools/lib/render/damage_plot.h"
 #include "editor_tools/lib/common/file_io.h"
 #include "editor_tools/lib/train/selector_training.h"
@@ -318,6 +319,95 @@ TEST_SUITE("bake") {
     auto refused = evaluate(s.library, s.checksum, classifier, training, foreign, options);
     REQUIRE(!refused.ok());
     CHECK(refused.error().message.find("checksum") != std::string::npos);
+  }
+
+  TEST_CASE("noise floor: an unshifted throw is the bake's, and a shift is re-simulated") {
+    const SmallBake& s = small();
+    BakeConfig config = test_config();
+    config.seed = 100;
+    config.count = 3;
+    auto heldout = run_bake(s.context, s.checksum, config, BakeOptions{}).value();
+
+    // The study and the bake share one observation: the same scenario, the same damages.
+    for (const Observation& o : heldout.observations) {
+      std::vector<int> candidates;
+      for (const CandidateDamage& d : o.candidates) candidates.push_back(d.candidate);
+      const Observation again =
+          observe_scenario(s.context, bake_scenario(s.context, config, o.index), candidates);
+      REQUIRE(again.candidates.size() == o.candidates.size());
+      for (size_t k = 0; k < o.candidates.size(); ++k) {
+        CHECK(again.candidates[k].damage == o.candidates[k].damage);
+      }
+      CHECK(again.label == o.label);
+    }
+
+    NoiseFloorOptions options;
+    options.samples = 2;
+    options.radii_m = {0.0, 0.05};
+    auto floor = measure_noise_floor(s.context, config, heldout, options);
+    REQUIRE_OK(floor);
+    CHECK(floor->scenarios == 3);
+    int64_t candidates = 0;
+    for (const Observation& o : heldout.observations) candidates += std::ssize(o.candidates);
+    CHECK(floor->what_ifs == candidates * (2 * 2 + 1));  // and each throw once unshifted
+    REQUIRE(floor->rows.size() == 2);
+    // No shift: every shifted throw is the held-out one, so nothing is lost.
+    CHECK(floor->rows[0].neighbour_regret_share == 0.0);
+    CHECK(floor->rows[0].neighbour_same_choice == 1.0);
+    CHECK(floor->rows[0].locally_best_regret_share == 0.0);
+    for (const NoiseFloorRow& row : floor->rows) {
+      CHECK(row.neighbour_regret_share >= 0.0);
+      CHECK(row.locally_best_regret_share >= 0.0);
+    }
+
+    // Threads do not change the result.
+    options.threads = 2;
+    auto threaded = measure_noise_floor(s.context, config, heldout, options);
+    REQUIRE_OK(threaded);
+    CHECK(threaded->rows[1].neighbour_regret_share == floor->rows[1].neighbour_regret_share);
+    CHECK(threaded->rows[1].neighbour_same_choice == floor->rows[1].neighbour_same_choice);
+    CHECK(threaded->rows[1].locally_best_regret_share == floor->rows[1].locally_best_regret_share);
+    const std::string md = noise_floor_markdown(*floor);
+    CHECK(md.find("| 50 mm |") != std::string::npos);
+
+    // The held-out set must come from this config.
+    BakeConfig other = config;
+    other.seed = 101;
+    auto refused = measure_noise_floor(s.context, other, heldout, options);
+    REQUIRE(!refused.ok());
+    CHECK(refused.error().message.find("seed") != std::string::npos);
+    // A held-out set whose damages this config and library do not give is refused.
+    ObservationSet tampered = heldout;
+    tampered.observations.back().candidates.back().damage += 0.25f;
+    auto mismatch = measure_noise_floor(s.context, config, tampered, options);
+    REQUIRE(!mismatch.ok());
+    CHECK(mismatch.error().message.find("another config or library") != std::string::npos);
+    options.radii_m = {-0.01};
+    CHECK(!measure_noise_floor(s.context, config, heldout, options).ok());
+  }
+
+  TEST_CASE("noise floor: the training spacing counts only throws that come the same way") {
+    const auto throw_at = [](Vec3 contact, Vec3 velocity) {
+      Observation o;
+      for (int i = 0; i < 3; ++i) {
+        o.features[3 + static_cast<size_t>(i)] = velocity[i];
+        o.features[8 + static_cast<size_t>(i)] = contact[i];
+      }
+      o.features[6] = velocity.norm();
+      return o;
+    };
+    ObservationSet heldout, training;
+    heldout.observations = {throw_at({0.05f, 1.0f, 0.0f}, {0.0f, 0.0f, -10.0f})};
+    // Where the held-out throw meets the body, but from behind; and 5 cm off, the same way.
+    training.observations = {throw_at({0.05f, 1.0f, 0.0f}, {0.0f, 0.0f, 10.0f}),
+                             throw_at({0.0f, 1.0f, 0.0f}, {0.0f, 0.0f, -10.5f})};
+    const TrainingSpacing spacing = measure_training_spacing(training, heldout, 1);
+    CHECK(spacing.any_median_m == doctest::Approx(0.0));
+    CHECK(spacing.comparable_median_m == doctest::Approx(0.05));
+    // Mirror images count: the mirror of a throw 5 cm to the other side meets it exactly.
+    training.observations = {throw_at({-0.05f, 1.0f, 0.0f}, {0.0f, 0.0f, -10.0f})};
+    CHECK(measure_training_spacing(training, heldout, 1).comparable_median_m ==
+          doctest::Approx(0.0));
   }
 }
 

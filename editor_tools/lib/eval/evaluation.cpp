@@ -10,6 +10,7 @@
 #include <nlohmann/json.hpp>
 #include <numbers>
 
+#include "editor_tools/lib/common/text_format.h"
 #include "editor_tools/lib/train/selector_training.h"
 #include "editor_tools/lib/train/svm_training.h"
 #include "runtime/core/random.h"
@@ -25,7 +26,7 @@ using Chooser = std::function<int32_t(const Observation&)>;
 constexpr size_t kBallX = 0, kBallZ = 2, kMissDistance = 11, kRegionHead = 12;
 
 constexpr std::array<Region, kEvalRegionCount> kRegions = {Region::kHead, Region::kTrunk,
-                                                          Region::kPelvis, Region::kLegs};
+                                                           Region::kPelvis, Region::kLegs};
 
 // The recognised target region, from the features' one-hot.
 int region_slot(const Observation& o) {
@@ -62,14 +63,15 @@ Chooser region_direction_rule(const Library& library) {
     const ClipTags& t = library.clip(i).tags();
     if (t.is_idle) continue;
     const auto key = std::pair{t.region, t.direction};
-    const bool better = !cell.count(key) || (t.intensity == Intensity::kMild &&
-                                             library.clip(cell[key]).tags().intensity !=
-                                                 Intensity::kMild);
+    const bool better =
+        !cell.count(key) || (t.intensity == Intensity::kMild &&
+                             library.clip(cell[key]).tags().intensity != Intensity::kMild);
     if (better) cell[key] = i;
   }
   return [cell](const Observation& o) -> int32_t {
     if (o.features[kMissDistance] > 0.0) return Candidate::kKeepIdling;
-    const auto it = cell.find({kRegions[static_cast<size_t>(region_slot(o))], approach_direction(o)});
+    const auto it =
+        cell.find({kRegions[static_cast<size_t>(region_slot(o))], approach_direction(o)});
     return it == cell.end() ? Candidate::kKeepIdling : it->second;
   };
 }
@@ -99,7 +101,8 @@ class NearestNeighbours {
       order_[i] = {d, i};
     }
     const size_t k = std::min(static_cast<size_t>(k_), order_.size());
-    std::partial_sort(order_.begin(), order_.begin() + static_cast<std::ptrdiff_t>(k), order_.end());
+    std::partial_sort(order_.begin(), order_.begin() + static_cast<std::ptrdiff_t>(k),
+                      order_.end());
     int32_t best = labels_[order_[0].second];
     int best_votes = 0;
     for (size_t a = 0; a < k; ++a) {  // nearest first: the first label reaching a count wins ties
@@ -132,8 +135,8 @@ SelectorScore score(const std::string& name, const ObservationSet& heldout, cons
   for (int pass = 0; pass < std::max(repeats, 1); ++pass) {
     const auto t0 = std::chrono::steady_clock::now();
     for (size_t i = 0; i < obs.size(); ++i) choices[i] = choose(obs[i]);
-    const double ns = std::chrono::duration<double, std::nano>(std::chrono::steady_clock::now() - t0)
-                          .count();
+    const double ns =
+        std::chrono::duration<double, std::nano>(std::chrono::steady_clock::now() - t0).count();
     pass_ns.push_back(ns / static_cast<double>(obs.size()));
   }
   std::sort(pass_ns.begin(), pass_ns.end());
@@ -232,11 +235,7 @@ Result<Evaluation> evaluate(const Library& library, uint64_t library_checksum,
 
 std::string evaluation_markdown(const Evaluation& e) {
   std::string md;
-  char line[512];
-  const auto add = [&](const char* fmt, auto... args) {
-    std::snprintf(line, sizeof line, fmt, args...);
-    md += line;
-  };
+  const auto add = [&md](const char* format, auto... args) { append_format(md, format, args...); };
   add("# Selector evaluation\n\n");
   add("%d held-out scenarios (a seed the training never saw), %d training observations. Damage is "
       "eq. 1 of the paper (impact and effort); the oracle is the best masked candidate, known "
