@@ -59,6 +59,117 @@ double percentile(std::vector<double> v, double q) {
   return v[static_cast<size_t>(q * static_cast<double>(v.size() - 1) + 0.5)];
 }
 
+Status check_options(const BakeConfig& config, const ObservationSet& heldout,
+                     const NoiseFloorOptions& options) {
+  if (options.scenarios < 1 || options.samples < 1 || options.threads < 1 ||
+      options.radii_m.empty()) {
+    return Error{ErrorCode::kInvalidArgument,
+                 "noise floor: scenarios, samples and threads >= 1, and at least one radius"};
+  }
+  for (double r : options.radii_m) {
+    if (!(r >= 0.0 && r <= 1.0)) {
+      return Error{ErrorCode::kInvalidArgument,
+                   "noise floor: radius " + std::to_string(r) + " m is outside 0..1 m"};
+    }
+  }
+  if (heldout.seed != config.seed) {
+    return Error{ErrorCode::kInvalidArgument,
+                 "noise floor: the held-out set was baked with seed " +
+                     std::to_string(heldout.seed) + ", the config has seed " +
+                     std::to_string(config.seed) + ": not the same scenarios"};
+  }
+  if (heldout.observations.empty()) {
+    return Error{ErrorCode::kInvalidArgument, "noise floor: the held-out set is empty"};
+  }
+  return Status::success();
+}
+
+// Every throw shifted by every radius `samples` times, laid out scenario by scenario, radius by
+// radius, sample by sample; then every throw unshifted, to check it against the held-out set.
+std::vector<Job> plan_jobs(size_t scenarios, size_t radii, int samples) {
+  std::vector<Job> jobs;
+  for (size_t i = 0; i < scenarios; ++i) {
+    for (size_t r = 0; r < radii; ++r) {
+      for (int k = 0; k < samples; ++k) jobs.push_back({i, r, k});
+    }
+  }
+  for (size_t i = 0; i < scenarios; ++i) jobs.push_back({i, 0, kUnshifted});
+  return jobs;
+}
+
+// Per job, every candidate's damage in the held-out observation's candidate order; the jobs
+// are shared out over threads, each result lands in its job's slot.
+Result<std::vector<std::vector<double>>> simulate_jobs(const WhatIfContext& c,
+                                                       const BakeConfig& config,
+                                                       const ObservationSet& heldout,
+                                                       const std::vector<Job>& jobs,
+                                                       const NoiseFloorOptions& options) {
+  std::vector<std::vector<double>> damages(jobs.size());
+  std::atomic<size_t> next{0};
+  std::atomic<bool> failed{false};
+  auto worker = [&] {
+    std::vector<int> candidates;
+    for (size_t j = next++; j < jobs.size() && !failed; j = next++) {
+      const Job& job = jobs[j];
+      const Observation& o = heldout.observations[job.scenario];
+      Scenario s = bake_scenario(c, config, o.index);
+      if (job.sample != kUnshifted) {
+        s.ball.position += static_cast<float>(options.radii_m[job.radius]) *
+                           shift_direction(options.seed, o.index, job.sample);
+      }
+      candidates.clear();
+      for (const CandidateDamage& d : o.candidates) candidates.push_back(d.candidate);
+      for (const CandidateDamage& d : observe_scenario(c, s, candidates).candidates) {
+        if (d.damage == std::numeric_limits<float>::max()) failed = true;
+        damages[j].push_back(static_cast<double>(d.damage));
+      }
+    }
+  };
+  std::vector<std::thread> pool;
+  for (int t = 1; t < options.threads; ++t) pool.emplace_back(worker);
+  worker();
+  for (std::thread& t : pool) t.join();
+  if (failed) {
+    return Error{ErrorCode::kInternal,
+                 "noise floor: a what-if simulation of a shifted throw failed"};
+  }
+  return damages;
+}
+
+std::vector<double> damages_of(const Observation& o) {
+  std::vector<double> d;
+  for (const CandidateDamage& c : o.candidates) d.push_back(static_cast<double>(c.damage));
+  return d;
+}
+
+// The two regrets at one radius; `shifted(i, k)` is sample k of throw i's damages.
+template <class Shifted>
+NoiseFloorRow score_radius(double radius, const std::vector<std::vector<double>>& unshifted,
+                           size_t samples, const Shifted& shifted) {
+  double neighbour_regret = 0.0, neighbour_oracle = 0.0, same = 0.0;
+  double local_regret = 0.0, oracle = 0.0;
+  for (size_t i = 0; i < unshifted.size(); ++i) {
+    const size_t oracle_choice = argmin(unshifted[i]);
+    std::vector<double> mean(unshifted[i].size(), 0.0);
+    for (size_t k = 0; k < samples; ++k) {
+      const std::vector<double>& d = shifted(i, k);
+      const size_t best = argmin(d);
+      neighbour_regret += d[oracle_choice] - d[best];
+      neighbour_oracle += d[best];
+      same += best == oracle_choice ? 1.0 : 0.0;
+      for (size_t m = 0; m < d.size(); ++m) mean[m] += d[m];
+    }
+    local_regret += unshifted[i][argmin(mean)] - unshifted[i][oracle_choice];
+    oracle += unshifted[i][oracle_choice];
+  }
+  NoiseFloorRow row;
+  row.radius_m = radius;
+  row.neighbour_regret_share = neighbour_oracle > 0.0 ? neighbour_regret / neighbour_oracle : 0.0;
+  row.neighbour_same_choice = same / static_cast<double>(unshifted.size() * samples);
+  row.locally_best_regret_share = oracle > 0.0 ? local_regret / oracle : 0.0;
+  return row;
+}
+
 }  // namespace
 
 TrainingSpacing measure_training_spacing(const ObservationSet& training,
@@ -99,124 +210,40 @@ TrainingSpacing measure_training_spacing(const ObservationSet& training,
 Result<NoiseFloor> measure_noise_floor(const WhatIfContext& c, const BakeConfig& config,
                                        const ObservationSet& heldout,
                                        const NoiseFloorOptions& options) {
-  if (options.scenarios < 1 || options.samples < 1 || options.threads < 1 ||
-      options.radii_m.empty()) {
-    return Error{ErrorCode::kInvalidArgument,
-                 "noise floor: scenarios, samples and threads >= 1, and at least one radius"};
-  }
-  for (double r : options.radii_m) {
-    if (!(r >= 0.0 && r <= 1.0)) {
-      return Error{ErrorCode::kInvalidArgument,
-                   "noise floor: radius " + std::to_string(r) + " m is outside 0..1 m"};
-    }
-  }
-  if (heldout.seed != config.seed) {
-    return Error{ErrorCode::kInvalidArgument,
-                 "noise floor: the held-out set was baked with seed " +
-                     std::to_string(heldout.seed) + ", the config has seed " +
-                     std::to_string(config.seed) + ": not the same scenarios"};
-  }
+  if (Status s = check_options(config, heldout, options); !s.ok()) return s.error();
   const auto t0 = std::chrono::steady_clock::now();
   const size_t n = std::min(heldout.observations.size(), static_cast<size_t>(options.scenarios));
-  if (n == 0) return Error{ErrorCode::kInvalidArgument, "noise floor: the held-out set is empty"};
-
-  std::vector<Scenario> scenarios(n);
-  std::vector<std::vector<int>> candidates(n);
-  for (size_t i = 0; i < n; ++i) {
-    const Observation& o = heldout.observations[i];
-    scenarios[i] = bake_scenario(c, config, o.index);
-    for (const CandidateDamage& d : o.candidates) candidates[i].push_back(d.candidate);
-  }
-
-  // Laid out scenario by scenario, radius by radius, sample by sample.
-  const size_t radius_count = options.radii_m.size();
+  const size_t radii = options.radii_m.size();
   const size_t samples = static_cast<size_t>(options.samples);
-  std::vector<Job> jobs;
-  for (size_t i = 0; i < n; ++i) {
-    for (size_t r = 0; r < options.radii_m.size(); ++r) {
-      for (int k = 0; k < options.samples; ++k) jobs.push_back({i, r, k});
-    }
-  }
-  // Then each throw unshifted: it must give the held-out set's damages, or the set was baked
-  // from another config or library than the one given.
-  const size_t first_check = jobs.size();
-  for (size_t i = 0; i < n; ++i) jobs.push_back({i, 0, kUnshifted});
-  // damages[job][candidate], in the held-out observation's candidate order.
-  std::vector<std::vector<double>> damages(jobs.size());
-  std::atomic<size_t> next{0};
-  std::atomic<bool> failed{false};
-  auto worker = [&] {
-    for (size_t j = next++; j < jobs.size() && !failed; j = next++) {
-      const Job& job = jobs[j];
-      const Observation& o = heldout.observations[job.scenario];
-      Scenario shifted = scenarios[job.scenario];
-      if (job.sample != kUnshifted) {
-        shifted.ball.position += static_cast<float>(options.radii_m[job.radius]) *
-                                 shift_direction(options.seed, o.index, job.sample);
-      }
-      const Observation shifted_o = observe_scenario(c, shifted, candidates[job.scenario]);
-      for (const CandidateDamage& d : shifted_o.candidates) {
-        if (d.damage == std::numeric_limits<float>::max()) failed = true;
-        damages[j].push_back(static_cast<double>(d.damage));
-      }
-    }
-  };
-  std::vector<std::thread> pool;
-  for (int t = 1; t < options.threads; ++t) pool.emplace_back(worker);
-  worker();
-  for (std::thread& t : pool) t.join();
-  if (failed) {
-    return Error{ErrorCode::kInternal,
-                 "noise floor: a what-if simulation of a shifted throw failed"};
-  }
+  const std::vector<Job> jobs = plan_jobs(n, radii, options.samples);
+  auto damages = simulate_jobs(c, config, heldout, jobs, options);
+  if (!damages.ok()) return damages.error();
 
+  std::vector<std::vector<double>> unshifted(n);
+  const size_t first_check = n * radii * samples;
   for (size_t i = 0; i < n; ++i) {
     const Observation& o = heldout.observations[i];
-    for (size_t k = 0; k < o.candidates.size(); ++k) {
-      if (damages[first_check + i][k] != static_cast<double>(o.candidates[k].damage)) {
-        return Error{ErrorCode::kInvalidArgument,
-                     "noise floor: held-out scenario " + std::to_string(o.index) +
-                         " does not give the damages it was baked with: the held-out set was "
-                         "baked from another config or library"};
-      }
+    unshifted[i] = damages_of(o);
+    if ((*damages)[first_check + i] != unshifted[i]) {
+      return Error{ErrorCode::kInvalidArgument,
+                   "noise floor: held-out scenario " + std::to_string(o.index) +
+                       " does not give the damages it was baked with: the held-out set was "
+                       "baked from another config or library"};
     }
   }
 
   NoiseFloor floor;
   floor.scenarios = static_cast<int>(n);
   floor.samples = options.samples;
-  double oracle_sum = 0.0;
-  std::vector<std::vector<double>> unshifted(n);
-  for (size_t i = 0; i < n; ++i) {
-    for (const CandidateDamage& d : heldout.observations[i].candidates) {
-      unshifted[i].push_back(static_cast<double>(d.damage));
-    }
-    oracle_sum += unshifted[i][argmin(unshifted[i])];
+  for (const std::vector<double>& d : unshifted) floor.oracle_damage += d[argmin(d)];
+  floor.oracle_damage /= static_cast<double>(n);
+  for (size_t r = 0; r < radii; ++r) {
+    floor.rows.push_back(score_radius(options.radii_m[r], unshifted, samples,
+                                      [&](size_t i, size_t k) -> const std::vector<double>& {
+                                        return (*damages)[(i * radii + r) * samples + k];
+                                      }));
   }
-  floor.oracle_damage = oracle_sum / static_cast<double>(n);
-  for (size_t r = 0; r < options.radii_m.size(); ++r) {
-    double neighbour_regret = 0.0, neighbour_oracle = 0.0, same = 0.0, local_regret = 0.0;
-    for (size_t i = 0; i < n; ++i) {
-      const size_t oracle_choice = argmin(unshifted[i]);
-      std::vector<double> mean(unshifted[i].size(), 0.0);
-      for (size_t k = 0; k < static_cast<size_t>(options.samples); ++k) {
-        const std::vector<double>& d = damages[(i * radius_count + r) * samples + k];
-        const size_t best = argmin(d);
-        neighbour_regret += d[oracle_choice] - d[best];
-        neighbour_oracle += d[best];
-        same += best == oracle_choice ? 1.0 : 0.0;
-        for (size_t m = 0; m < d.size(); ++m) mean[m] += d[m];
-      }
-      local_regret += unshifted[i][argmin(mean)] - unshifted[i][oracle_choice];
-    }
-    NoiseFloorRow row;
-    row.radius_m = options.radii_m[r];
-    row.neighbour_regret_share = neighbour_oracle > 0.0 ? neighbour_regret / neighbour_oracle : 0.0;
-    row.neighbour_same_choice = same / static_cast<double>(n * samples);
-    row.locally_best_regret_share = oracle_sum > 0.0 ? local_regret / oracle_sum : 0.0;
-    floor.rows.push_back(row);
-  }
-  for (const auto& d : damages) floor.what_ifs += static_cast<int64_t>(d.size());
+  for (const auto& d : *damages) floor.what_ifs += static_cast<int64_t>(d.size());
   floor.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   return floor;
 }
