@@ -34,7 +34,9 @@ void check_near(const Vec3& a, const Vec3& b, float tolerance) {
 
 // Angle between two rotations. [rad]
 float angle_between(const Quat& a, const Quat& b) {
-  return 2.0f * std::acos(std::min(1.0f, std::abs(a.normalized().dot(b.normalized()))));
+  // Eigen's angularDistance (atan2 of the relative rotation's parts) resolves small angles that
+  // acos of the dot product rounds to 0 below about 7e-4 rad.
+  return a.normalized().angularDistance(b.normalized());
 }
 
 struct Samples {

@@ -177,7 +177,9 @@ inline Quatf quat(const flinch_transform& t) {
 
 /// Angle between two rotations. [rad]
 inline float angle_between(const Quatf& a, const Quatf& b) {
-  return 2.0f * std::acos(std::min(1.0f, std::abs(a.normalized().dot(b.normalized()))));
+  // Eigen's angularDistance (atan2 of the relative rotation's parts) resolves small angles that
+  // acos of the dot product rounds to 0 below about 7e-4 rad.
+  return a.normalized().angularDistance(b.normalized());
 }
 
 // ---- the host skeleton --------------------------------------------------------------------------

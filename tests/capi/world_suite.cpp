@@ -8,6 +8,7 @@
 #include <cmath>
 #include <cstdio>
 #include <cstring>
+#include <exception>
 #include <functional>
 #include <limits>
 #include <map>
@@ -1070,19 +1071,32 @@ TEST_SUITE("c_abi_world") {
       std::vector<flinch_transform> pose;
     };
     Result results[2];
-    auto run = [](Result& out) {
-      auto s = make_stage();
-      ThrowSpec t;
-      t.height = 1.0f;
-      t.azimuth_deg = -60.0f;
-      throw_ball(*s, t);
-      out.events = step_for(*s, 1.5f);
-      out.pose = pose_of(*s, FLINCH_POSE_MODEL);
+    // A failed check inside the fixture throws; it is carried to this thread, where doctest can
+    // report it, instead of ending the process from another thread.
+    std::exception_ptr failures[2];
+    auto run = [](Result& out, std::exception_ptr& failure) {
+      try {
+        auto s = make_stage();
+        ThrowSpec t;  // at the head from 3 m in front: a throw the character answers
+        t.height = 1.62f;
+        t.distance = 3.0f;
+        throw_ball(*s, t);
+        out.events = step_for(*s, 4.0f);
+        out.pose = pose_of(*s, FLINCH_POSE_MODEL);
+      } catch (...) {
+        failure = std::current_exception();
+      }
     };
-    std::thread a(run, std::ref(results[0]));
-    std::thread b(run, std::ref(results[1]));
+    std::thread a(run, std::ref(results[0]), std::ref(failures[0]));
+    std::thread b(run, std::ref(results[1]), std::ref(failures[1]));
     a.join();
     b.join();
+    for (const std::exception_ptr& f : failures) {
+      if (f) std::rethrow_exception(f);
+    }
+    // The throw was answered and the character came back, so there is something to compare.
+    REQUIRE(until(FLINCH_EVENT_ANTICIPATION_STARTED)(results[0].events));
+    REQUIRE(until(FLINCH_EVENT_RECOVERED)(results[0].events));
     REQUIRE(results[0].events.size() == results[1].events.size());
     for (size_t i = 0; i < results[0].events.size(); ++i) {
       CHECK(results[0].events[i].type == results[1].events[i].type);
