@@ -153,7 +153,6 @@ int run(int argc, char** argv) {
     if (!floor.ok()) return fail(floor.error().message);
     floor->selector_regret_share = regret_share_on_first(*evaluation, 1, floor->scenarios);
     floor->spacing = measure_training_spacing(*training, *heldout, floor->scenarios);
-    floor->has_spacing = true;
     markdown += noise_floor_markdown(*floor);
     json["noise_floor"] = nlohmann::ordered_json::parse(noise_floor_json(*floor));
   }

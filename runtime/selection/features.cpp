@@ -67,24 +67,26 @@ const std::array<std::string_view, kFeatureCount>& feature_names() {
 std::array<double, kFeatureCount> threat_features(const ThreatDef& ball,
                                                   const ThreatPrediction& p) {
   std::array<double, kFeatureCount> f{};
-  for (int i = 0; i < 3; ++i) {
-    f[static_cast<size_t>(i)] = ball.position[i];
-    f[static_cast<size_t>(3 + i)] = ball.velocity[i];
-    f[static_cast<size_t>(8 + i)] = p.point[i];
+  using namespace feature_at;
+  for (size_t i = 0; i < 3; ++i) {
+    const int axis = static_cast<int>(i);
+    f[kBall + i] = ball.position[axis];
+    f[kVelocity + i] = ball.velocity[axis];
+    f[kContact + i] = p.point[axis];
   }
-  f[6] = ball.velocity.norm();
-  f[7] = p.time;
-  f[11] = p.miss_distance;
-  f[12] = p.region == Region::kHead ? 1.0 : 0.0;
-  f[13] = p.region == Region::kTrunk ? 1.0 : 0.0;
-  f[14] = p.region == Region::kPelvis ? 1.0 : 0.0;
-  f[15] = p.region == Region::kLegs ? 1.0 : 0.0;
+  f[kSpeed] = ball.velocity.norm();
+  f[kTimeToImpact] = p.time;
+  f[kMissDistance] = p.miss_distance;
+  f[kRegionOneHot + 0] = p.region == Region::kHead ? 1.0 : 0.0;
+  f[kRegionOneHot + 1] = p.region == Region::kTrunk ? 1.0 : 0.0;
+  f[kRegionOneHot + 2] = p.region == Region::kPelvis ? 1.0 : 0.0;
+  f[kRegionOneHot + 3] = p.region == Region::kLegs ? 1.0 : 0.0;
   return f;
 }
 
 std::array<double, kFeatureCount> mirror_features(const std::array<double, kFeatureCount>& f) {
   std::array<double, kFeatureCount> m = f;
-  for (size_t x : {size_t{0}, size_t{3}, size_t{8}}) m[x] = -f[x];  // ball_x, velocity_x, contact_x
+  for (size_t x : {feature_at::kBall, feature_at::kVelocity, feature_at::kContact}) m[x] = -f[x];
   return m;
 }
 

@@ -7,6 +7,7 @@
 #pragma once
 
 #include <array>
+#include <cstddef>
 #include <span>
 #include <string_view>
 
@@ -36,6 +37,11 @@ ThreatPrediction predict_threat(const BodyModel& body, std::span<const Transform
 Region region_of(Segment s);
 
 inline constexpr int kFeatureCount = 16;
+/// Where each feature sits in the vector (see threat_features); three-vectors take x, y, z.
+namespace feature_at {
+inline constexpr size_t kBall = 0, kVelocity = 3, kSpeed = 6, kTimeToImpact = 7, kContact = 8,
+                        kMissDistance = 11, kRegionOneHot = 12;
+}  // namespace feature_at
 /// Names of the features, in order (the .fcls schema).
 const std::array<std::string_view, kFeatureCount>& feature_names();
 

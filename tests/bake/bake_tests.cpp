@@ -370,6 +370,16 @@ TEST_SUITE("bake") {
     const std::string md = noise_floor_markdown(*floor);
     CHECK(md.find("| 50 mm |") != std::string::npos);
 
+    // A shift really moves the ball: half a metre away the damages are not the held-out ones.
+    NoiseFloorOptions far = options;
+    far.threads = 1;
+    far.radii_m = {0.5};
+    auto moved = measure_noise_floor(s.context, config, heldout, far);
+    REQUIRE_OK(moved);
+    MESSAGE("0.5 m: neighbour regret " << moved->rows[0].neighbour_regret_share << ", same choice "
+                                        << moved->rows[0].neighbour_same_choice);
+    CHECK(moved->rows[0].neighbour_same_choice < 1.0);
+
     // The held-out set must come from this config.
     BakeConfig other = config;
     other.seed = 101;
@@ -389,11 +399,11 @@ TEST_SUITE("bake") {
   TEST_CASE("noise floor: the training spacing counts only throws that come the same way") {
     const auto throw_at = [](Vec3 contact, Vec3 velocity) {
       Observation o;
-      for (int i = 0; i < 3; ++i) {
-        o.features[3 + static_cast<size_t>(i)] = velocity[i];
-        o.features[8 + static_cast<size_t>(i)] = contact[i];
+      for (size_t i = 0; i < 3; ++i) {
+        o.features[feature_at::kVelocity + i] = velocity[static_cast<int>(i)];
+        o.features[feature_at::kContact + i] = contact[static_cast<int>(i)];
       }
-      o.features[6] = velocity.norm();
+      o.features[feature_at::kSpeed] = velocity.norm();
       return o;
     };
     ObservationSet heldout, training;

@@ -22,8 +22,9 @@ namespace {
 
 using Chooser = std::function<int32_t(const Observation&)>;
 
-// Feature positions (runtime/selection/features.h).
-constexpr size_t kBallX = 0, kBallZ = 2, kMissDistance = 11, kRegionHead = 12;
+using feature_at::kMissDistance;
+constexpr size_t kBallX = feature_at::kBall, kBallZ = feature_at::kBall + 2;
+constexpr size_t kRegionHead = feature_at::kRegionOneHot;
 
 constexpr std::array<Region, kEvalRegionCount> kRegions = {Region::kHead, Region::kTrunk,
                                                            Region::kPelvis, Region::kLegs};

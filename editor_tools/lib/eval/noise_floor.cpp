@@ -45,8 +45,7 @@ struct Job {
 };
 constexpr int kUnshifted = -1;
 
-// Feature positions (runtime/selection/features.h).
-constexpr size_t kVelocity = 3, kSpeed = 6, kContact = 8;
+using feature_at::kContact, feature_at::kSpeed, feature_at::kVelocity;
 
 Vec3 feature_vec3(const std::array<double, kFeatureCount>& f, size_t at) {
   return Vec3(static_cast<float>(f[at]), static_cast<float>(f[at + 1]),
@@ -104,22 +103,28 @@ Result<std::vector<std::vector<double>>> simulate_jobs(const WhatIfContext& c,
                                                        const ObservationSet& heldout,
                                                        const std::vector<Job>& jobs,
                                                        const NoiseFloorOptions& options) {
+  // Each studied throw and its candidates, drawn once for all its jobs.
+  const size_t n = std::min(heldout.observations.size(), static_cast<size_t>(options.scenarios));
+  std::vector<Scenario> throws(n);
+  std::vector<std::vector<int>> candidates(n);
+  for (size_t i = 0; i < n; ++i) {
+    const Observation& o = heldout.observations[i];
+    throws[i] = bake_scenario(c, config, o.index);
+    for (const CandidateDamage& d : o.candidates) candidates[i].push_back(d.candidate);
+  }
   std::vector<std::vector<double>> damages(jobs.size());
   std::atomic<size_t> next{0};
   std::atomic<bool> failed{false};
   auto worker = [&] {
-    std::vector<int> candidates;
     for (size_t j = next++; j < jobs.size() && !failed; j = next++) {
       const Job& job = jobs[j];
-      const Observation& o = heldout.observations[job.scenario];
-      Scenario s = bake_scenario(c, config, o.index);
+      Scenario s = throws[job.scenario];
       if (job.sample != kUnshifted) {
-        s.ball.position += static_cast<float>(options.radii_m[job.radius]) *
-                           shift_direction(options.seed, o.index, job.sample);
+        s.ball.position +=
+            static_cast<float>(options.radii_m[job.radius]) *
+            shift_direction(options.seed, heldout.observations[job.scenario].index, job.sample);
       }
-      candidates.clear();
-      for (const CandidateDamage& d : o.candidates) candidates.push_back(d.candidate);
-      for (const CandidateDamage& d : observe_scenario(c, s, candidates).candidates) {
+      for (const CandidateDamage& d : observe_scenario(c, s, candidates[job.scenario]).candidates) {
         if (d.damage == std::numeric_limits<float>::max()) failed = true;
         damages[j].push_back(static_cast<double>(d.damage));
       }
@@ -174,10 +179,16 @@ NoiseFloorRow score_radius(double radius, const std::vector<std::vector<double>>
 
 TrainingSpacing measure_training_spacing(const ObservationSet& training,
                                          const ObservationSet& heldout, int scenarios) {
-  std::vector<std::array<double, kFeatureCount>> known;
+  struct Known {
+    Vec3 contact, direction;
+    double speed;
+  };
+  std::vector<Known> known;
   for (const Observation& o : training.observations) {
-    known.push_back(o.features);
-    known.push_back(mirror_features(o.features));
+    for (const auto& f : {o.features, mirror_features(o.features)}) {
+      known.push_back(
+          {feature_vec3(f, kContact), feature_vec3(f, kVelocity).normalized(), f[kSpeed]});
+    }
   }
   const double min_cos = std::cos(10.0 * std::numbers::pi / 180.0);
   std::vector<double> any, comparable;
@@ -189,11 +200,10 @@ TrainingSpacing measure_training_spacing(const ObservationSet& training,
     const Vec3 direction = feature_vec3(f, kVelocity).normalized();
     double nearest = std::numeric_limits<double>::infinity(), nearest_comparable = nearest;
     for (const auto& k : known) {
-      const double d = static_cast<double>((feature_vec3(k, kContact) - contact).norm());
+      const double d = static_cast<double>((k.contact - contact).norm());
       nearest = std::min(nearest, d);
-      const bool same_way =
-          static_cast<double>(feature_vec3(k, kVelocity).normalized().dot(direction)) >= min_cos &&
-          std::abs(k[kSpeed] - f[kSpeed]) <= 0.1 * f[kSpeed];
+      const bool same_way = static_cast<double>(k.direction.dot(direction)) >= min_cos &&
+                            std::abs(k.speed - f[kSpeed]) <= 0.1 * f[kSpeed];
       if (same_way) nearest_comparable = std::min(nearest_comparable, d);
     }
     any.push_back(nearest);
@@ -267,18 +277,18 @@ std::string noise_floor_markdown(const NoiseFloor& f) {
         100.0 * r.neighbour_regret_share, 100.0 * r.neighbour_same_choice,
         100.0 * r.locally_best_regret_share);
   }
-  if (f.has_spacing) {
+  if (f.spacing) {
     add("\nHow far apart the training throws are where it matters: the nearest training throw "
         "(mirror images included) meets the body %.1f cm (median) from where a studied throw "
         "does; among those that come within 10 degrees of its direction and 10 %% of its speed, "
         "%.1f cm (median; %.1f cm at the 10th percentile, %.1f cm at the 90th).\n",
-        100.0 * f.spacing.any_median_m, 100.0 * f.spacing.comparable_median_m,
-        100.0 * f.spacing.comparable_p10_m, 100.0 * f.spacing.comparable_p90_m);
+        100.0 * f.spacing->any_median_m, 100.0 * f.spacing->comparable_median_m,
+        100.0 * f.spacing->comparable_p10_m, 100.0 * f.spacing->comparable_p90_m);
   }
-  if (f.selector_regret_share >= 0.0) {
+  if (f.selector_regret_share) {
     add("\nOn the same throws the trained selector's regret is %.1f %% of the oracle's mean "
         "damage.\n",
-        100.0 * f.selector_regret_share);
+        100.0 * *f.selector_regret_share);
   }
   return md;
 }
@@ -298,14 +308,13 @@ std::string noise_floor_json(const NoiseFloor& f) {
     jr["locally_best_regret_share_of_oracle"] = r.locally_best_regret_share;
     j["radii"].push_back(jr);
   }
-  if (f.has_spacing) {
-    j["training_spacing"]["nearest_any_median_m"] = f.spacing.any_median_m;
-    j["training_spacing"]["nearest_comparable_p10_m"] = f.spacing.comparable_p10_m;
-    j["training_spacing"]["nearest_comparable_median_m"] = f.spacing.comparable_median_m;
-    j["training_spacing"]["nearest_comparable_p90_m"] = f.spacing.comparable_p90_m;
+  if (f.spacing) {
+    j["training_spacing"]["nearest_any_median_m"] = f.spacing->any_median_m;
+    j["training_spacing"]["nearest_comparable_p10_m"] = f.spacing->comparable_p10_m;
+    j["training_spacing"]["nearest_comparable_median_m"] = f.spacing->comparable_median_m;
+    j["training_spacing"]["nearest_comparable_p90_m"] = f.spacing->comparable_p90_m;
   }
-  if (f.selector_regret_share >= 0.0)
-    j["selector_regret_share_of_oracle"] = f.selector_regret_share;
+  if (f.selector_regret_share) j["selector_regret_share_of_oracle"] = *f.selector_regret_share;
   return j.dump(2) + "\n";
 }
 

@@ -13,6 +13,7 @@
 #pragma once
 
 #include <cstdint>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -60,10 +61,10 @@ struct NoiseFloor {
   int64_t what_ifs = 0;
   double wall_s = 0.0;
   std::vector<NoiseFloorRow> rows;  ///< One per radius, in the order given.
-  /// The trained selector's regret on the same throws, for comparison (< 0: not measured).
-  double selector_regret_share = -1.0;
-  bool has_spacing = false;
-  TrainingSpacing spacing;  ///< When has_spacing.
+  /// Filled by the caller when it has them: the trained selector's regret on the same throws,
+  /// and the training set's spacing around them (measure_training_spacing).
+  std::optional<double> selector_regret_share;
+  std::optional<TrainingSpacing> spacing;
 };
 
 /// `heldout` must have been baked from `config` (the same seed; checked) by the same library as
