@@ -12,7 +12,7 @@
 #include "runtime/anim/library.h"
 #include "runtime/body/body_model.h"
 #include "runtime/core/result.h"
-#include "runtime/physics/what_if.h"
+#include "runtime/response/what_if.h"
 
 namespace flinch::capi {
 

@@ -6,20 +6,14 @@
 #include <limits>
 #include <string>
 
-#include "runtime/physics/ball_flight.h"
+#include "runtime/body/capsule_distance.h"
+#include "runtime/response/threat_sweep.h"
 #include "runtime/selection/candidates.h"
 #include "runtime/selection/features.h"
 
 namespace flinch {
 namespace {
 
-// The whole body fits in a sphere of this radius around the pelvis (arms up, a long step).
-constexpr float kBodyReach = 1.4f;
-// The contact look-ahead is the what-if fast path's, so that the game's ragdoll starts when the
-// bake's did: the capsule margin (the ragdoll's shoulders and head sit a few centimetres from the
-// animation's) and the lead that lets the ragdoll settle onto the animation before the ball.
-constexpr float kClaimMargin = WhatIfOptions{}.sweep_margin;
-constexpr float kClaimLead = WhatIfOptions{}.lead_time;
 // A response lets go once the held balls cannot touch the body within this look-ahead.
 constexpr float kReleaseLookahead = 0.5f;
 // A response never lasts longer than this, whatever the balls do (one stuck between the legs).
@@ -33,23 +27,8 @@ constexpr float kThreatOverAfter = 0.15f;
 constexpr float kReplanMargin = 0.1f;
 // A recognised miss is looked at again after this long (a bounce may bring it back).
 constexpr float kIgnoreRetry = 0.25f;
-
-// The first time within [0, horizon] at which the ball's centre is within `reach` of `centre`
-// seen from above, or +inf. The cheap cull before any sweep: gravity and floor bounces change only
-// the vertical motion, so from above a ball flies a straight line at constant speed.
-float horizontal_entry_time(const ThreatDef& ball, const Vec3& centre, float reach,
-                            float horizon) {
-  const float dx = ball.position.x() - centre.x(), dz = ball.position.z() - centre.z();
-  const float vx = ball.velocity.x(), vz = ball.velocity.z();
-  const float c = dx * dx + dz * dz - reach * reach;
-  if (c <= 0.0f) return 0.0f;
-  const float a = vx * vx + vz * vz;
-  const float b = 2.0f * (dx * vx + dz * vz);
-  const float disc = b * b - 4.0f * a * c;
-  if (a < 1e-12f || b >= 0.0f || disc < 0.0f) return std::numeric_limits<float>::infinity();
-  const float t = (-b - std::sqrt(disc)) / (2.0f * a);
-  return t <= horizon ? t : std::numeric_limits<float>::infinity();
-}
+// What a decision's scenario simulates: the what-if's default duration.
+const float kDecisionDuration = Scenario{}.duration;
 
 }  // namespace
 
@@ -60,13 +39,17 @@ Status ControllerDef::validate() const {
   };
   if (!within(recognition_horizon_s, 0.05f, 5.0f))
     return fail("recognition_horizon_s must be within [0.05, 5] s");
-  if (!within(miss_tolerance_m, 0.0f, 2.0f)) return fail("miss_tolerance_m must be within [0, 2] m");
-  if (!within(reaction_delay_s, 0.0f, 1.0f)) return fail("reaction_delay_s must be within [0, 1] s");
+  if (!within(miss_tolerance_m, 0.0f, 2.0f))
+    return fail("miss_tolerance_m must be within [0, 2] m");
+  if (!within(reaction_delay_s, 0.0f, 1.0f))
+    return fail("reaction_delay_s must be within [0, 1] s");
   if (!within(selection_noise, 0.0f, 1.0f)) return fail("selection_noise must be within [0, 1]");
   if (!within(failure_rate, 0.0f, 1.0f)) return fail("failure_rate must be within [0, 1]");
   if (!within(response_hold_s, 0.0f, 3.0f)) return fail("response_hold_s must be within [0, 3] s");
-  if (!within(return_blend_s, 0.02f, 2.0f)) return fail("return_blend_s must be within [0.02, 2] s");
-  if (!within(replan_blend_s, 0.02f, 1.0f)) return fail("replan_blend_s must be within [0.02, 1] s");
+  if (!within(return_blend_s, 0.02f, 2.0f))
+    return fail("return_blend_s must be within [0.02, 2] s");
+  if (!within(replan_blend_s, 0.02f, 1.0f))
+    return fail("replan_blend_s must be within [0.02, 1] s");
   if (!within(apex_hold_s, 0.0f, 3.0f)) return fail("apex_hold_s must be within [0, 3] s");
   if (settle_solver_iterations < 1 || settle_solver_iterations > kSolverIterations) {
     return fail("settle_solver_iterations must be within [1, kSolverIterations = " +
@@ -90,17 +73,17 @@ Status CharacterAssets::validate() const {
                  "character assets: the what-if context was made for another library or body"};
   }
   if (classifier->feature_count() != kFeatureCount) {
-    return Error{ErrorCode::kInvalidArgument,
-                 "character assets: the classifier has " +
-                     std::to_string(classifier->feature_count()) + " features, the runtime " +
-                     std::to_string(kFeatureCount)};
+    return Error{ErrorCode::kInvalidArgument, "character assets: the classifier has " +
+                                                  std::to_string(classifier->feature_count()) +
+                                                  " features, the runtime " +
+                                                  std::to_string(kFeatureCount)};
   }
   for (int32_t label : classifier->def().labels) {
     if (label != Candidate::kKeepIdling &&
         (label < 0 || label >= library->clip_count() || library->clip(label).tags().is_idle)) {
-      return Error{ErrorCode::kInvalidArgument,
-                   "character assets: classifier label " + std::to_string(label) +
-                       " is not a non-idle clip of the library"};
+      return Error{ErrorCode::kInvalidArgument, "character assets: classifier label " +
+                                                    std::to_string(label) +
+                                                    " is not a non-idle clip of the library"};
     }
   }
   return {};
@@ -108,17 +91,21 @@ Status CharacterAssets::validate() const {
 
 const char* to_string(ControllerState s) {
   switch (s) {
-    case ControllerState::kIdle: return "idle";
-    case ControllerState::kAnticipate: return "anticipate";
-    case ControllerState::kRespond: return "respond";
-    case ControllerState::kRecover: return "recover";
+    case ControllerState::kIdle:
+      return "idle";
+    case ControllerState::kAnticipate:
+      return "anticipate";
+    case ControllerState::kRespond:
+      return "respond";
+    case ControllerState::kRecover:
+      return "recover";
   }
   return "unknown";
 }
 
 Result<std::unique_ptr<CharacterController>> CharacterController::create(
-    uint32_t id, const CharacterAssets& assets, const ControllerDef& def,
-    const Transform& placement, float idle_phase, float step) {
+    SlotId id, const CharacterAssets& assets, const ControllerDef& def, const Transform& placement,
+    float idle_phase, float step) {
   if (Status s = assets.validate(); !s.ok()) return s.error();
   if (Status s = def.validate(); !s.ok()) return s.error();
   if (!is_finite(placement.translation) || !placement.rotation.coeffs().allFinite() ||
@@ -126,15 +113,24 @@ Result<std::unique_ptr<CharacterController>> CharacterController::create(
     return Error{ErrorCode::kInvalidArgument,
                  "character: placement and idle phase must be finite, the rotation unit length"};
   }
+  const float baked = assets.what_if->model.step;
+  if (!(std::abs(step - baked) <= 1e-6f * baked)) {
+    return Error{ErrorCode::kInvalidArgument,
+                 "character: the world's physics step is " + std::to_string(step) +
+                     " s but the classifier was baked with a physics step of " +
+                     std::to_string(baked) +
+                     " s; create the world with the baked step or bake for this one"};
+  }
   return std::unique_ptr<CharacterController>(
       new CharacterController(id, assets, def, placement, idle_phase, step));
 }
 
-CharacterController::CharacterController(uint32_t id, const CharacterAssets& assets,
+CharacterController::CharacterController(SlotId id, const CharacterAssets& assets,
                                          const ControllerDef& def, const Transform& placement,
                                          float idle_phase, float step)
     : id_(id),
       assets_(assets),
+      model_def_(&assets.what_if->model),
       def_(def),
       placement_(placement),
       step_(step),
@@ -145,31 +141,36 @@ CharacterController::CharacterController(uint32_t id, const CharacterAssets& ass
       pose_(assets.library->skeleton().joint_count()),
       work_pose_(assets.library->skeleton().joint_count()),
       model_(static_cast<size_t>(assets.library->skeleton().joint_count())),
-      work_model_(static_cast<size_t>(assets.library->skeleton().joint_count())) {
-  host_impulse_.fill(Vec3::Zero());
+      work_model_(static_cast<size_t>(assets.library->skeleton().joint_count())),
+      previous_model_(static_cast<size_t>(assets.library->skeleton().joint_count())) {
   const Library& lib = *assets.library;
   idle_ = ClipPlayback{&lib.clip(lib.idle_index()), idle_phase, 1.0f, Transform::identity()};
-  animate(0.0f, pose_);
+  animate(0, pose_);
 }
 
 CharacterController::~CharacterController() = default;
 
 // ---- motion ---------------------------------------------------------------------------------
 
-void CharacterController::base_motion(float t, Pose& out) {
-  if (transition_) {
-    transition_->evaluate(t - transition_start_, scratch_, out);
-    return;
-  }
-  idle_.clip->sample(idle_.clip_time(t - base_start_), out);
-  out.root_translation = idle_.placement.apply(out.root_translation);
-  out.rotations[0] = (idle_.placement.rotation * out.rotations[0]).normalized();
+// As the scene counts it: from the step count in double, so that hours of play keep the step.
+float CharacterController::time_of(int64_t step) const {
+  return static_cast<float>(static_cast<double>(step) * step_);
 }
 
-void CharacterController::animate(float t, Pose& out) {
-  base_motion(t, out);
+// Local times are whole steps since the start, as the what-if's (k * step): the motion here is
+// the what-if's motion bit for bit.
+void CharacterController::base_motion(int64_t s, Pose& out) {
+  if (transition_) {
+    transition_->evaluate(static_cast<float>(s - transition_start_) * step_, scratch_, out);
+    return;
+  }
+  sample_playback(idle_, static_cast<float>(s - base_start_) * step_, out);
+}
+
+void CharacterController::animate(int64_t s, Pose& out) {
+  base_motion(s, out);
   if (fade_length_ > 0.0f) {
-    const float w = ease_in_out((t - fade_start_) / fade_length_);
+    const float w = ease_in_out((time_of(s) - fade_start_) / fade_length_);
     if (w < 1.0f) blend_poses(fade_from_, out, w, out);
   }
 }
@@ -182,16 +183,25 @@ const std::vector<Transform>& CharacterController::model_now() {
   return model_;
 }
 
-// The playback the character follows at t, as the source of a new transition.
-ClipPlayback CharacterController::source_at(float t) const {
-  if (transition_) return transition_->example_playback_at(t - transition_start_);
+// The playback the character follows at step s, as the source of a new transition.
+ClipPlayback CharacterController::source_at(int64_t s) const {
+  if (transition_) {
+    return transition_->example_playback_at(static_cast<float>(s - transition_start_) * step_);
+  }
   ClipPlayback p = idle_;
-  p.start_time = idle_.clip_time(t - base_start_);
+  p.start_time = idle_.clip_time(static_cast<float>(s - base_start_) * step_);
   return p;
 }
 
 ThreatDef CharacterController::to_model(const ThreatDef& scene) const {
   return to_frame(scene, placement_);
+}
+
+ThreatDef CharacterController::to_scene(const ThreatDef& model) const {
+  ThreatDef out = model;
+  out.position = placement_.apply(model.position);
+  out.velocity = placement_.rotation * model.velocity;
+  return out;
 }
 
 ThreatDef CharacterController::to_frame(const ThreatDef& ball, const Transform& frame) const {
@@ -202,46 +212,80 @@ ThreatDef CharacterController::to_frame(const ThreatDef& ball, const Transform& 
   return out;
 }
 
-SceneThreat* CharacterController::find(std::span<SceneThreat> threats, uint32_t id) const {
-  for (SceneThreat& t : threats) {
-    if (t.id == id) return &t;
-  }
-  return nullptr;
-}
-
 // ---- the step -------------------------------------------------------------------------------
 
-void CharacterController::update(float t0, int steps, std::span<SceneThreat> threats,
-                                 ClassifierScratch& scratch, std::vector<SceneEvent>& out) {
+void CharacterController::update(int64_t step0, int steps, const ThreatMap& threats,
+                                 ClassifierScratch& scratch, std::vector<ThreatHandover>& handovers,
+                                 std::vector<SceneEvent>& out) {
   classifier_scratch_ = &scratch;
-  const float dt = static_cast<float>(steps) * step_;
-  const float now = t0 + dt;
-  if (ragdoll_) {
-    step_response(t0, steps, threats);
-    model_valid_ = false;
-    bool can_touch = false;
-    for (const Held& h : held_) {
-      const ThreatDef ball = to_model(find(threats, h.threat)->ball);
-      if (will_touch(ball, kReleaseLookahead)) can_touch = true;
-    }
-    const float quiet_since = std::max(last_contact_, response_start_);
+  const int64_t now_step = step0 + steps;
+  const float now = time_of(now_step);
+  run_steps(step0, steps, threats, handovers);
+  model_valid_ = false;
+  if (response_) {
+    const bool can_touch = can_touch_soon();
+    const float quiet_since = std::max(last_contact_, time_of(response_start_));
     settling_ = !can_touch && now - quiet_since >= def_.settle_after_s;
     if ((!can_touch && now - quiet_since >= def_.response_hold_s) ||
-        now - response_start_ >= kMaxResponse) {
-      end_response(now, threats, out);
+        now - time_of(response_start_) >= kMaxResponse) {
+      end_response(now_step, handovers, out);
     }
-  } else {
-    animate(now, pose_);
-    model_valid_ = false;
   }
   // Threats are recognised and chosen for during a response too: the ragdoll then tracks the new
   // anticipation (a second ball while the first one's hit plays out).
   if (def_.anticipate) {
-    recognise(now, threats);
-    decide(now, threats, out);
+    recognise(now_step, threats);
+    decide(now_step, threats, out);
   }
-  settle(now, out);
-  claim_threats(now, dt, threats);
+  settle(now_step, out);
+  plan_claims(now_step, steps, threats, handovers);
+}
+
+// The physics steps of one host step: the claims that fall in it start or join the response at
+// their step, and a running response tracks the motion at every step.
+void CharacterController::run_steps(int64_t step0, int steps, const ThreatMap& threats,
+                                    std::vector<ThreatHandover>& handovers) {
+  const Skeleton& skeleton = *rig_.skeleton;
+  for (int k = 1; k <= steps; ++k) {
+    const int64_t s = step0 + k;
+    if (response_) {
+      response_->set_solver_iterations(settling_ ? def_.settle_solver_iterations
+                                                 : kSolverIterations);
+      animate(s, work_pose_);
+      local_to_model(skeleton, work_pose_, work_model_);
+      response_->step(work_model_);
+    }
+    // A ball claimed for this step joins the world as it stands at the step's end (a response
+    // that begins here steps from the next one, as the what-if's does).
+    for (const Claim& claim : claims_) {
+      if (claim.step == s) take(claim, threats, handovers);
+    }
+  }
+  claims_.clear();
+  const int64_t now_step = step0 + steps;
+  if (!response_) {
+    animate(now_step, pose_);
+    return;
+  }
+  const ImpulseLedger& ledger = response_->ledger();
+  if (ledger.total_magnitude() > ledger_total_) {
+    ledger_total_ = ledger.total_magnitude();
+    last_contact_ = time_of(now_step);
+  }
+  if (response_->steps() == 0) {
+    animate(now_step, pose_);  // begun at the last step: the ragdoll stands on the motion
+  } else {
+    response_->ragdoll().read_pose(skeleton, work_model_, pose_);
+  }
+  if (!response_->ragdoll().finite()) {
+    // A blown-up simulation never reaches the host: fall back to the animation.
+    animate(now_step, pose_);
+    last_contact_ = time_of(now_step) - def_.response_hold_s;
+  }
+  for (const Held& h : held_) {
+    handovers.push_back(
+        {ThreatHandover::Kind::kUpdate, h.threat, to_scene(response_->ball_state(h.index))});
+  }
 }
 
 // ---- recognition and choice -----------------------------------------------------------------
@@ -249,54 +293,56 @@ void CharacterController::update(float t0, int steps, std::span<SceneThreat> thr
 // The sweep in the frame of the playback the character follows: the idle's placement is the
 // frame the bake saw (its identity), so the features there are the ones it trained on.
 CharacterController::FramedPrediction CharacterController::predict_in_playback_frame(
-    float now, const SceneThreat& threat) {
+    int64_t now, const SceneThreat& threat) {
   FramedPrediction out;
   out.frame = source_at(now).placement;
   const Transform inv = out.frame.inverse();
   const std::vector<Transform>& model = model_now();
   for (size_t j = 0; j < model.size(); ++j) work_model_[j] = inv * model[j];
   out.ball = to_frame(to_model(threat.ball), out.frame);
-  out.prediction =
-      predict_threat(*assets_.body, work_model_, out.ball, def_.recognition_horizon_s);
+  out.prediction = predict_threat(*assets_.body, work_model_, out.ball, def_.recognition_horizon_s,
+                                  model_def_->step);
   return out;
 }
 
-void CharacterController::recognise(float now, std::span<SceneThreat> threats) {
+void CharacterController::recognise(int64_t now_step, const ThreatMap& threats) {
+  const float now = time_of(now_step);
   // Forget what no longer exists or is long over.
   std::erase_if(tracked_, [&](const Tracked& t) {
-    return find(threats, t.threat) == nullptr || now > t.impact_at + 1.0f;
+    return threats.find(t.threat) == nullptr || now > t.impact_at + 1.0f;
   });
-  std::erase_if(ignored_, [&](const Ignored& i) { return find(threats, i.threat) == nullptr; });
+  std::erase_if(ignored_, [&](const Ignored& i) { return threats.find(i.threat) == nullptr; });
   const Vec3 pelvis_scene = placement_.apply(pose_.root_translation);
-  for (const SceneThreat& threat : threats) {
-    if (threat.holder != 0) continue;
+  threats.for_each([&](SlotId id, const SceneThreat& threat) {
+    if (threat.holder != 0) return;
     // Cheap cull before anything else: can it come near the body within the horizon at all?
     // (In the scene frame: the placement is a yaw and a shift, which keep horizontal distances.)
     const float reach = kBodyReach + threat.ball.radius + def_.miss_tolerance_m;
-    if (!std::isfinite(horizontal_entry_time(threat.ball, pelvis_scene, reach,
-                                             def_.recognition_horizon_s))) {
-      continue;
+    if (!std::isfinite(
+            horizontal_entry_time(threat.ball, pelvis_scene, reach, def_.recognition_horizon_s))) {
+      return;
     }
     const bool known = std::any_of(tracked_.begin(), tracked_.end(),
-                                   [&](const Tracked& t) { return t.threat == threat.id; });
-    if (known) continue;
+                                   [&](const Tracked& t) { return t.threat == id; });
+    if (known) return;
     auto ignored = std::find_if(ignored_.begin(), ignored_.end(),
-                                [&](const Ignored& i) { return i.threat == threat.id; });
-    if (ignored != ignored_.end() && now < ignored->retry_at) continue;
-    const ThreatPrediction p = predict_in_playback_frame(now, threat).prediction;
+                                [&](const Ignored& i) { return i.threat == id; });
+    if (ignored != ignored_.end() && now < ignored->retry_at) return;
+    const ThreatPrediction p = predict_in_playback_frame(now_step, threat).prediction;
     if (p.will_hit || p.miss_distance <= def_.miss_tolerance_m) {
       if (ignored != ignored_.end()) ignored_.erase(ignored);
-      tracked_.push_back({threat.id, now + def_.reaction_delay_s, now + p.time});
+      tracked_.push_back({id, now + def_.reaction_delay_s, now + p.time});
     } else if (ignored != ignored_.end()) {
       ignored->retry_at = now + kIgnoreRetry;
     } else {
-      ignored_.push_back({threat.id, now + kIgnoreRetry});
+      ignored_.push_back({id, now + kIgnoreRetry});
     }
-  }
+  });
 }
 
-void CharacterController::decide(float now, std::span<SceneThreat> threats,
+void CharacterController::decide(int64_t now_step, const ThreatMap& threats,
                                  std::vector<SceneEvent>& out) {
+  const float now = time_of(now_step);
   // The most urgent threat whose reaction delay has passed.
   Tracked* urgent = nullptr;
   for (Tracked& t : tracked_) {
@@ -304,7 +350,7 @@ void CharacterController::decide(float now, std::span<SceneThreat> threats,
     if (urgent == nullptr || t.impact_at < urgent->impact_at) urgent = &t;
   }
   if (urgent == nullptr) return;
-  const SceneThreat* threat = find(threats, urgent->threat);
+  const SceneThreat* threat = threats.find(urgent->threat);
   if (threat == nullptr || threat->holder != 0) {
     urgent->status = Tracked::Status::kDone;
     return;
@@ -312,118 +358,136 @@ void CharacterController::decide(float now, std::span<SceneThreat> threats,
   const bool busy = state_ == ControllerState::kAnticipate && active_threat_ != 0 &&
                     now <= active_impact_ + kThreatOverAfter;
   if (busy && urgent->impact_at >= active_impact_ - kReplanMargin) return;  // after this one
-  act_on(now, *urgent, *threat, out);
+  act_on(now_step, *urgent, *threat, out);
 }
 
-bool CharacterController::act_on(float now, Tracked& tracked, const SceneThreat& threat,
+bool CharacterController::act_on(int64_t now_step, Tracked& tracked, const SceneThreat& threat,
                                  std::vector<SceneEvent>& out) {
+  const float now = time_of(now_step);
   tracked.status = Tracked::Status::kDone;
   // Three draws per decision, always, so that the stream does not depend on the outcome.
   const bool fail = rng_.uniform(0.0, 1.0) < def_.failure_rate;
   const bool noisy = rng_.uniform(0.0, 1.0) < def_.selection_noise;
   const uint64_t pick = rng_.next();
   // Predict again from where the ball is now: the choice sees what the bake's features saw.
-  const FramedPrediction framed = predict_in_playback_frame(now, threat);
+  const FramedPrediction framed = predict_in_playback_frame(now_step, threat);
   const ThreatPrediction& p = framed.prediction;
-  const ThreatDef& ball = framed.ball;
-  const Transform& frame = framed.frame;
   if (!p.will_hit && p.miss_distance > def_.miss_tolerance_m) return false;
   int clip = Candidate::kKeepIdling;
   if (!fail) {
-    const std::array<double, kFeatureCount> features = threat_features(ball, p);
+    const std::array<double, kFeatureCount> features = threat_features(framed.ball, p);
     clip = assets_.classifier->predict(features, *classifier_scratch_);
     if (noisy) {
       const std::vector<int> mask = masked_candidates(*assets_.library, p.region);
       clip = mask[static_cast<size_t>(pick % mask.size())];
     }
   }
+  const SlotId threat_id = tracked.threat;
   SceneEvent e;
   e.type = SceneEvent::Type::kThreatRecognised;
   e.character = id_;
-  e.threat = threat.id;
+  e.threat = threat_id;
   e.time = now;
   e.clip = clip;
   e.segment = index_of(p.target);
-  e.point = placement_.apply(frame.apply(p.point));
+  e.point = placement_.apply(framed.frame.apply(p.point));
   out.push_back(e);
-  if (clip == Candidate::kKeepIdling || !plan_into(now, clip, p.time)) return false;
+  // The scenario a what-if of this choice runs: the ball and the playback now, in its frame.
+  Decision decision;
+  decision.scenario.ball = framed.ball;
+  decision.scenario.impact_time = p.time;
+  decision.scenario.duration = kDecisionDuration;
+  decision.candidate.clip = clip;
+  decision.step = now_step;
+  decision.frame = framed.frame;
+  decision.threat = threat_id;
+  if (!transition_ && fade_length_ == 0.0f) {
+    // From the idle: restart its playback here, so that the motion from now on is the what-if's
+    // (whose idle starts at the scenario's phase), step for step.
+    idle_.start_time = source_at(now_step).start_time;
+    base_start_ = now_step;
+  }
+  decision.scenario.start_phase = source_at(now_step).start_time;
+  last_decision_ = decision;
+  if (clip == Candidate::kKeepIdling || !plan_into(now_step, clip, p.time)) return false;
   // A threat this re-plan turns away from is looked at again once this one is over.
   for (Tracked& t : tracked_) {
-    if (t.threat == active_threat_ && t.threat != threat.id) t.status = Tracked::Status::kPending;
+    if (t.threat == active_threat_ && t.threat != threat_id) t.status = Tracked::Status::kPending;
   }
   tracked.status = Tracked::Status::kActing;
-  active_threat_ = threat.id;
+  active_threat_ = threat_id;
   active_impact_ = now + p.time;
   e.type = SceneEvent::Type::kAnticipationStarted;
   out.push_back(e);
   return true;
 }
 
-bool CharacterController::plan_into(float now, int clip, float time_to_impact) {
-  const ClipPlayback source = source_at(now);
-  TransitionTiming timing = assets_.what_if->timing;
+bool CharacterController::plan_into(int64_t now_step, int clip, float time_to_impact) {
+  const ClipPlayback source = source_at(now_step);
+  TransitionTiming timing = model_def_->timing;
   timing.apex_at = time_to_impact;
-  auto planned = Transition::plan(rig_, source, assets_.library->clip(clip), 0.0f, timing,
-                                  scratch_);
+  auto planned =
+      Transition::plan(rig_, source, assets_.library->clip(clip), 0.0f, timing, scratch_);
   // The bake planned every clip from the idle; should one fail from elsewhere, keep the motion.
   if (!planned.ok()) return false;
   // Mid-motion (a re-plan, a fade from the ragdoll): crossfade from what is shown now.
   if (transition_ || fade_length_ > 0.0f) {
     fade_from_ = pose_;
-    fade_start_ = now;
+    fade_start_ = time_of(now_step);
     fade_length_ = def_.replan_blend_s;
   }
   transition_.emplace(std::move(planned).value());
-  transition_start_ = now;
+  transition_start_ = now_step;
   returning_ = false;
   active_clip_ = clip;
-  if (!ragdoll_) state_ = ControllerState::kAnticipate;
+  if (!response_) state_ = ControllerState::kAnticipate;
   return true;
 }
 
-void CharacterController::return_to_idle(float now) {
+void CharacterController::return_to_idle(int64_t now_step) {
   const Library& lib = *assets_.library;
-  const ClipPlayback source = source_at(now);
-  TransitionTiming timing = assets_.what_if->timing;
+  const ClipPlayback source = source_at(now_step);
+  TransitionTiming timing = model_def_->timing;
   timing.apex_at = -1.0f;
-  auto planned = Transition::plan(rig_, source, lib.clip(lib.idle_index()), 0.0f, timing,
-                                  scratch_);
+  auto planned = Transition::plan(rig_, source, lib.clip(lib.idle_index()), 0.0f, timing, scratch_);
   if (!planned.ok()) {
     // Crossfade onto the idle where the character stands instead.
     fade_from_ = pose_;
-    fade_start_ = now;
+    fade_start_ = time_of(now_step);
     fade_length_ = def_.return_blend_s;
     idle_ = ClipPlayback{&lib.clip(lib.idle_index()), 0.0f, 1.0f, source.placement};
-    base_start_ = now;
+    base_start_ = now_step;
     transition_.reset();
     returning_ = false;
     return;
   }
   transition_.emplace(std::move(planned).value());
-  transition_start_ = now;
+  transition_start_ = now_step;
   returning_ = true;
   active_threat_ = 0;
-  if (!ragdoll_) state_ = ControllerState::kRecover;
+  if (!response_) state_ = ControllerState::kRecover;
 }
 
 // Moves the state machine on when nothing new happens: back to the idle after the apex once the
 // threat is over, and into the idle once the return transition has blended.
-void CharacterController::settle(float now, std::vector<SceneEvent>& out) {
+void CharacterController::settle(int64_t now_step, std::vector<SceneEvent>& out) {
+  const float now = time_of(now_step);
   if (fade_length_ > 0.0f && now - fade_start_ >= fade_length_) fade_length_ = 0.0f;
+  auto local_time = [&] { return static_cast<float>(now_step - transition_start_) * step_; };
   if (transition_ && !returning_) {
-    const float t = now - transition_start_;
+    const float t = local_time();
     const bool over = active_threat_ == 0 || now > active_impact_ + kThreatOverAfter;
-    const bool past_apex = t >= transition_->apex_time() + def_.apex_hold_s ||
-                           t >= transition_->end_time();
-    if (over && past_apex) return_to_idle(now);
+    const bool past_apex =
+        t >= transition_->apex_time() + def_.apex_hold_s || t >= transition_->end_time();
+    if (over && past_apex) return_to_idle(now_step);
   }
-  if (transition_ && returning_ && now - transition_start_ >= transition_->blend_end()) {
-    idle_ = transition_->example_playback_at(now - transition_start_);
-    base_start_ = now;
+  if (transition_ && returning_ && local_time() >= transition_->blend_end()) {
+    idle_ = transition_->example_playback_at(local_time());
+    base_start_ = now_step;
     transition_.reset();
     returning_ = false;
   }
-  if (!ragdoll_ && !transition_ && fade_length_ == 0.0f && state_ != ControllerState::kIdle) {
+  if (!response_ && !transition_ && fade_length_ == 0.0f && state_ != ControllerState::kIdle) {
     state_ = ControllerState::kIdle;
     active_clip_ = -1;
     active_threat_ = 0;
@@ -437,136 +501,147 @@ void CharacterController::settle(float now, std::vector<SceneEvent>& out) {
 
 // ---- response -------------------------------------------------------------------------------
 
-bool CharacterController::will_touch(const ThreatDef& ball, float horizon) const {
+bool CharacterController::spent(const ThreatDef& ball) const {
   const bool on_floor = ball.position.y() <= ball.radius + 0.02f;
-  if (on_floor && ball.velocity.norm() < kMinThreatSpeed) return false;
-  const Vec3 pelvis = pose_.root_translation;
-  const float near = kBodyReach + ball.radius + kClaimMargin + ball.velocity.norm() * step_;
-  if (!std::isfinite(horizontal_entry_time(ball, pelvis, near, horizon))) return false;
-  // model_ is current when this runs (update computes it through model_now()).
-  BallFlight flight{ball.position, ball.velocity, ball.radius, ball.restitution};
-  const int steps = static_cast<int>(std::ceil(horizon / step_));
-  std::optional<PlacedCapsules> capsules;  // placed on the first frame that comes near
-  for (int k = 0; k <= steps; ++k) {
-    if (k > 0) flight.advance(step_);
-    const float reach = kClaimMargin + flight.radius + flight.velocity.norm() * step_;
-    if ((flight.position - pelvis).norm() > kBodyReach + reach) continue;
-    if (!capsules) capsules = place_capsules(*assets_.body, model_);
-    if (nearest_capsule(*capsules, flight.position).clearance <= reach) return true;
+  return on_floor && ball.velocity.norm() < kMinThreatSpeed;
+}
+
+// The what-if's rule, at the end of a host step: a free ball whose flight may touch the motion's
+// capsules (widened by the model's margin) at step e takes the body to the ragdoll at e minus
+// the lead, or now if that has passed. The sweep looks at the motion the character will play
+// over the next host step (as long as this one) and the lead; the frames are this character's
+// own motion, as the what-if sweeps its candidate's.
+void CharacterController::plan_claims(int64_t now_step, int window, const ThreatMap& threats,
+                                      std::vector<ThreatHandover>& handovers) {
+  claims_.clear();
+  const int lead = model_def_->lead_steps();
+  const int last = std::max(window, 1) + lead;
+  const Vec3 pelvis_scene = placement_.apply(pose_.root_translation);
+  // Capsules at the steps ahead, synthesised once and only when a ball comes near.
+  std::vector<std::optional<PlacedCapsules>> ahead;
+  auto capsules_at = [&](int k) -> const PlacedCapsules& {
+    if (ahead.empty()) ahead.resize(static_cast<size_t>(last + 1));
+    std::optional<PlacedCapsules>& slot = ahead[static_cast<size_t>(k)];
+    if (!slot) {
+      if (k == 0 || response_) {
+        slot = place_capsules(*assets_.body, model_now());
+      } else {
+        animate(now_step + k, work_pose_);
+        local_to_model(*rig_.skeleton, work_pose_, work_model_);
+        slot = place_capsules(*assets_.body, work_model_);
+      }
+    }
+    return *slot;
+  };
+  threats.for_each([&](SlotId id, const SceneThreat& threat) {
+    if (threat.holder != 0) return;
+    const float reach = kBodyReach + threat.ball.radius + model_def_->sweep_margin;
+    const float horizon = static_cast<float>(last) * step_;
+    if (!std::isfinite(horizontal_entry_time(threat.ball, pelvis_scene, reach, horizon))) return;
+    const ThreatDef ball = to_model(threat.ball);
+    if (spent(ball)) return;
+    SweepQuery query;
+    query.last = last;
+    query.step = step_;
+    query.margin = model_def_->sweep_margin;
+    query.pelvis_origin = capsules_at(0).root;
+    // While responding, the ragdoll's pose stands in for the motion. Else the motion may be
+    // anywhere in a transition: its pelvis is within the travel of the transition's start, and
+    // so within twice that of where it is now.
+    query.pelvis_travel = response_ ? 0.0f : 2.0f * assets_.what_if->pelvis_travel;
+    const SweepResult hit = sweep_threat(BallFlight::of(ball), query, capsules_at);
+    if (!hit.touches()) return;
+    const Claim claim{id, now_step + std::max(0, hit.contact_step - lead), now_step, ball};
+    if (claim.step == now_step) {
+      take(claim, threats, handovers);
+    } else {
+      claims_.push_back(claim);
+    }
+  });
+  model_valid_ = false;
+}
+
+// Begins the response at the claim's step (if none runs) and takes the ball into it, flown to
+// that step as the scene flew it.
+void CharacterController::take(const Claim& claim, const ThreatMap& threats,
+                               std::vector<ThreatHandover>& handovers) {
+  const SceneThreat* threat = threats.find(claim.threat);
+  if (threat == nullptr || threat->holder != 0) return;
+  for (const ThreatHandover& h : handovers) {
+    if (h.threat == claim.threat && h.kind == ThreatHandover::Kind::kBorrow) return;
+  }
+  if (!response_ && !begin_response(claim.step)) return;  // the ball flies through
+  BallFlight flight = BallFlight::of(claim.ball);
+  for (int64_t s = claim.from; s < claim.step; ++s) flight.advance(step_);
+  auto added = response_->hold(with_state(claim.ball, flight));
+  if (!added.ok()) return;
+  held_.push_back({claim.threat, *added});
+  settling_ = false;
+  if (first_threat_ == 0) first_threat_ = claim.threat;
+  handovers.push_back({ThreatHandover::Kind::kBorrow, claim.threat, to_scene(claim.ball)});
+}
+
+// The response starts on the motion at step s, moving as from step s - 1: what the what-if
+// builds its ragdoll on.
+bool CharacterController::begin_response(int64_t s) {
+  const Skeleton& skeleton = *rig_.skeleton;
+  animate(s, work_pose_);
+  local_to_model(skeleton, work_pose_, work_model_);
+  animate(s - 1, work_pose_);
+  local_to_model(skeleton, work_pose_, previous_model_);
+  auto begun =
+      PhysicalResponse::begin(*model_def_, skeleton, *assets_.body, work_model_, previous_model_);
+  if (!begun.ok()) return false;
+  response_ = std::move(begun).value();
+  held_.clear();
+  response_start_ = s;
+  last_contact_ = -1.0f;
+  ledger_total_ = 0.0f;
+  first_threat_ = 0;
+  settling_ = false;
+  state_ = ControllerState::kRespond;
+  return true;
+}
+
+// Whether a held ball, flying free from where it is now, could touch the body (as it stands now)
+// within the release look-ahead.
+bool CharacterController::can_touch_soon() const {
+  if (held_.empty()) return false;
+  const PlacedCapsules capsules = place_capsules(*assets_.body, model_);
+  SweepQuery query;
+  query.last = static_cast<int>(std::ceil(kReleaseLookahead / step_));
+  query.pelvis_origin = capsules.root;
+  query.pelvis_travel = 0.0f;  // the body as it stands now
+  for (const Held& h : held_) {
+    const ThreatDef ball = response_->ball_state(h.index);
+    if (spent(ball)) continue;
+    const float reach =
+        kBodyReach + ball.radius + model_def_->sweep_margin + ball.velocity.norm() * step_;
+    if (!std::isfinite(horizontal_entry_time(ball, capsules.root, reach, kReleaseLookahead))) {
+      continue;
+    }
+    if (response_
+            ->sweep_held(h.index, query, [&](int) -> const PlacedCapsules& { return capsules; })
+            .touches()) {
+      return true;
+    }
   }
   return false;
 }
 
-void CharacterController::claim_threats(float now, float dt, std::span<SceneThreat> threats) {
-  bool computed = false;
-  const Vec3 pelvis_scene = placement_.apply(pose_.root_translation);
-  for (SceneThreat& threat : threats) {
-    if (threat.holder != 0) continue;
-    const float reach = kBodyReach + threat.ball.radius + kClaimMargin;
-    if (!std::isfinite(horizontal_entry_time(threat.ball, pelvis_scene, reach,
-                                             dt + kClaimLead))) {
-      continue;
-    }
-    const ThreatDef ball = to_model(threat.ball);
-    if (!computed) {
-      model_now();
-      computed = true;
-    }
-    // Within the next host step and the lead: hand the body to the ragdoll now.
-    if (!will_touch(ball, dt + kClaimLead)) continue;
-    if (!ragdoll_) start_response(now);
-    if (!ragdoll_) return;  // could not build: the animation goes on, the ball flies through
-    auto added = world_->add_threat(ball);
-    if (!added.ok()) continue;
-    held_.push_back({threat.id, *added});
-    settling_ = false;
-    threat.holder = id_;
-    if (first_threat_ == 0) first_threat_ = threat.id;
-  }
-}
-
-void CharacterController::start_response(float now) {
-  const Skeleton& skeleton = *rig_.skeleton;
-  local_to_model(skeleton, pose_, model_);
-  model_valid_ = true;
-  // Velocities from one physics step back along the same motion.
-  animate(now - step_, work_pose_);
-  local_to_model(skeleton, work_pose_, work_model_);
-  auto world = std::make_unique<PhysicsWorld>(step_);
-  auto ragdoll = Ragdoll::build(*world, skeleton, *assets_.body, assets_.what_if->ragdoll, model_,
-                                work_model_);
-  if (!ragdoll.ok()) return;
-  world_ = std::move(world);
-  ragdoll_ = std::move(ragdoll).value();
-  held_.clear();
-  response_start_ = now;
-  last_contact_ = -1.0f;
-  ledger_total_ = 0.0f;
-  host_impulse_.fill(Vec3::Zero());
-  host_contact_ = false;
-  first_segment_ = -1;
-  first_threat_ = 0;
-  settling_ = false;
-  state_ = ControllerState::kRespond;
-}
-
-void CharacterController::step_response(float t0, int steps, std::span<SceneThreat> threats) {
-  const Skeleton& skeleton = *rig_.skeleton;
-  world_->set_solver_iterations(settling_ ? def_.settle_solver_iterations : kSolverIterations);
-  for (int k = 1; k <= steps; ++k) {
-    const float t = t0 + static_cast<float>(k) * step_;
-    animate(t, work_pose_);
-    local_to_model(skeleton, work_pose_, work_model_);
-    ragdoll_->track(work_model_);
-    world_->step();
-  }
-  const float now = t0 + static_cast<float>(steps) * step_;
-  const ImpulseLedger& ledger = world_->ledger();
-  if (ledger.total_magnitude() > ledger_total_) {
-    ledger_total_ = ledger.total_magnitude();
-    last_contact_ = now;
-  }
-  if (ledger.contact && first_segment_ < 0) {
-    first_segment_ = ledger.first_contact_segment;
-    first_point_ = ledger.first_contact_point;
-    first_contact_time_ = response_start_ + ledger.first_contact_time;
-  }
-  ragdoll_->read_pose(skeleton, work_model_, pose_);
-  if (!ragdoll_->finite()) {
-    // A blown-up simulation never reaches the host: fall back to the animation.
-    animate(now, pose_);
-    last_contact_ = now - def_.response_hold_s;
-  }
-  for (const Held& h : held_) {
-    SceneThreat* threat = find(threats, h.threat);
-    if (threat == nullptr) continue;
-    threat->ball.position = placement_.apply(world_->threat_position(h.index));
-    threat->ball.velocity = placement_.rotation * world_->threat_velocity(h.index);
-  }
-}
-
-void CharacterController::end_response(float now, std::span<SceneThreat> threats,
+void CharacterController::end_response(int64_t now_step, std::vector<ThreatHandover>& handovers,
                                        std::vector<SceneEvent>& out) {
-  const ImpulseLedger& ledger = world_->ledger();
-  if (ledger.contact || host_contact_) {
-    std::array<float, kSegmentCount> impulse{};
-    Vec3 total = Vec3::Zero();
-    for (size_t i = 0; i < kSegmentCount; ++i) {
-      const Vec3 sum = ledger.impulse[i] + host_impulse_[i];
-      impulse[i] = sum.norm();
-      total += sum;
-    }
-    std::array<float, kSegmentCount> work{};
-    if (active_clip_ >= 0) work = assets_.what_if->clip_work[static_cast<size_t>(active_clip_)];
+  const ContactReport report = response_->report(assets_.what_if->work_of(active_clip_));
+  if (report.contact) {
     SceneEvent e;
     e.type = SceneEvent::Type::kContact;
     e.character = id_;
-    e.threat = ledger.contact ? first_threat_ : 0;
-    e.time = first_contact_time_;
-    e.segment = first_segment_;
-    e.point = placement_.apply(first_point_);
-    e.impulse = placement_.rotation * total;
-    e.damage = damage(assets_.what_if->vulnerability, impulse, work, assets_.what_if->damage);
+    e.threat = response_->ledger().contact ? first_threat_ : 0;
+    e.time = time_of(response_start_) + report.first_time;
+    e.segment = report.first_segment;
+    e.point = placement_.apply(report.first_point);
+    e.impulse = placement_.rotation * report.total_impulse;
+    e.damage = report.damage;
     out.push_back(e);
   }
   // The threat that was anticipated is over once the body let go of it (one chosen for during
@@ -574,43 +649,38 @@ void CharacterController::end_response(float now, std::span<SceneThreat> threats
   for (const Held& h : held_) {
     if (h.threat == active_threat_) active_threat_ = 0;
   }
-  release_threats(threats);
+  give_back_threats(handovers);
   fade_from_ = pose_;
-  fade_start_ = now;
+  fade_start_ = time_of(now_step);
   fade_length_ = def_.return_blend_s;
-  ragdoll_.reset();
-  world_.reset();
+  response_.reset();
   state_ = ControllerState::kRecover;
 }
 
-void CharacterController::release_threats(std::span<SceneThreat> threats) {
+void CharacterController::give_back_threats(std::vector<ThreatHandover>& handovers) {
   for (const Held& h : held_) {
-    SceneThreat* threat = find(threats, h.threat);
-    if (threat != nullptr) threat->holder = 0;
+    handovers.push_back(
+        {ThreatHandover::Kind::kGiveBack, h.threat, to_scene(response_->ball_state(h.index))});
   }
   held_.clear();
+  claims_.clear();
 }
 
-void CharacterController::host_hit(float now, Segment segment, const Vec3& point_scene,
+void CharacterController::host_hit(int64_t step, Segment segment, const Vec3& point_scene,
                                    const Vec3& impulse_scene, std::vector<SceneEvent>& out) {
-  if (!ragdoll_) start_response(now);
-  if (!ragdoll_) return;
+  if (!response_) {
+    model_valid_ = false;
+    if (!begin_response(step)) return;
+  }
   const Vec3 point = placement_.inverse().apply(point_scene);
   const Vec3 impulse = placement_.rotation.conjugate() * impulse_scene;
-  ragdoll_->apply_impulse(segment, point, impulse);
-  host_impulse_[static_cast<size_t>(index_of(segment))] += impulse;
-  if (first_segment_ < 0) {
-    first_segment_ = index_of(segment);
-    first_point_ = point;
-    first_contact_time_ = now;
-  }
-  host_contact_ = true;
-  last_contact_ = now;
+  response_->apply_host_impulse(segment, point, impulse);
+  last_contact_ = time_of(step);
   settling_ = false;
   SceneEvent e;
   e.type = SceneEvent::Type::kHostHit;
   e.character = id_;
-  e.time = now;
+  e.time = time_of(step);
   e.segment = index_of(segment);
   e.point = point_scene;
   e.impulse = impulse_scene;

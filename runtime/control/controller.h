@@ -6,14 +6,17 @@
 //               the reaction delay passed, the classifier chose a clip, and a Transition (the
 //               same synthesis the bake's what-ifs ran) blends into it, retimed so that its apex
 //               meets the predicted impact;
-//   respond     a ball is about to touch the body (or the host reported a hit): a ragdoll in the
-//               character's own Bullet world takes over from the current pose and velocities and
-//               tracks the animation with gains lowered on impact;
+//   respond     a ball may touch the body within the response model's lead time (or the host
+//               reported a hit): a PhysicalResponse — the one the bake's what-ifs run — takes
+//               over from the motion's pose and velocities at that very physics step, borrows the
+//               ball from the scene, and tracks the motion with gains lowered on impact;
 //   recover     the ragdoll crossfades back to the animation, and the anticipation transitions
 //               back to the idle (without foot sliding: the same Transition, into the idle clip).
 //
-// The Scene owns controllers and threats and calls update() once per host step. Everything here
-// is in the character's model frame except the threats and events (scene frame).
+// The Scene owns controllers and threats and calls update() once per host step. Time is counted
+// in physics steps, as the what-if counts it, so that a motion and a response here are the
+// what-if's step for step. Everything is in the character's model frame except the threats,
+// handovers and events (scene frame).
 #pragma once
 
 #include <array>
@@ -23,16 +26,90 @@
 #include <span>
 #include <vector>
 
-#include "runtime/control/scene.h"
+#include "runtime/anim/library.h"
+#include "runtime/anim/pose.h"
+#include "runtime/body/body_model.h"
+#include "runtime/control/scene_records.h"
 #include "runtime/core/random.h"
+#include "runtime/response/physical_response.h"
+#include "runtime/response/what_if.h"
+#include "runtime/selection/classifier.h"
 #include "runtime/selection/features.h"
+#include "runtime/synthesis/transition.h"
 
 namespace flinch {
 
+/// How a character anticipates. The last four fields are the paper's remedies for characters that
+/// react "super-humanly": all seeded, so a run is deterministic.
+struct ControllerDef {
+  /// A threat is recognised once its predicted time to impact is below this. [Units: s]
+  /// [Limit: 0.05..5]
+  float recognition_horizon_s = 1.6f;
+  /// Threats that pass farther than this from the body are not acted on. [Units: m] [Limit: 0..2]
+  float miss_tolerance_m = 0.25f;
+  /// From recognition to the choice and the start of the anticipation. [Units: s] [Limit: 0..1]
+  float reaction_delay_s = 0.08f;
+  /// Probability that the choice is a random clip of the target region instead of the
+  /// classifier's. [Limit: 0..1]
+  float selection_noise = 0.0f;
+  /// Probability of not anticipating a threat at all (the character still responds to the hit).
+  /// [Limit: 0..1]
+  float failure_rate = 0.0f;
+  uint64_t seed = 1;
+  /// False: the character never anticipates, and only responds physically (a baseline).
+  bool anticipate = true;
+  /// The ragdoll keeps the body this long after the last threat contact. [Units: s] [Limit: 0..3]
+  float response_hold_s = 0.35f;
+  /// Crossfade from the ragdoll's pose back to the animation. [Units: s] [Limit: 0.02..2]
+  float return_blend_s = 0.25f;
+  /// Crossfade when a more urgent threat re-plans an anticipation. [Units: s] [Limit: 0.02..1]
+  float replan_blend_s = 0.15f;
+  /// Once the threat is over, the anticipation holds this long past its apex before the
+  /// character transitions back to the idle. [Units: s] [Limit: 0..3]
+  float apex_hold_s = 0.15f;
+  /// Solver iterations while a response settles: no held ball can touch the body any more and
+  /// settle_after_s passed since the last contact. The bake never simulates this phase (a what-if
+  /// stops once no contact is possible), so it can be cheaper than the impact, which always runs
+  /// the bake's kSolverIterations. [Limit: 1..kSolverIterations]
+  int settle_solver_iterations = 6;
+  /// [Units: s] [Limit: 0..1]
+  float settle_after_s = 0.05f;
+
+  Status validate() const;
+};
+
+/// What a character is made of; shared by every character using the same library and classifier.
+/// The library, body model and classifier must outlive every character built on them.
+struct CharacterAssets {
+  const Library* library = nullptr;
+  const BodyModel* body = nullptr;
+  const Classifier* classifier = nullptr;  ///< Labels: library clip indices, -1 = keep idling.
+  /// Clip work and the response model (ragdoll, vulnerability, damage, timing, step, margin):
+  /// the ones the classifier was baked with.
+  const WhatIfContext* what_if = nullptr;
+
+  Status validate() const;
+};
+
+enum class ControllerState : uint8_t { kIdle, kAnticipate, kRespond, kRecover };
+const char* to_string(ControllerState s);
+
+/// A choice the character made, as a what-if sees it: the scenario in the frame of the playback
+/// it followed (the frame the bake's features are in), the candidate, and when. simulate() of
+/// these is what the game's response plays, step for step, while nothing else intervenes.
+struct Decision {
+  Scenario scenario;
+  Candidate candidate;
+  int64_t step = 0;  ///< Scene physics step of the choice.
+  Transform frame;   ///< The playback frame in the character's model frame.
+  SlotId threat = 0;
+};
+
 class CharacterController {
  public:
-  /// Fails on invalid assets or def, naming the field.
-  static Result<std::unique_ptr<CharacterController>> create(uint32_t id,
+  /// Fails on invalid assets or def, naming the field, or on a step other than the response
+  /// model's (naming both).
+  static Result<std::unique_ptr<CharacterController>> create(SlotId id,
                                                              const CharacterAssets& assets,
                                                              const ControllerDef& def,
                                                              const Transform& placement,
@@ -41,20 +118,21 @@ class CharacterController {
   CharacterController(const CharacterController&) = delete;
   CharacterController& operator=(const CharacterController&) = delete;
 
-  /// One host step: the scene advanced from `t0` by `steps` physics steps; free threats are
-  /// already where they are at the end of the step, held ones are flown here. `scratch` is the
-  /// classifier's working memory, shared by every character of a scene (it is 100 KB for the
-  /// default classifier, and a scene steps one character at a time).
-  void update(float t0, int steps, std::span<SceneThreat> threats, ClassifierScratch& scratch,
-              std::vector<SceneEvent>& out);
+  /// One host step: the scene advanced from step `step0` by `steps` physics steps; free threats
+  /// are already where they are at the end of the step. `scratch` is the classifier's working
+  /// memory, shared by every character of a scene (it is 100 KB for the default classifier, and
+  /// a scene steps one character at a time). The character asks for threats in `handovers`.
+  void update(int64_t step0, int steps, const ThreatMap& threats, ClassifierScratch& scratch,
+              std::vector<ThreatHandover>& handovers, std::vector<SceneEvent>& out);
 
-  /// The host's own physics hit the body. Starts a response if none runs.
-  void host_hit(float now, Segment segment, const Vec3& point_scene, const Vec3& impulse_scene,
+  /// The host's own physics hit the body at scene step `step`. Starts a response if none runs.
+  void host_hit(int64_t step, Segment segment, const Vec3& point_scene, const Vec3& impulse_scene,
                 std::vector<SceneEvent>& out);
 
-  /// Hands every held threat back to the scene (the character is going away).
-  void release_threats(std::span<SceneThreat> threats);
+  /// Gives every held threat back (the character is going away).
+  void give_back_threats(std::vector<ThreatHandover>& handovers);
 
+  SlotId id() const { return id_; }
   ControllerState state() const { return state_; }
   const Pose& pose() const { return pose_; }  ///< Model frame.
   const Transform& placement() const { return placement_; }
@@ -62,65 +140,83 @@ class CharacterController {
   const Classifier* classifier() const { return assets_.classifier; }
   /// The clip being anticipated or returned from, -1 for none.
   int active_clip() const { return active_clip_; }
-  bool responding() const { return ragdoll_ != nullptr; }
+  bool responding() const { return response_ != nullptr; }
   /// Responding, and no ball can touch the body any more: the solver runs
   /// ControllerDef::settle_solver_iterations.
-  bool settling() const { return ragdoll_ != nullptr && settling_; }
+  bool settling() const { return response_ != nullptr && settling_; }
   /// The ragdoll while responding, else null.
-  const Ragdoll* ragdoll() const { return ragdoll_.get(); }
+  const Ragdoll* ragdoll() const { return response_ ? &response_->ragdoll() : nullptr; }
+  /// The latest choice, if any.
+  const std::optional<Decision>& last_decision() const { return last_decision_; }
 
  private:
-  CharacterController(uint32_t id, const CharacterAssets& assets, const ControllerDef& def,
+  CharacterController(SlotId id, const CharacterAssets& assets, const ControllerDef& def,
                       const Transform& placement, float idle_phase, float step);
 
   // A threat this character has recognised.
   struct Tracked {
-    uint32_t threat = 0;
+    SlotId threat = 0;
     float decide_at = 0.0f;  ///< Scene time of the choice (recognition + reaction delay).
     float impact_at = 0.0f;  ///< Predicted scene time of the contact.
     enum class Status : uint8_t { kPending, kActing, kDone } status = Status::kPending;
   };
   struct Ignored {
-    uint32_t threat = 0;
+    SlotId threat = 0;
     float retry_at = 0.0f;
   };
   struct Held {
-    uint32_t threat = 0;
-    int index = 0;  ///< In world_.
+    SlotId threat = 0;
+    int index = 0;  ///< In the response.
+  };
+  // A free ball that may touch the body within the next host step: the response takes it at
+  // `step`, flown there from its state at `from`.
+  struct Claim {
+    SlotId threat = 0;
+    int64_t step = 0;
+    int64_t from = 0;
+    ThreatDef ball;  ///< Model frame, at `from`.
   };
 
-  // The motion: the base playback or transition at scene time t, crossfaded from fade_from_.
-  void animate(float t, Pose& out);
-  void base_motion(float t, Pose& out);
+  float time_of(int64_t step) const;
+  // The motion: the base playback or transition at scene step s, crossfaded from fade_from_.
+  void animate(int64_t s, Pose& out);
+  void base_motion(int64_t s, Pose& out);
   const std::vector<Transform>& model_now();
-  ClipPlayback source_at(float t) const;
+  ClipPlayback source_at(int64_t s) const;
 
   struct FramedPrediction {
     Transform frame;  ///< The playback's placement in the model frame.
     ThreatDef ball;   ///< The ball in that frame.
     ThreatPrediction prediction;
   };
-  FramedPrediction predict_in_playback_frame(float now, const SceneThreat& threat);
-  void recognise(float now, std::span<SceneThreat> threats);
-  void decide(float now, std::span<SceneThreat> threats, std::vector<SceneEvent>& out);
-  bool act_on(float now, Tracked& tracked, const SceneThreat& threat,
+  FramedPrediction predict_in_playback_frame(int64_t now, const SceneThreat& threat);
+  void recognise(int64_t now, const ThreatMap& threats);
+  void decide(int64_t now, const ThreatMap& threats, std::vector<SceneEvent>& out);
+  bool act_on(int64_t now, Tracked& tracked, const SceneThreat& threat,
               std::vector<SceneEvent>& out);
-  bool plan_into(float now, int clip, float time_to_impact);
-  void return_to_idle(float now);
-  void settle(float now, std::vector<SceneEvent>& out);
+  bool plan_into(int64_t now, int clip, float time_to_impact);
+  void return_to_idle(int64_t now);
+  void settle(int64_t now, std::vector<SceneEvent>& out);
 
-  void claim_threats(float now, float dt, std::span<SceneThreat> threats);
-  bool will_touch(const ThreatDef& ball_model, float horizon) const;
-  void start_response(float now);
-  void step_response(float t0, int steps, std::span<SceneThreat> threats);
-  void end_response(float now, std::span<SceneThreat> threats, std::vector<SceneEvent>& out);
+  // Response.
+  bool spent(const ThreatDef& ball_model) const;
+  void plan_claims(int64_t now, int window, const ThreatMap& threats,
+                   std::vector<ThreatHandover>& handovers);
+  void take(const Claim& claim, const ThreatMap& threats, std::vector<ThreatHandover>& handovers);
+  bool begin_response(int64_t s);
+  void run_steps(int64_t step0, int steps, const ThreatMap& threats,
+                 std::vector<ThreatHandover>& handovers);
+  bool can_touch_soon() const;
+  void end_response(int64_t now, std::vector<ThreatHandover>& handovers,
+                    std::vector<SceneEvent>& out);
 
   ThreatDef to_model(const ThreatDef& scene) const;
+  ThreatDef to_scene(const ThreatDef& model) const;
   ThreatDef to_frame(const ThreatDef& model, const Transform& frame) const;
-  SceneThreat* find(std::span<SceneThreat> threats, uint32_t id) const;
 
-  uint32_t id_;
+  SlotId id_;
   CharacterAssets assets_;
+  const ResponseModel* model_def_;
   ControllerDef def_;
   Transform placement_;  ///< Model frame in the scene.
   float step_;
@@ -130,15 +226,17 @@ class CharacterController {
   ClassifierScratch* classifier_scratch_ = nullptr;  ///< Set during update().
   ControllerState state_ = ControllerState::kIdle;
 
-  // Base motion: the idle playback from base_start_, or a transition from transition_start_.
+  // Base motion: the idle playback from base_start_, or a transition from transition_start_
+  // (scene steps).
   ClipPlayback idle_;
-  float base_start_ = 0.0f;
+  int64_t base_start_ = 0;
   std::optional<Transition> transition_;
-  float transition_start_ = 0.0f;
+  int64_t transition_start_ = 0;
   bool returning_ = false;  ///< transition_ goes into the idle.
   int active_clip_ = -1;
-  uint32_t active_threat_ = 0;
+  SlotId active_threat_ = 0;
   float active_impact_ = 0.0f;
+  std::optional<Decision> last_decision_;
 
   // Crossfade from a frozen pose (the ragdoll's, or the motion before a re-plan).
   Pose fade_from_;
@@ -147,21 +245,16 @@ class CharacterController {
 
   std::vector<Tracked> tracked_;
   std::vector<Ignored> ignored_;
+  std::vector<Claim> claims_;
 
   // Response.
-  std::unique_ptr<PhysicsWorld> world_;
-  std::unique_ptr<Ragdoll> ragdoll_;
+  std::unique_ptr<PhysicalResponse> response_;
   std::vector<Held> held_;
-  float response_start_ = 0.0f;
+  int64_t response_start_ = 0;
   float last_contact_ = -1.0f;
   float ledger_total_ = 0.0f;
   bool settling_ = false;  ///< See settling(); decided at the end of each update.
-  std::array<Vec3, kSegmentCount> host_impulse_;
-  bool host_contact_ = false;
-  int first_segment_ = -1;
-  Vec3 first_point_ = Vec3::Zero();  ///< Model frame.
-  float first_contact_time_ = 0.0f;  ///< Scene time.
-  uint32_t first_threat_ = 0;
+  SlotId first_threat_ = 0;
 
   // Output and working poses.
   Pose pose_;
@@ -169,6 +262,7 @@ class CharacterController {
   std::vector<Transform> model_;
   bool model_valid_ = false;
   std::vector<Transform> work_model_;
+  std::vector<Transform> previous_model_;
 };
 
 }  // namespace flinch

@@ -12,25 +12,7 @@ namespace {
 btVector3 bt(const Vec3& v) { return btVector3(v.x(), v.y(), v.z()); }
 Vec3 from_bt(const btVector3& v) { return Vec3(v.x(), v.y(), v.z()); }
 
-bool finite(const Vec3& v) { return v.allFinite(); }
-
 }  // namespace
-
-Status ThreatDef::validate() const {
-  if (!std::isfinite(mass) || mass < 0.01f || mass > 20.0f) {
-    return Error{ErrorCode::kInvalidArgument, "threat: mass must be within [0.01, 20] kg"};
-  }
-  if (!std::isfinite(radius) || radius < 0.01f || radius > 0.5f) {
-    return Error{ErrorCode::kInvalidArgument, "threat: radius must be within [0.01, 0.5] m"};
-  }
-  if (!std::isfinite(restitution) || restitution < 0.0f || restitution > 1.0f) {
-    return Error{ErrorCode::kInvalidArgument, "threat: restitution must be within [0, 1]"};
-  }
-  if (!finite(position) || !finite(velocity)) {
-    return Error{ErrorCode::kInvalidArgument, "threat: position and velocity must be finite"};
-  }
-  return {};
-}
 
 float ImpulseLedger::total_magnitude() const {
   float sum = 0.0f;

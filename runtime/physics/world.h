@@ -12,6 +12,7 @@
 #include "runtime/anim/math.h"
 #include "runtime/body/body_model.h"
 #include "runtime/core/result.h"
+#include "runtime/physics/ball.h"
 #include "runtime/physics/bullet_memory.h"
 
 class btBroadphaseInterface;
@@ -23,17 +24,6 @@ class btSequentialImpulseConstraintSolver;
 class btCollisionShape;
 
 namespace flinch {
-
-/// A thrown ball. [Units: kg, m, m/s]
-struct ThreatDef {
-  float mass = 0.45f;        ///< [Limit: 0.01..20]
-  float radius = 0.11f;      ///< [Limit: 0.01..0.5]
-  float restitution = 0.6f;  ///< [Limit: 0..1]
-  Vec3 position = Vec3::Zero();
-  Vec3 velocity = Vec3::Zero();
-
-  Status validate() const;
-};
 
 /// What the threats did to each body segment: impulse received from threat contacts only (never
 /// from the ground, never from the character itself), with the first contact.

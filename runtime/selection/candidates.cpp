@@ -3,7 +3,7 @@
 
 #include <cstdlib>
 
-#include "runtime/physics/what_if.h"
+#include "runtime/response/what_if.h"
 
 namespace flinch {
 

@@ -3,7 +3,7 @@
 
 #include <cmath>
 
-#include "runtime/physics/ball_flight.h"
+#include "runtime/response/threat_sweep.h"
 
 namespace flinch {
 
@@ -31,28 +31,21 @@ Region region_of(Segment s) {
 
 ThreatPrediction predict_threat(const BodyModel& body, std::span<const Transform> joint_model,
                                 const ThreatDef& ball, float horizon, float step) {
-  BallFlight flight{ball.position, ball.velocity, ball.radius, ball.restitution};
+  // The exact contact (no margin, no widening), else the closest approach; the pose stands still.
+  SweepQuery query;
+  query.last = static_cast<int>(std::ceil(horizon / step));
+  query.step = step;
+  query.conservative = false;
+  query.track_closest = true;
+  const SweepResult sweep =
+      sweep_threat_at_rest(BallFlight::of(ball), query, place_capsules(body, joint_model));
   ThreatPrediction p;
-  float closest = 1e9f;
-  const int steps = static_cast<int>(std::ceil(horizon / step));
-  const PlacedCapsules capsules = place_capsules(body, joint_model);  // the pose does not move
-  for (int k = 0; k <= steps; ++k) {
-    if (k > 0) flight.advance(step);
-    const CapsuleDistance d = nearest_capsule(capsules, flight.position);
-    const float clearance = d.clearance - ball.radius;
-    if (clearance < closest) {
-      closest = clearance;
-      p.time = static_cast<float>(k) * step;
-      p.target = d.segment;
-      p.point = flight.position;
-    }
-    if (clearance <= 0.0f) {
-      p.will_hit = true;
-      break;
-    }
-  }
+  p.will_hit = sweep.touches();
+  p.time = static_cast<float>(sweep.closest_step) * step;
+  p.target = sweep.closest_segment;
   p.region = region_of(p.target);
-  p.miss_distance = p.will_hit ? 0.0f : closest;
+  p.point = sweep.closest_point;
+  p.miss_distance = p.will_hit ? 0.0f : sweep.closest_clearance;
   return p;
 }
 

@@ -14,7 +14,7 @@
 #include "runtime/anim/clip_tags.h"
 #include "runtime/anim/math.h"
 #include "runtime/body/body_model.h"
-#include "runtime/physics/world.h"
+#include "runtime/physics/ball.h"
 
 namespace flinch {
 

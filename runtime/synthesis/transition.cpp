@@ -363,4 +363,10 @@ void naive_blend(const SynthesisRig& rig, const ClipPlayback& from, const Clip& 
   blend_poses(s.source, s.example, ease_in_out(t / timing.blend_time), out);
 }
 
+void sample_playback(const ClipPlayback& playback, float t, Pose& out) {
+  playback.clip->sample(playback.clip_time(t), out);
+  out.root_translation = playback.placement.apply(out.root_translation);
+  out.rotations[0] = (playback.placement.rotation * out.rotations[0]).normalized();
+}
+
 }  // namespace flinch

@@ -49,6 +49,10 @@ struct ClipPlayback {
   float clip_time(float t) const { return start_time + time_scale * t; }
 };
 
+/// The playback's pose `t` seconds after its start: the clip sampled at clip_time(t), its root
+/// placed by `placement`.
+void sample_playback(const ClipPlayback& playback, float t, Pose& out);
+
 struct TransitionTiming {
   float balance_time = 0.10f;  ///< Weight shift before the blend. [Units: s] [Limit: 0..1]
   float blend_time =

@@ -15,7 +15,7 @@
 #include <vector>
 
 #include "runtime/io/library_archive.h"
-#include "runtime/physics/what_if.h"
+#include "runtime/response/what_if.h"
 #include "support/default_library.h"
 
 namespace flinch {

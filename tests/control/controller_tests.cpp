@@ -19,10 +19,7 @@ namespace {
 using testing::DefaultCharacter;
 using testing::throw_at;
 
-const DefaultCharacter& character_assets() {
-  static const std::unique_ptr<DefaultCharacter> c = testing::load_default_character();
-  return *c;
-}
+const DefaultCharacter& character_assets() { return testing::shared_default_character(); }
 
 struct Run {
   std::vector<SceneEvent> events;

@@ -13,7 +13,7 @@
 
 #include "runtime/core/random.h"
 #include "runtime/io/library_archive.h"
-#include "runtime/physics/ball_flight.h"
+#include "runtime/response/threat_sweep.h"
 #include "runtime/physics/ragdoll.h"
 #include "support/default_library.h"
 #include "tests/support/require_ok.h"

@@ -8,7 +8,7 @@
 #include <vector>
 
 #include "runtime/anim/humanoid.h"
-#include "runtime/physics/ball_flight.h"
+#include "runtime/response/threat_sweep.h"
 #include "runtime/selection/features.h"
 #include "support/default_library.h"
 

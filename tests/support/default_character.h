@@ -43,6 +43,12 @@ inline std::unique_ptr<DefaultCharacter> load_default_character() {
   return std::unique_ptr<DefaultCharacter>(c);
 }
 
+/// The default character, loaded once per test process and shared by the tests that only read it.
+inline const DefaultCharacter& shared_default_character() {
+  static const std::unique_ptr<DefaultCharacter> c = load_default_character();
+  return *c;
+}
+
 /// A ball thrown from `distance` metres away at azimuth `azimuth_deg` (0 = in front, +Z; 90 = the
 /// character's left, +X) from 1.5 m high, aimed with gravity to pass `height` metres above the
 /// ground at the character's position + `side_offset` (sideways), arriving after `flight` s.

@@ -50,8 +50,8 @@ Result<WhatIfContext> make_bake_context(const Library& library, const BodyModel&
                                         const BakeConfig& config) {
   auto context = make_what_if_context(library, body);
   if (!context.ok()) return context.error();
-  context->vulnerability = config.vulnerability;
-  context->damage.brawn = static_cast<float>(config.brawn);
+  context->model.vulnerability = config.vulnerability;
+  context->model.damage.brawn = static_cast<float>(config.brawn);
   return context;
 }
 

@@ -12,7 +12,7 @@
 
 #include "editor_tools/lib/bake/bake_config.h"
 #include "editor_tools/lib/bake/observations.h"
-#include "runtime/physics/what_if.h"
+#include "runtime/response/what_if.h"
 
 namespace flinch::tools {
 

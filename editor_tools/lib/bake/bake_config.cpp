@@ -8,7 +8,7 @@
 
 #include "editor_tools/lib/common/file_io.h"
 #include "runtime/core/random.h"
-#include "runtime/physics/ball_flight.h"
+#include "runtime/response/threat_sweep.h"
 #include "runtime/selection/features.h"
 
 namespace flinch::tools {

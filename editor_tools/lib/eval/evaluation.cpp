@@ -14,7 +14,7 @@
 #include "editor_tools/lib/train/selector_training.h"
 #include "editor_tools/lib/train/svm_training.h"
 #include "runtime/core/random.h"
-#include "runtime/physics/what_if.h"
+#include "runtime/response/what_if.h"
 #include "runtime/selection/classifier.h"
 
 namespace flinch::tools {

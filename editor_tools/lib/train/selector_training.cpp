@@ -11,7 +11,7 @@
 #include <string>
 
 #include "editor_tools/lib/train/svm_training.h"
-#include "runtime/physics/what_if.h"
+#include "runtime/response/what_if.h"
 
 namespace flinch::tools {
 namespace {

@@ -1,21 +1,9 @@
 // SPDX-License-Identifier: MIT
-#include "runtime/physics/ball_flight.h"
+#include "runtime/body/capsule_distance.h"
 
 #include <algorithm>
-#include <array>
 
 namespace flinch {
-
-bool BallFlight::advance(float dt) {
-  velocity.y() -= kGravity * dt;
-  position += velocity * dt;
-  if (position.y() < radius && velocity.y() < 0.0f) {
-    position.y() = radius;
-    velocity.y() = -velocity.y() * restitution * kGroundRestitution;
-    return true;
-  }
-  return false;
-}
 
 PlacedCapsules place_capsules(const BodyModel& body, std::span<const Transform> joint_model) {
   std::array<Transform, kSegmentCount> frames;
@@ -28,6 +16,7 @@ PlacedCapsules place_capsules(const BodyModel& body, std::span<const Transform> 
     placed.b[i] = frames[i].apply(Vec3(0.0f, c.half_length, 0.0f));
     placed.radius[i] = c.radius;
   }
+  placed.root = joint_model[0].translation;
   return placed;
 }
 

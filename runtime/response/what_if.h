@@ -1,24 +1,26 @@
 // SPDX-License-Identifier: MIT
 // What-if simulation (paper, "Implementation"): one threat against one candidate response — a
-// library clip played through the real synthesis, or "keep idling" — tracked by the ragdoll in a
-// fresh Bullet world, scored by the damage metric. The bake labels its training data with it and
-// the evaluation compares choices with it. Deterministic: the same inputs give a bit-identical
-// ledger, on any thread; simulate() shares nothing mutable, so many threads may call it at once
-// with the same context.
+// library clip played through the real synthesis, or "keep idling" — answered by a
+// PhysicalResponse that starts where the game's would, scored by the damage metric. The bake
+// labels its training data with it and the evaluation compares choices with it. Deterministic:
+// the same inputs give a bit-identical ledger, on any thread; simulate() shares nothing mutable,
+// so many threads may call it at once with the same context.
 //
 // The fast path sweeps the ball's flight (gravity and ground bounces included) against the
-// synthesised motion's capsules with a margin before touching Bullet: no possible contact means
-// no physics at all, and otherwise the physics starts only shortly before the earliest possible
-// contact.
+// synthesised motion's capsules with the model's margin before touching Bullet: no possible
+// contact means no physics at all; otherwise the physics starts the model's lead time before the
+// earliest possible contact (as the game's response does), and stops once the ball can no longer
+// reach the motion.
 #pragma once
 
 #include <array>
 #include <vector>
 
 #include "runtime/anim/library.h"
-#include "runtime/body/damage.h"
-#include "runtime/physics/ragdoll.h"
+#include "runtime/body/body_model.h"
+#include "runtime/physics/ball.h"
 #include "runtime/physics/world.h"
+#include "runtime/response/response_model.h"
 #include "runtime/synthesis/transition.h"
 
 namespace flinch {
@@ -27,11 +29,7 @@ namespace flinch {
 struct WhatIfContext {
   const Library* library = nullptr;
   const BodyModel* body = nullptr;
-  RagdollDef ragdoll;
-  VulnerabilityTable vulnerability = VulnerabilityTable::default_ball();
-  DamageSettings damage;
-  TransitionTiming timing;
-  float step = 1.0f / 240.0f;  ///< Physics step. [Units: s]
+  ResponseModel model;  ///< The physics, scoring and timing of every what-if.
   /// clip_work of every library clip, index by clip (filled by make_what_if_context).
   std::vector<std::array<float, kSegmentCount>> clip_work;
   /// Bounds how far the pelvis of any what-if motion gets from where it starts: the library's
@@ -42,11 +40,15 @@ struct WhatIfContext {
   float pelvis_travel = 2.0f;
 
   SynthesisRig rig() const { return {&library->skeleton(), body}; }
+  /// The effort of a candidate: the clip's work, nothing to keep idling (the character idles
+  /// anyway, and the effort term weighs what an anticipation costs beyond that).
+  std::array<float, kSegmentCount> work_of(int clip) const;
 };
 
-/// Builds the context for `library` (computes every clip's work). Fails on a library without an
-/// idle or a body model that does not match.
-Result<WhatIfContext> make_what_if_context(const Library& library, const BodyModel& body);
+/// Builds the context for `library` (computes every clip's work) with `model`. Fails on a library
+/// without an idle, a body model that does not match, or an invalid model.
+Result<WhatIfContext> make_what_if_context(const Library& library, const BodyModel& body,
+                                           const ResponseModel& model = {});
 
 struct Scenario {
   ThreatDef ball;             ///< The threat at t = 0 (its state when recognised).
@@ -62,12 +64,8 @@ struct Candidate {
 };
 
 struct WhatIfOptions {
+  /// False: the physics runs over the whole duration (to test the fast path against).
   bool fast_path = true;
-  /// Added to capsule radii in the sweep. The ragdoll folds the clavicles and the neck into fixed
-  /// pivots on the chest, so its shoulders and head can sit several centimetres from where the
-  /// animation has them during a shrug or a nod; 12 cm covers that and the tracking lag.
-  float sweep_margin = 0.12f;  ///< [Units: m]
-  float lead_time = 0.04f;     ///< Physics starts this long before the earliest contact. [Units: s]
 };
 
 struct WhatIfResult {

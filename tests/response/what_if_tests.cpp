@@ -14,7 +14,7 @@
 
 #include "runtime/core/random.h"
 #include "runtime/io/library_archive.h"
-#include "runtime/physics/what_if.h"
+#include "runtime/response/what_if.h"
 #include "support/default_library.h"
 #include "tests/support/require_ok.h"
 
@@ -165,7 +165,7 @@ TEST_SUITE("physics") {
       for (float phase : {0.0f, 1.7f, 4.1f}) {
         const ClipPlayback from{&idle, phase, 1.0f, Transform::identity()};
         for (float apex : {-1.0f, 0.25f, 0.9f}) {
-          TransitionTiming timing = fx.context.timing;
+          TransitionTiming timing = fx.context.model.timing;
           timing.apex_at = apex;
           auto tr = Transition::plan(fx.context.rig(), from, lib.clip(clip), 0.0f, timing, scratch);
           REQUIRE(tr.ok());

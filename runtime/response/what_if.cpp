@@ -1,29 +1,24 @@
 // SPDX-License-Identifier: MIT
-#include "runtime/physics/what_if.h"
+#include "runtime/response/what_if.h"
 
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <memory>
 #include <optional>
 #include <string>
 
-#include "runtime/physics/ball_flight.h"
+#include "runtime/body/capsule_distance.h"
+#include "runtime/response/physical_response.h"
+#include "runtime/response/threat_sweep.h"
 
 namespace flinch {
 namespace {
-
-// The whole body fits in a sphere of this radius around the pelvis (arms up, a long step); the
-// sweep looks at capsules only when the ball comes this close.
-constexpr float kBodyReach = 1.4f;
 
 // Added to the library's pelvis excursion for WhatIfContext::pelvis_travel. The transition moves
 // the pelvis by the balance offset (centimetres) and aligns the clip on the support foot, which
 // may turn it; 30 cm is several times what the tests measure (test "pelvis_travel bounds ...").
 constexpr float kPelvisTravelSlack = 0.3f;
-
-// While the physics runs, how often (in steps) the fast path asks whether it can stop. Every step:
-// a check returns at once while the ball is within reach, and skips the frames while it is far.
-constexpr int kStopCheckEvery = 1;
 
 // Adds the time since the last lap to one stage's total.
 class StageClock {
@@ -39,7 +34,8 @@ class StageClock {
 };
 
 // The candidate's motion as a function of time: a transition into the clip, or the idle. Frames
-// are evaluated at the physics steps, each at most once: the sweeps and the physics share them.
+// and their placed capsules are evaluated at the physics steps, each at most once: the sweeps and
+// the physics share them.
 class MotionStream {
  public:
   MotionStream(const WhatIfContext& c, const Scenario& s, const Candidate& candidate, int steps,
@@ -50,10 +46,12 @@ class MotionStream {
         joints_(c.library->skeleton().joint_count()),
         pose_(joints_),
         frames_(static_cast<size_t>((steps + 2) * joints_)),
-        ready_(static_cast<size_t>(steps + 2), 0) {
+        capsules_(static_cast<size_t>(steps + 2)),
+        frame_ready_(static_cast<size_t>(steps + 2), 0),
+        capsules_ready_(static_cast<size_t>(steps + 2), 0) {
     source_ = ClipPlayback{idle_, s.start_phase, 1.0f, Transform::identity()};
     if (candidate.clip != Candidate::kKeepIdling) {
-      TransitionTiming timing = c.timing;
+      TransitionTiming timing = c.model.timing;
       timing.apex_at = s.impact_time;
       auto tr = Transition::plan(c.rig(), source_, c.library->clip(candidate.clip), 0.0f, timing,
                                  scratch_);
@@ -70,17 +68,27 @@ class MotionStream {
     const size_t slot = static_cast<size_t>(k + 1);
     std::span<Transform> model(frames_.data() + slot * static_cast<size_t>(joints_),
                                static_cast<size_t>(joints_));
-    if (!ready_[slot]) {
-      const float t = static_cast<float>(k) * context_.step;
+    if (!frame_ready_[slot]) {
+      const float t = static_cast<float>(k) * context_.model.step;
       if (transition_) {
         transition_->evaluate(t, scratch_, pose_);
       } else {
-        idle_->sample(source_.clip_time(t), pose_);
+        sample_playback(source_, t, pose_);
       }
       local_to_model(context_.library->skeleton(), pose_, model);
-      ready_[slot] = 1;
+      frame_ready_[slot] = 1;
     }
     return model;
+  }
+
+  /// The body's capsules at physics step k.
+  const PlacedCapsules& capsules(int k) {
+    const size_t slot = static_cast<size_t>(k + 1);
+    if (!capsules_ready_[slot]) {
+      capsules_[slot] = place_capsules(*context_.body, frame(k));
+      capsules_ready_[slot] = 1;
+    }
+    return capsules_[slot];
   }
 
  private:
@@ -93,37 +101,10 @@ class MotionStream {
   std::optional<Transition> transition_;
   std::optional<Error> error_;
   std::vector<Transform> frames_;
-  std::vector<char> ready_;
+  std::vector<PlacedCapsules> capsules_;
+  std::vector<char> frame_ready_;
+  std::vector<char> capsules_ready_;
 };
-
-struct SweepHit {
-  int earliest = -1;      ///< First step the ball may touch the body; -1: never.
-  int first_bounce = -1;  ///< First floor bounce at or before `earliest`; -1: none.
-};
-
-// Flies `flight` from step `from` to `last` against the motion's capsules, widened by `margin`.
-SweepHit sweep(const WhatIfContext& c, MotionStream& motion, BallFlight flight, int from, int last,
-               float margin, StageClock& clock, WhatIfResult::StageTimes& times) {
-  SweepHit hit;
-  const Vec3 pelvis_at_start = motion.frame(0)[0].translation;
-  for (int k = from; k <= last; ++k) {
-    if (k > from && flight.advance(c.step) && hit.first_bounce < 0) hit.first_bounce = k;
-    // The ball moves up to |v| dt between samples: widen the margin by that much.
-    const float reach = margin + flight.radius + flight.velocity.norm() * c.step;
-    // Too far from wherever the pelvis can be: no need for this frame.
-    if ((flight.position - pelvis_at_start).norm() > kBodyReach + reach + c.pelvis_travel) continue;
-    const std::span<const Transform> model = motion.frame(k);
-    clock.lap(times.synthesis_s);
-    const bool near = (flight.position - model[0].translation).norm() <= kBodyReach + reach &&
-                      nearest_capsule(*c.body, model, flight.position).clearance <= reach;
-    clock.lap(times.sweep_s);
-    if (near) {
-      hit.earliest = k;
-      return hit;
-    }
-  }
-  return hit;
-}
 
 Status validate(const WhatIfContext& c, const Scenario& s, const Candidate& candidate) {
   if (c.library == nullptr || c.body == nullptr || c.library->idle_index() < 0) {
@@ -148,13 +129,21 @@ Status validate(const WhatIfContext& c, const Scenario& s, const Candidate& cand
 
 }  // namespace
 
-Result<WhatIfContext> make_what_if_context(const Library& library, const BodyModel& body) {
+std::array<float, kSegmentCount> WhatIfContext::work_of(int clip) const {
+  if (clip == Candidate::kKeepIdling) return {};
+  return clip_work[static_cast<size_t>(clip)];
+}
+
+Result<WhatIfContext> make_what_if_context(const Library& library, const BodyModel& body,
+                                           const ResponseModel& model) {
   if (library.idle_index() < 0) {
     return Error{ErrorCode::kInvalidArgument, "what-if: the library has no idle clip"};
   }
+  if (Status s = model.validate(); !s.ok()) return s.error();
   WhatIfContext c;
   c.library = &library;
   c.body = &body;
+  c.model = model;
   Pose pose(library.skeleton().joint_count());
   float excursion = 0.0f;
   for (const Clip& clip : library.clips()) {
@@ -173,87 +162,81 @@ Result<WhatIfContext> make_what_if_context(const Library& library, const BodyMod
 Result<WhatIfResult> simulate(const WhatIfContext& c, const Scenario& s, const Candidate& candidate,
                               const WhatIfOptions& options) {
   if (Status st = validate(c, s, candidate); !st.ok()) return st.error();
-  const Skeleton& skeleton = c.library->skeleton();
-  const int joints = skeleton.joint_count();
+  const ResponseModel& m = c.model;
   WhatIfResult r;
   StageClock clock;
-  const int steps = static_cast<int>(std::lround(s.duration / c.step));
-  SynthesisScratch scratch(joints);
+  const int steps = static_cast<int>(std::lround(s.duration / m.step));
+  SynthesisScratch scratch(c.library->skeleton().joint_count());
   MotionStream motion(c, s, candidate, steps, scratch);
   clock.lap(r.times.synthesis_s);
   if (motion.error()) return *motion.error();
+  r.work = c.work_of(candidate.clip);
 
-  // The effort: the clip's own work. Keeping idling costs nothing: the character idles anyway,
-  // and the effort term weighs what an anticipation costs beyond that.
-  if (candidate.clip != Candidate::kKeepIdling) {
-    r.work = c.clip_work[static_cast<size_t>(candidate.clip)];
-  }
+  // The sweeps look at the motion's capsules; placing them is the synthesis' share.
+  auto capsules_at = [&](int k) -> const PlacedCapsules& {
+    clock.lap(r.times.sweep_s);
+    const PlacedCapsules& placed = motion.capsules(k);
+    clock.lap(r.times.synthesis_s);
+    return placed;
+  };
+  SweepQuery query;
+  query.step = m.step;
+  query.margin = m.sweep_margin;
+  query.pelvis_origin = motion.capsules(0).root;
+  query.pelvis_travel = c.pelvis_travel;
 
-  // Fast path: where could the ball first touch the body?
-  const int lead_steps = static_cast<int>(std::lround(options.lead_time / c.step));
+  // Fast path: where could the ball first touch the body? The physics starts the lead before.
+  const int lead_steps = m.lead_steps();
   int first_step = 0;
   if (options.fast_path) {
-    const BallFlight flight{s.ball.position, s.ball.velocity, s.ball.radius, s.ball.restitution};
-    const SweepHit hit =
-        sweep(c, motion, flight, 0, steps, options.sweep_margin, clock, r.times);
-    if (hit.earliest < 0) {
-      r.damage = damage(c.vulnerability, r.impulse, r.work, c.damage);
+    query.from = 0;
+    query.last = steps;
+    const SweepResult hit = sweep_threat(BallFlight::of(s.ball), query, capsules_at);
+    clock.lap(r.times.sweep_s);
+    if (!hit.touches()) {
+      r.damage = damage(m.vulnerability, r.impulse, r.work, m.damage);
       return r;  // no contact possible: no physics
     }
-    // A bounce the sweep only approximates: start before it.
-    const int start = hit.first_bounce >= 0 ? std::min(hit.earliest, hit.first_bounce)
-                                             : hit.earliest;
-    first_step = std::max(0, start - lead_steps);
+    first_step = std::max(0, hit.contact_step - lead_steps);
   }
 
-  // Physics from first_step: the ball where its own flight has it then, the ragdoll on the
-  // synthesised motion.
-  PhysicsWorld world(c.step);
-  ThreatDef ball = s.ball;
-  if (first_step > 0) {
-    // The ball flies free until then (the start is before any bounce): step it the way Bullet
-    // integrates it (velocity first, then position) so that both paths agree to float rounding.
-    BallFlight flight{s.ball.position, s.ball.velocity, s.ball.radius, s.ball.restitution};
-    for (int k = 0; k < first_step; ++k) flight.advance(c.step);
-    ball.position = flight.position;
-    ball.velocity = flight.velocity;
-  }
-  const float t_start = static_cast<float>(first_step) * c.step;
-  clock.lap(r.times.physics_s);
+  // Until then the ball flies free, as the scene flies it in the game.
+  BallFlight flight = BallFlight::of(s.ball);
+  for (int k = 0; k < first_step; ++k) flight.advance(m.step);
   const std::span<const Transform> previous = motion.frame(first_step - 1);
   const std::span<const Transform> start_pose = motion.frame(first_step);
   clock.lap(r.times.synthesis_s);
-  auto ragdoll = Ragdoll::build(world, skeleton, *c.body, c.ragdoll, start_pose, previous);
-  if (!ragdoll.ok()) return ragdoll.error();
-  if (auto added = world.add_threat(ball); !added.ok()) return added.error();
+  auto begun = PhysicalResponse::begin(m, c.library->skeleton(), *c.body, start_pose, previous);
+  if (!begun.ok()) return begun.error();
+  std::unique_ptr<PhysicalResponse> response = std::move(begun).value();
+  if (auto held = response->hold(with_state(s.ball, flight)); !held.ok()) return held.error();
   r.simulated = true;
-  r.physics_start = t_start;
-  int next_check = first_step + lead_steps;
+  r.physics_start = static_cast<float>(first_step) * m.step;
+  const int first_check = first_step + lead_steps;
   for (int k = first_step + 1; k <= steps; ++k) {
     clock.lap(r.times.physics_s);
-    const std::span<const Transform> model = motion.frame(k);
+    const std::span<const Transform> target = motion.frame(k);
     clock.lap(r.times.synthesis_s);
-    (*ragdoll)->track(model);
-    world.step();
-    ++r.physics_steps;
-    if (!options.fast_path || k < next_check) continue;
+    response->step(target);
+    if (!options.fast_path || k < first_check) continue;
     // Fast path: stop once the ball, flying free from where it is now, cannot reach the motion
     // any more (it bounced off, or passed by). Each check sweeps the rest of the flight; the
     // frames it synthesises are the ones the physics would need next anyway.
-    next_check = k + kStopCheckEvery;
     clock.lap(r.times.physics_s);
-    const BallFlight now{world.threat_position(0), world.threat_velocity(0), s.ball.radius,
-                         s.ball.restitution};
-    if (sweep(c, motion, now, k, steps, options.sweep_margin, clock, r.times).earliest < 0) break;
+    query.from = k;
+    query.last = steps;
+    if (!response->sweep_held(0, query, capsules_at).touches()) break;
   }
-  r.ledger = world.ledger();
-  for (size_t i = 0; i < kSegmentCount; ++i) r.impulse[i] = r.ledger.impulse[i].norm();
-  r.contact = r.ledger.contact;
-  r.contact_segment = r.ledger.first_contact_segment;
-  r.contact_time = r.ledger.contact ? r.ledger.first_contact_time + t_start : -1.0f;
-  r.damage = damage(c.vulnerability, r.impulse, r.work, c.damage);
-  const std::array<float, kSegmentCount> no_work{};
-  r.impact_damage = damage(c.vulnerability, r.impulse, no_work, c.damage);
+  clock.lap(r.times.physics_s);
+  r.physics_steps = response->steps();
+  r.ledger = response->ledger();
+  const ContactReport report = response->report(r.work);
+  r.impulse = report.impulse;
+  r.contact = report.contact;
+  r.contact_segment = report.first_segment;
+  r.contact_time = report.contact ? report.first_time + r.physics_start : -1.0f;
+  r.damage = report.damage;
+  r.impact_damage = report.impact_damage;
   return r;
 }
 

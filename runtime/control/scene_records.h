@@ -1,0 +1,64 @@
+// SPDX-License-Identifier: MIT
+// What a scene and its characters hand each other: the threats the scene owns (which a character
+// may borrow while its physics holds one), the handovers a character asks for, and the events.
+// Everything in the scene frame.
+#pragma once
+
+#include <cstdint>
+
+#include "runtime/anim/math.h"
+#include "runtime/core/slot_map.h"
+#include "runtime/physics/ball.h"
+
+namespace flinch {
+
+/// A ball as the scene keeps it: its state now (scene frame) and who holds it.
+struct SceneThreat {
+  ThreatDef ball;
+  SlotId holder = 0;     ///< The character whose physics flies it now; 0: the scene flies it.
+  float age = 0.0f;      ///< [Units: s]
+  bool leaving = false;  ///< Removed while held: it leaves once it flies free.
+};
+
+/// The scene's threats, by id. Characters read them; only the scene writes.
+using ThreatMap = SlotMap<SceneThreat>;
+
+/// A character takes a free threat into its physics, reports the state of one it holds, or gives
+/// one back. The scene applies them right after the character's update, so the next character
+/// already sees the threat held.
+struct ThreatHandover {
+  enum class Kind : uint8_t { kBorrow, kUpdate, kGiveBack };
+  Kind kind = Kind::kBorrow;
+  SlotId threat = 0;
+  ThreatDef state;  ///< kUpdate, kGiveBack: the ball's state now (scene frame).
+};
+
+struct SceneEvent {
+  enum class Type : uint8_t {
+    kAnticipationStarted,  ///< clip (library index), threat, time.
+    kContact,              ///< A response ended: segment first touched, impulse, damage, threat.
+    kRecovered,            ///< Back to the idle.
+    kHostHit,              ///< The host reported a hit (its own physics); a response starts.
+    /// The choice was made (after the reaction delay): the predicted target segment and point,
+    /// and the clip chosen, -1 when the character keeps idling (the classifier's choice, or an
+    /// occasional failure). A kAnticipationStarted with the same fields follows for a clip.
+    kThreatRecognised,
+  };
+  Type type = Type::kAnticipationStarted;
+  SlotId character = 0;  ///< Scene character id.
+  SlotId threat = 0;     ///< Scene threat id (0 for host hits).
+  /// Scene time of the event; for kContact, of the first contact (the event itself comes when
+  /// the response ends, with the whole impulse). [Units: s]
+  float time = 0.0f;
+  int clip = -1;  ///< kAnticipationStarted: the clip chosen.
+  /// kContact and kHostHit: the body segment touched first; kAnticipationStarted: the one the
+  /// threat is predicted to hit (the recognised target).
+  int segment = -1;
+  /// kContact, kHostHit: first contact point; kAnticipationStarted: the ball's predicted centre
+  /// at the contact. Scene frame. [Units: m]
+  Vec3 point = Vec3::Zero();
+  Vec3 impulse = Vec3::Zero();  ///< kContact: total threat impulse on the body. [Units: N·s]
+  float damage = 0.0f;          ///< kContact: paper eq. 1 with the clip's effort.
+};
+
+}  // namespace flinch

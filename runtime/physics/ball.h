@@ -1,0 +1,53 @@
+// SPDX-License-Identifier: MIT
+// The ball: a thrown threat (ThreatDef) and its flight as Bullet integrates it (BallFlight:
+// gravity, then position, per fixed step; floor bounces with the combined restitution). Every
+// path that flies a ball without Bullet flies this one: recognition, the response's contact
+// sweep, the scene's free flight and the what-if's flight up to the physics. So they all agree
+// with the physics to float rounding, and a ball handed from one to another keeps its state bit
+// for bit.
+#pragma once
+
+#include "runtime/anim/math.h"
+#include "runtime/core/result.h"
+
+namespace flinch {
+
+/// A thrown ball. [Units: kg, m, m/s]
+struct ThreatDef {
+  float mass = 0.45f;        ///< [Limit: 0.01..20]
+  float radius = 0.11f;      ///< [Limit: 0.01..0.5]
+  float restitution = 0.6f;  ///< [Limit: 0..1]
+  Vec3 position = Vec3::Zero();
+  Vec3 velocity = Vec3::Zero();
+
+  Status validate() const;
+};
+
+inline constexpr float kGravity = 9.81f;
+/// The floor's restitution (PhysicsWorld); Bullet multiplies it with the ball's.
+inline constexpr float kGroundRestitution = 0.5f;
+
+struct BallFlight {
+  Vec3 position = Vec3::Zero();
+  Vec3 velocity = Vec3::Zero();
+  float radius = 0.1f;
+  float restitution = 0.5f;
+
+  /// The flight of `ball` from its state now.
+  static BallFlight of(const ThreatDef& ball) {
+    return {ball.position, ball.velocity, ball.radius, ball.restitution};
+  }
+
+  /// One step: velocity first, then position, as Bullet's integrator; bounces off y = 0.
+  /// Returns true when it bounced in this step.
+  bool advance(float dt);
+};
+
+/// `ball` with the position and velocity of `flight` (mass, radius and restitution kept).
+inline ThreatDef with_state(ThreatDef ball, const BallFlight& flight) {
+  ball.position = flight.position;
+  ball.velocity = flight.velocity;
+  return ball;
+}
+
+}  // namespace flinch

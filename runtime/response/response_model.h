@@ -1,0 +1,35 @@
+// SPDX-License-Identifier: MIT
+// The response model: every setting that a physical response's outcome (and so a what-if label)
+// depends on, in one value. The bake labels its observations with one, the .fcls carries it to
+// the game, and the game's responses run and score with the same one: a character is never
+// trained on one physics and played with another.
+#pragma once
+
+#include "runtime/body/damage.h"
+#include "runtime/core/result.h"
+#include "runtime/physics/ragdoll.h"
+#include "runtime/synthesis/transition.h"
+
+namespace flinch {
+
+struct ResponseModel {
+  RagdollDef ragdoll;  ///< The ragdoll and how it tracks the motion.
+  VulnerabilityTable vulnerability = VulnerabilityTable::default_ball();
+  DamageSettings damage;       ///< Brawn and the effort's reference speed.
+  TransitionTiming timing;     ///< How the anticipation blends in (apex_at is set per threat).
+  float step = 1.0f / 240.0f;  ///< Physics step. [Units: s] [Limit: 1/1000..1/30]
+  /// Added to capsule radii in the contact sweep. The ragdoll folds the clavicles and the neck
+  /// into fixed pivots on the chest, so its shoulders and head can sit several centimetres from
+  /// where the animation has them during a shrug or a nod; 12 cm covers that and the tracking lag.
+  float sweep_margin = 0.12f;  ///< [Units: m] [Limit: 0..0.5]
+  /// The physics starts this long before the earliest possible contact, so that the ragdoll has
+  /// settled onto the animation when the ball arrives. [Units: s] [Limit: 0..0.5]
+  float lead_time = 0.04f;
+
+  /// lead_time in whole physics steps.
+  int lead_steps() const;
+  /// Rules: the limits above; each part's own validate().
+  Status validate() const;
+};
+
+}  // namespace flinch

@@ -1,0 +1,139 @@
+// SPDX-License-Identifier: MIT
+// The bake's physics and the game's are one: a throw played through the Scene gives the same
+// contact as simulate() of the scenario the character chose on, with the candidate it chose. If
+// the two paths drift apart (a constant copied, a step counted differently, a ragdoll started one
+// step late), the classifier would be trained on one physics and the game would play another;
+// this test is what says so.
+#include <doctest/doctest.h>
+
+#include <cmath>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "runtime/control/scene.h"
+#include "runtime/core/random.h"
+#include "runtime/response/what_if.h"
+#include "tests/support/default_character.h"
+#include "tests/support/require_ok.h"
+
+namespace flinch {
+namespace {
+
+using testing::DefaultCharacter;
+using testing::throw_at;
+
+const DefaultCharacter& character_assets() { return testing::shared_default_character(); }
+
+struct GameOutcome {
+  std::optional<Decision> decision;
+  std::optional<SceneEvent> contact;  ///< The first response's.
+  int responses = 0;                  ///< Responses that ended with a contact.
+};
+
+// One character at the origin (the playback frame is the model frame), no reaction delay: the
+// choice is made at the first host step, and the response plays out unless something intervenes.
+GameOutcome play(const ThreatDef& ball, float idle_phase) {
+  const DefaultCharacter& c = character_assets();
+  Scene scene;
+  ControllerDef def;
+  def.reaction_delay_s = 0.0f;
+  auto id = scene.add_character(c.assets(), def, Transform::identity(), idle_phase);
+  REQUIRE_OK(id);
+  REQUIRE_OK(scene.spawn_threat(ball));
+  GameOutcome out;
+  for (int frame = 0; frame < 4 * 60; ++frame) {
+    REQUIRE_OK(scene.step(1.0f / 60.0f));
+    for (const SceneEvent& e : scene.events()) {
+      if (e.type != SceneEvent::Type::kContact) continue;
+      if (!out.contact) out.contact = e;
+      ++out.responses;
+    }
+    scene.clear_events();
+    if (!out.decision) out.decision = scene.character(*id)->last_decision();
+  }
+  return out;
+}
+
+ThreatDef seeded_throw(uint64_t seed) {
+  SplitMix64 rng = SplitMix64::for_item(seed, 0);
+  const float azimuth = rng.uniform(0.0f, 360.0f);
+  const float distance = rng.uniform(4.0f, 8.0f);
+  const float height = rng.uniform(0.2f, 1.8f);
+  const float flight = rng.uniform(0.5f, 1.0f);
+  const float side = rng.uniform(-0.25f, 0.25f);
+  return throw_at(Vec3::Zero(), azimuth, distance, height, flight, side);
+}
+
+Vec3 total(const ImpulseLedger& ledger) {
+  Vec3 sum = Vec3::Zero();
+  for (const Vec3& j : ledger.impulse) sum += j;
+  return sum;
+}
+
+TEST_SUITE("response parity") {
+  TEST_CASE("a throw played through the scene is the what-if of the choice, bit for bit") {
+    const DefaultCharacter& c = character_assets();
+    const int throws = 36;
+    int contacts = 0, anticipated = 0, came_back = 0;
+    for (int k = 0; k < throws; ++k) {
+      CAPTURE(k);
+      const ThreatDef ball = seeded_throw(static_cast<uint64_t>(k) + 1);
+      const GameOutcome game = play(ball, 0.1f * static_cast<float>(k % 10));
+      REQUIRE(game.decision.has_value());
+      const Decision& d = *game.decision;
+      auto what_if = simulate(c.what_if, d.scenario, d.candidate);
+      REQUIRE_OK(what_if);
+      anticipated += d.candidate.clip != Candidate::kKeepIdling ? 1 : 0;
+      REQUIRE(what_if->contact == game.contact.has_value());
+      if (!what_if->contact) continue;
+      ++contacts;
+      const SceneEvent& e = *game.contact;
+      CHECK(e.segment == what_if->contact_segment);
+      if (game.responses > 1) {
+        // The ball came back after the game's response had let go: the game answers it with a
+        // second response, the what-if (which holds on while the ball can reach the motion) with
+        // the same one. The first touch agrees; the totals cannot.
+        ++came_back;
+        continue;
+      }
+      CHECK(e.damage == what_if->damage);
+      const Vec3 impulse = total(what_if->ledger);
+      CHECK(e.impulse.x() == impulse.x());
+      CHECK(e.impulse.y() == impulse.y());
+      CHECK(e.impulse.z() == impulse.z());
+      // The contact time: the what-if's is from the choice, the game's is scene time.
+      const float decided_at = static_cast<float>(static_cast<double>(d.step) / 240.0);
+      CHECK(e.time - decided_at == doctest::Approx(what_if->contact_time).epsilon(1e-4));
+    }
+    MESSAGE(contacts << " of " << throws << " throws touched, " << anticipated
+                     << " were anticipated with a clip, " << came_back
+                     << " came back after the response let go");
+    CHECK(came_back <= throws / 12);  // docs/decisions.md, "One response path": 1 of 36
+    CHECK(contacts >= throws / 2);    // the comparison is not about misses alone
+    CHECK(anticipated >= throws / 4);
+  }
+
+  TEST_CASE("a what-if with another response model disagrees with the game: the test can fail") {
+    // The same throws, judged by a what-if whose physics starts at the last moment instead of the
+    // game's lead: some throw's damage must differ, else the parity above would pass on any
+    // physics.
+    const DefaultCharacter& c = character_assets();
+    ResponseModel late = c.what_if.model;
+    late.lead_time = 0.0f;
+    auto other = make_what_if_context(c.library, c.body, late);
+    REQUIRE_OK(other);
+    int differ = 0;
+    for (int k = 0; k < 12; ++k) {
+      const GameOutcome game = play(seeded_throw(static_cast<uint64_t>(k) + 1), 0.0f);
+      if (!game.decision || !game.contact) continue;
+      auto what_if = simulate(*other, game.decision->scenario, game.decision->candidate);
+      REQUIRE_OK(what_if);
+      differ += what_if->damage != game.contact->damage ? 1 : 0;
+    }
+    CHECK(differ > 0);
+  }
+}
+
+}  // namespace
+}  // namespace flinch
