@@ -545,10 +545,9 @@ void CharacterController::plan_claims(int64_t now_step, int window, const Threat
     query.step = step_;
     query.margin = model_def_->sweep_margin;
     query.pelvis_origin = capsules_at(0).root;
-    // While responding, the ragdoll's pose stands in for the motion. Else the motion may be
-    // anywhere in a transition: its pelvis is within the travel of the transition's start, and
-    // so within twice that of where it is now.
-    query.pelvis_travel = response_ ? 0.0f : 2.0f * assets_.what_if->pelvis_travel;
+    // While responding, the ragdoll's pose stands in for the motion. Else the pelvis gets no
+    // farther from where it is now than its fastest speed allows over the look-ahead.
+    query.pelvis_travel = response_ ? 0.0f : assets_.what_if->pelvis_speed * horizon;
     const SweepResult hit = sweep_threat(BallFlight::of(ball), query, capsules_at);
     if (!hit.touches()) return;
     const Claim claim{id, now_step + std::max(0, hit.contact_step - lead), now_step, ball};

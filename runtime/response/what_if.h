@@ -38,6 +38,11 @@ struct WhatIfContext {
   /// ball is farther than this plus the body's reach from the start. [Units: m] [Default: 2, safe
   /// for any library; make_what_if_context measures a tighter one]
   float pelvis_travel = 2.0f;
+  /// Bounds how fast the pelvis of any motion moves: the library's fastest pelvis, played at the
+  /// fastest retiming, plus slack for the balance shift and the blend (filled by
+  /// make_what_if_context). A character's claim sweep skips synthesising the steps ahead while
+  /// the ball is farther than this bound allows. [Units: m/s] [Default: 10, safe for any library]
+  float pelvis_speed = 10.0f;
 
   SynthesisRig rig() const { return {&library->skeleton(), body}; }
   /// The effort of a candidate: the clip's work, nothing to keep idling (the character idles
