@@ -37,7 +37,7 @@ usage: ./flinch.sh <command> [args]
   asan    setup, then build build-asan/ with AddressSanitizer + UBSan and run every test there
   bake-default
           setup + build, then bake assets/default.fcls from assets/default.flib with the committed
-          config assets/bake/default.json (byte for byte the committed file; about 10 minutes on
+          config assets/bake/default.json (the same bytes on every run; about 10 minutes on
           2 cores), bake the held-out set and write the evaluation, with the noise-floor study
           (about 9 minutes more), to out/bake/
   clean   remove build/, build-asan/ and out/
