@@ -517,11 +517,12 @@ void CharacterController::plan_claims(int64_t now_step, int window, const Threat
   const int lead = model_def_->lead_steps();
   const int last = std::max(window, 1) + lead;
   const Vec3 pelvis_scene = placement_.apply(pose_.root_translation);
-  // Capsules at the steps ahead, synthesised once and only when a ball comes near.
-  std::vector<std::optional<PlacedCapsules>> ahead;
+  // Capsules at the steps ahead, synthesised once and only when a ball comes near (the buffer
+  // keeps its capacity: no allocation per frame once it has grown).
+  ahead_.clear();
   auto capsules_at = [&](int k) -> const PlacedCapsules& {
-    if (ahead.empty()) ahead.resize(static_cast<size_t>(last + 1));
-    std::optional<PlacedCapsules>& slot = ahead[static_cast<size_t>(k)];
+    if (ahead_.empty()) ahead_.resize(static_cast<size_t>(last + 1));
+    std::optional<PlacedCapsules>& slot = ahead_[static_cast<size_t>(k)];
     if (!slot) {
       if (k == 0 || response_) {
         slot = place_capsules(*assets_.body, model_now());

@@ -29,6 +29,7 @@
 #include "runtime/anim/library.h"
 #include "runtime/anim/pose.h"
 #include "runtime/body/body_model.h"
+#include "runtime/body/capsule_distance.h"
 #include "runtime/control/scene_records.h"
 #include "runtime/core/random.h"
 #include "runtime/response/physical_response.h"
@@ -246,6 +247,7 @@ class CharacterController {
   std::vector<Tracked> tracked_;
   std::vector<Ignored> ignored_;
   std::vector<Claim> claims_;
+  std::vector<std::optional<PlacedCapsules>> ahead_;  ///< Scratch of plan_claims.
 
   // Response.
   std::unique_ptr<PhysicalResponse> response_;
