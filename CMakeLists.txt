@@ -45,7 +45,8 @@ find_package(Eigen3 3.4 REQUIRED NO_MODULE)
 # package does not ship (see docs/decisions.md).
 find_package(Bullet REQUIRED)
 find_path(LBFGSPP_INCLUDE_DIR LBFGS.h REQUIRED)
-find_package(nlohmann_json 3.10 REQUIRED)
+# JSON (nlohmann_json), Assimp, libsvm and Cairo are the editor tools' own: editor_tools/ looks them
+# up, so an engine that builds Flinch with FLINCH_BUILD_TOOLS=OFF needs none of them installed.
 
 add_library(flinch_bullet INTERFACE)
 target_include_directories(flinch_bullet SYSTEM INTERFACE ${BULLET_INCLUDE_DIRS})

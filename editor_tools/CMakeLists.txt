@@ -1,6 +1,8 @@
 # SPDX-License-Identifier: MIT
 # libflinch_tools (import, bake, reports) and the command-line tools. Offline only: a game never
-# links this.
+# links this. Its dependencies are looked up here, not at the top, so that a build without the
+# tools (FLINCH_BUILD_TOOLS=OFF) neither needs nor finds them.
+find_package(nlohmann_json 3.10 REQUIRED)
 find_package(assimp REQUIRED)
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(CAIRO REQUIRED IMPORTED_TARGET cairo)

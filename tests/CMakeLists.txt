@@ -1,6 +1,9 @@
 # SPDX-License-Identifier: MIT
 # One doctest executable (tests/<area>/<thing>_tests.cpp, a TEST_SUITE each), registered with CTest,
-# plus the C ABI checks, the package-consumer check and the benchmarks.
+# plus the C ABI checks, the package-consumer check and the benchmarks. Without the editor tools
+# (FLINCH_BUILD_TOOLS=OFF) it needs none of their dependencies: a test file that uses tools code
+# guards itself with FLINCH_HAVE_TOOLS, and a tests.cmake that runs a tool returns early when the
+# tool is not a target.
 find_package(doctest REQUIRED)
 
 file(GLOB FLINCH_TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*/*_tests.cpp)

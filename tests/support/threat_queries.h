@@ -1,6 +1,7 @@
 // SPDX-License-Identifier: MIT
 // Selector queries like the ones a game asks: threats drawn by a bake config, recognised against
-// the idling character, as feature vectors. For tests and benchmarks of the evaluator.
+// the idling character, as feature vectors. For tests and benchmarks of the evaluator. It reads a
+// bake config (editor tools), so include it only under FLINCH_HAVE_TOOLS.
 #pragma once
 
 #include <array>
@@ -12,7 +13,7 @@
 namespace flinch::testing {
 
 inline std::vector<std::array<double, kFeatureCount>> threat_queries(const Library& library,
-                                                                      uint64_t seed, int count) {
+                                                                     uint64_t seed, int count) {
   const BodyModel body = BodyModel::build(library.skeleton()).value();
   const Clip& idle = library.clip(library.idle_index());
   tools::BakeConfig config;
