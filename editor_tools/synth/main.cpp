@@ -14,9 +14,9 @@
 
 #include "editor_tools/lib/common/file_io.h"
 #include "editor_tools/lib/import/start_state.h"
+#include "editor_tools/lib/quality/transition_metrics.h"
 #include "editor_tools/lib/render/filmstrip.h"
 #include "runtime/io/library_archive.h"
-#include "runtime/quality/transition_metrics.h"
 #include "runtime/synthesis/transition.h"
 
 namespace flinch::tools {

@@ -9,7 +9,7 @@
 
 #include "runtime/anim/joint_angles.h"
 #include "runtime/anim/pose.h"
-#include "runtime/quality/range_of_motion.h"
+#include "runtime/anim/range_of_motion.h"
 
 namespace flinch {
 namespace {

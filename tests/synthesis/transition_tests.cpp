@@ -2,7 +2,8 @@
 // The interpolation synthesis (issue 4) over the whole default library: every clip from the idle
 // at 8 phases and from a captured non-idle stance, into the example and back to the idle, held to
 // the foot, ground and continuity limits; the naive blend measured beside it; determinism;
-// retiming; bad input.
+// retiming; bad input. The foot, ground and continuity measures are the editor tools' offline
+// metrics (editor_tools/lib/quality), so the whole-library check is built with the tools only.
 #include <doctest/doctest.h>
 
 #include <algorithm>
@@ -17,16 +18,26 @@
 
 #include "runtime/anim/leg_ik.h"
 #include "runtime/io/library_archive.h"
-#include "runtime/quality/transition_metrics.h"
 #include "runtime/synthesis/transition.h"
 #include "support/default_library.h"
 #if FLINCH_HAVE_TOOLS
 #include "editor_tools/lib/import/start_state.h"
+#include "editor_tools/lib/quality/transition_metrics.h"
 #include "tests/support/require_ok.h"
 #endif
 
 namespace flinch {
 namespace {
+
+#if FLINCH_HAVE_TOOLS
+using tools::measure_transition;
+using tools::model_frames;
+using tools::ModelFrames;
+using tools::sole_model_for;
+using tools::SoleModel;
+using tools::TransitionQuality;
+using tools::velocity_jump;
+#endif
 
 constexpr float kFps = 60.0f;
 constexpr float kDt = 1.0f / kFps;
@@ -47,8 +58,10 @@ constexpr float kJumpFloor = 0.05f;
 struct Fixture {
   Library library;
   BodyModel body;
-  SoleModel sole;
   std::optional<Clip> guard;  // the captured non-idle start
+#if FLINCH_HAVE_TOOLS
+  SoleModel sole = {};  // set below, from the library's skeleton
+#endif
 
   const Clip& idle() const { return library.clip(library.idle_index()); }
   SynthesisRig rig() const { return {&library.skeleton(), &body}; }
@@ -58,9 +71,9 @@ const Fixture& fixture() {
   static const Fixture f = [] {
     Library lib = testing::load_default_library();
     BodyModel body = BodyModel::build(lib.skeleton()).value();
-    SoleModel sole = sole_model_for(lib.skeleton());
-    Fixture out{std::move(lib), body, sole, std::nullopt};
+    Fixture out{std::move(lib), body, std::nullopt};
 #if FLINCH_HAVE_TOOLS
+    out.sole = sole_model_for(out.library.skeleton());
     auto raw = tools::import_start_state(
         std::filesystem::path(FLINCH_TEST_DATA_DIR) / "mocap/pab_idle_crossarms.fbx",
         out.library.skeleton(), "crossarms");
@@ -74,6 +87,7 @@ const Fixture& fixture() {
   return f;
 }
 
+#if FLINCH_HAVE_TOOLS
 // The output of one transition, sampled at 60 Hz from one frame before its start (the source
 // alone) to `until`, as model frames.
 struct Run {
@@ -218,10 +232,12 @@ std::vector<ClipPlayback> start_states(const Fixture& fx) {
   }
   return starts;
 }
+#endif  // FLINCH_HAVE_TOOLS
 
 }  // namespace
 
 TEST_SUITE("synthesis") {
+#if FLINCH_HAVE_TOOLS
   TEST_CASE("every clip from every start state and back to the idle: feet, ground, continuity") {
     const Fixture& fx = fixture();
     const TransitionTiming timing;
@@ -264,6 +280,7 @@ TEST_SUITE("synthesis") {
     // The balance step must win: the naive blend's foot errors are a multiple of ours.
     CHECK(naive.foot_error() > 2.0 * ours.foot_error());
   }
+#endif  // FLINCH_HAVE_TOOLS
 
   TEST_CASE("the same inputs give a bit-identical pose stream, also from two threads") {
     const Fixture& fx = fixture();

@@ -8,11 +8,11 @@
 #include <string>
 #include <vector>
 
+#include "editor_tools/lib/quality/motion_metrics.h"
 #include "runtime/anim/clip.h"
 #include "runtime/anim/pose.h"
+#include "runtime/anim/range_of_motion.h"
 #include "runtime/anim/skeleton.h"
-#include "runtime/quality/motion_metrics.h"
-#include "runtime/quality/range_of_motion.h"
 
 namespace flinch::tools {
 

@@ -6,7 +6,7 @@
 #include <vector>
 
 #include "editor_tools/lib/import/importer.h"
-#include "runtime/quality/motion_metrics.h"
+#include "editor_tools/lib/quality/motion_metrics.h"
 
 namespace flinch::tools {
 

@@ -1,5 +1,5 @@
 // SPDX-License-Identifier: MIT
-#include "runtime/quality/range_of_motion.h"
+#include "runtime/anim/range_of_motion.h"
 
 #include <algorithm>
 #include <array>

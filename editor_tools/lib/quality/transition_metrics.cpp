@@ -1,9 +1,9 @@
 // SPDX-License-Identifier: MIT
-#include "runtime/quality/transition_metrics.h"
+#include "editor_tools/lib/quality/transition_metrics.h"
 
 #include <algorithm>
 
-namespace flinch {
+namespace flinch::tools {
 
 float velocity_jump(const ModelFrames& frames, size_t f, float dt) {
   float worst = 0.0f;
@@ -48,4 +48,4 @@ TransitionQuality measure_transition(const BodyModel& body, const SoleModel& sol
   return q;
 }
 
-}  // namespace flinch
+}  // namespace flinch::tools

@@ -3,7 +3,8 @@
 // time step: foot contacts and planted-foot slide, ground penetration, centre of mass against the
 // support polygon, flight, loop seams and motion-to-motion distance. They take a Skeleton and
 // poses, not authoring data, so that the library checks, the synthesis and its tests all measure
-// motion the same way. Analysis code: it allocates freely and is not meant for the game's frame.
+// motion the same way. Analysis code: it allocates freely and is not meant for the game's frame,
+// which is why it lives with the editor tools and a game never links it.
 #pragma once
 
 #include <array>
@@ -16,7 +17,7 @@
 #include "runtime/anim/skeleton.h"
 #include "runtime/body/body_model.h"
 
-namespace flinch {
+namespace flinch::tools {
 
 using Vec2 = Eigen::Vector2f;  ///< A point on the ground: (x, z). [Units: m]
 
@@ -133,4 +134,4 @@ struct LoopSeam {
 };
 LoopSeam loop_seam(const ModelFrames& frames, float dt);
 
-}  // namespace flinch
+}  // namespace flinch::tools

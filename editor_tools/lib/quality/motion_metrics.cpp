@@ -1,12 +1,12 @@
 // SPDX-License-Identifier: MIT
-#include "runtime/quality/motion_metrics.h"
+#include "editor_tools/lib/quality/motion_metrics.h"
 
 #include <algorithm>
 #include <cmath>
 #include <limits>
 #include <tuple>
 
-namespace flinch {
+namespace flinch::tools {
 namespace {
 
 size_t at(Role r) { return static_cast<size_t>(index_of(r)); }
@@ -267,4 +267,4 @@ LoopSeam loop_seam(const ModelFrames& frames, float dt) {
   }
   return seam;
 }
-}  // namespace flinch
+}  // namespace flinch::tools

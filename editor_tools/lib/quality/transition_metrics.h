@@ -9,9 +9,9 @@
 #include <span>
 #include <vector>
 
-#include "runtime/quality/motion_metrics.h"
+#include "editor_tools/lib/quality/motion_metrics.h"
 
-namespace flinch {
+namespace flinch::tools {
 
 struct TransitionQuality {
   float support_skate_m = 0.0f;  ///< Support foot's largest drift within one plant. [Units: m]
@@ -35,4 +35,4 @@ TransitionQuality measure_transition(const BodyModel& body, const SoleModel& sol
                                      const ModelFrames& frames, float dt, int support_side,
                                      std::span<const int> boundaries);
 
-}  // namespace flinch
+}  // namespace flinch::tools
