@@ -9,6 +9,7 @@ cd "$ROOT"
 
 BUILD_DIR="build"
 ASAN_BUILD_DIR="build-asan"
+RUNTIME_BUILD_DIR="build-runtime"
 JOBS="$(nproc)"
 
 # The Debian 12 packages that Flinch needs to build, test and run its tools. This is the only list.
@@ -34,13 +35,17 @@ usage: ./flinch.sh <command> [args]
   test    setup + build, then run every test with ctest (extra args go to ctest)
   demo    setup + build, then run the demo
   bench   setup + build, then run the benchmark programs (extra args go to each program)
+  runtime-only
+          setup, then configure build-runtime/ with the editor tools off and every tools-only
+          dependency (nlohmann_json, Assimp, libsvm, Cairo) barred from being found, build the
+          runtime, libflinch.so, the tests and the samples, and run the tests there
   asan    setup, then build build-asan/ with AddressSanitizer + UBSan and run every test there
   bake-default
           setup + build, then bake assets/default.fcls from assets/default.flib with the committed
           config assets/bake/default.json (byte for byte the committed file; about 10 minutes on
           2 cores), bake the held-out set and write the evaluation, with the noise-floor study
           (about 9 minutes more), to out/bake/
-  clean   remove build/, build-asan/ and out/
+  clean   remove build/, build-asan/, build-runtime/ and out/
   help    show this text
 EOF
 }
@@ -143,6 +148,32 @@ cmd_asan() {
     run_ctest "$ASAN_BUILD_DIR" "$@"
 }
 
+# --- runtime-only ---------------------------------------------------------------------------------
+
+# What an engine builds: runtime, plugin, tests and samples, no editor tools. The editor tools'
+# dependencies are made unfindable (CMAKE_DISABLE_FIND_PACKAGE_*, and PkgConfig, through which
+# Cairo is found), so that a lookup of one of them outside editor_tools/ fails the configure
+# (REQUIRED) or shows in the cache, which is checked afterwards: libsvm is found with
+# find_path/find_library, which no switch turns off.
+TOOLS_ONLY_PACKAGES=(nlohmann_json assimp PkgConfig MPI)
+TOOLS_ONLY_CACHE_ENTRIES='^(nlohmann_json_DIR|assimp_DIR|LIBSVM_[A-Z_]*|CAIRO_[A-Z_]*|PKG_CONFIG_EXECUTABLE|MPI_[A-Z_]*)[:=]'
+
+cmd_runtime_only() {
+  cmd_setup
+  local guards=() pkg
+  for pkg in "${TOOLS_ONLY_PACKAGES[@]}"; do guards+=("-DCMAKE_DISABLE_FIND_PACKAGE_$pkg=ON"); done
+  configure_dir "$RUNTIME_BUILD_DIR" -DCMAKE_BUILD_TYPE=Release -DFLINCH_BUILD_TOOLS=OFF \
+    -DFLINCH_BUILD_TESTS=ON -DFLINCH_BUILD_SAMPLES=ON -DFLINCH_BUILD_BENCHMARKS=OFF "${guards[@]}"
+  local looked_up
+  looked_up="$(grep -E "$TOOLS_ONLY_CACHE_ENTRIES" "$RUNTIME_BUILD_DIR/CMakeCache.txt" || true)"
+  [[ -z "$looked_up" ]] ||
+    die "the build without tools looked up editor-tools dependencies:"$'\n'"$looked_up"
+  [[ ! -d "$RUNTIME_BUILD_DIR/editor_tools" ]] ||
+    die "$RUNTIME_BUILD_DIR/ configured the editor tools although FLINCH_BUILD_TOOLS is OFF"
+  build_dir "$RUNTIME_BUILD_DIR"
+  run_ctest "$RUNTIME_BUILD_DIR" "$@"
+}
+
 # --- demo -------------------------------------------------------------------------------------------
 
 # The demo: the idle-character sample. It throws a seeded sequence of balls at an idle character
@@ -198,8 +229,8 @@ cmd_bake_default() {
 # --- clean ------------------------------------------------------------------------------------------
 
 cmd_clean() {
-  say "removing $BUILD_DIR/ $ASAN_BUILD_DIR/ out/"
-  rm -rf -- "$BUILD_DIR" "$ASAN_BUILD_DIR" out
+  say "removing $BUILD_DIR/ $ASAN_BUILD_DIR/ $RUNTIME_BUILD_DIR/ out/"
+  rm -rf -- "$BUILD_DIR" "$ASAN_BUILD_DIR" "$RUNTIME_BUILD_DIR" out
 }
 
 # --- main -------------------------------------------------------------------------------------------
@@ -213,6 +244,7 @@ main() {
     test) cmd_test "$@" ;;
     demo) cmd_demo "$@" ;;
     bench) cmd_bench "$@" ;;
+    runtime-only) cmd_runtime_only "$@" ;;
     asan) cmd_asan "$@" ;;
     bake-default) cmd_bake_default ;;
     clean) cmd_clean ;;
