@@ -9,40 +9,14 @@
 #include <vector>
 
 #include "editor_tools/lib/quality/motion_metrics.h"
-#include "runtime/anim/pose.h"
-#include "runtime/anim/skeleton.h"
-#include "runtime/body/body_model.h"
+#include "tests/support/grounded_stance.h"
 
 namespace flinch::tools {
 namespace {
 
 constexpr float kDt = 1.0f / 60.0f;
 
-struct Stance {
-  Skeleton skeleton = make_canonical_skeleton(default_canonical_offsets()).value();
-  SoleModel sole = sole_model_for(skeleton);
-  BodyModel body = BodyModel::build(skeleton).value();
-  // The bind pose lowered or raised so that its lowest sole point is exactly on the floor: every
-  // measure below then starts from a known zero.
-  Pose grounded = [this] {
-    Pose pose = bind_pose(skeleton);
-    const std::vector<Pose> one = {pose};
-    pose.root_translation.y() -= lowest_sole(model_frames(skeleton, one), sole).lowest_m;
-    return pose;
-  }();
-
-  // `count` frames of the grounded stance, the root moved by offset(frame).
-  template <typename Offset>
-  ModelFrames frames(int count, Offset offset) const {
-    std::vector<Pose> poses;
-    for (int f = 0; f < count; ++f) {
-      Pose pose = grounded;
-      pose.root_translation += offset(f);
-      poses.push_back(pose);
-    }
-    return model_frames(skeleton, poses);
-  }
-};
+using Stance = testing::GroundedStance;
 
 }  // namespace
 
