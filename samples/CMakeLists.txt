@@ -1,6 +1,9 @@
 # SPDX-License-Identifier: MIT
-# Hosts that use Flinch through its C ABI only (libflinch.so); idle_host also links the editor
-# tools, for writing its glTF, BVH and PNG files.
+# Hosts that use Flinch through its C ABI only: flinch.h and libflinch.so, nothing of the runtime
+# or the editor tools. idle_host writes its glTF, BVH and PNG files with flinch_sample_files
+# (samples/common), which works on the plain numbers the ABI hands out and has no dependency of
+# its own (it encodes PNG itself), so the samples build wherever libflinch.so does, the
+# runtime-only configuration (FLINCH_BUILD_TOOLS=OFF) included.
 if(NOT TARGET flinch)
   return()
 endif()
@@ -9,9 +12,12 @@ add_executable(hello_flinch hello_flinch/hello_flinch.c)
 target_link_libraries(hello_flinch PRIVATE flinch)
 set_target_properties(hello_flinch PROPERTIES C_STANDARD 99 C_STANDARD_REQUIRED ON)
 
-if(TARGET flinch_tools)
-  add_executable(idle_host idle_host/main.cpp)
-  target_link_libraries(idle_host PRIVATE flinch flinch_tools)
-  flinch_set_warnings(idle_host)
-endif()
+file(GLOB FLINCH_SAMPLE_FILES_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/common/*.cpp)
+add_library(flinch_sample_files STATIC ${FLINCH_SAMPLE_FILES_SOURCES})
+target_include_directories(flinch_sample_files PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+flinch_set_warnings(flinch_sample_files)
+
+add_executable(idle_host idle_host/main.cpp)
+target_link_libraries(idle_host PRIVATE flinch flinch_sample_files)
+flinch_set_warnings(idle_host)
 # Their CTest runs are registered in tests/samples/tests.cmake (after enable_testing()).

@@ -1,7 +1,9 @@
 // SPDX-License-Identifier: MIT
 // idle_host: the main demo. A fixed-timestep game loop with one idle character and a launcher
 // that throws a seeded sequence of balls at it from varied directions, heights and speeds. Flinch
-// is reached through its C ABI only; the editor tools are linked for writing files.
+// is reached through its C ABI only (flinch.h and libflinch.so); the files are written by the
+// samples' file writers (samples/common, flinch_sample_files) from the plain numbers the ABI gives:
+// joint names, parents, bind and per-frame local transforms, ball positions.
 //
 // A second world holds the same character with anticipation off and receives the same throws, so
 // the summary can say what each throw would have done had the character kept idling.
@@ -22,11 +24,12 @@
 #include <string>
 #include <vector>
 
-#include "editor_tools/lib/common/file_io.h"
-#include "editor_tools/lib/export/motion_export.h"
-#include "editor_tools/lib/render/filmstrip.h"
-#include "runtime/anim/pose.h"
-#include "runtime/anim/skeleton.h"
+#include "common/bvh_writer.h"
+#include "common/file_output.h"
+#include "common/filmstrip.h"
+#include "common/gltf_writer.h"
+#include "common/png_image.h"
+#include "common/take.h"
 
 namespace {
 
@@ -65,12 +68,18 @@ Options parse(int argc, char** argv) {
       return argv[++i];
     };
     if (a == "--headless") continue;  // always headless: the output is files
-    if (a == "--frames") o.frames = std::stoi(value());
-    else if (a == "--throws") o.throws = std::stoi(value());
-    else if (a == "--seed") o.seed = std::stoull(value());
-    else if (a == "--assets") o.assets = value();
-    else if (a == "--out") o.out = value();
-    else die("unknown argument " + a + " (see the comment at the top of samples/idle_host)");
+    if (a == "--frames")
+      o.frames = std::stoi(value());
+    else if (a == "--throws")
+      o.throws = std::stoi(value());
+    else if (a == "--seed")
+      o.seed = std::stoull(value());
+    else if (a == "--assets")
+      o.assets = value();
+    else if (a == "--out")
+      o.out = value();
+    else
+      die("unknown argument " + a + " (see the comment at the top of samples/idle_host)");
   }
   if (o.throws < 1 || o.throws > 99) die("--throws must be within 1..99");
   return o;
@@ -109,7 +118,7 @@ struct Throw {
 };
 
 std::string direction_name(float azimuth_deg) {
-  static const char* names[] = {"front", "front-left", "left", "back-left",
+  static const char* names[] = {"front", "front-left", "left",  "back-left",
                                 "back",  "back-right", "right", "front-right"};
   const int sector = static_cast<int>(std::lround(azimuth_deg / 45.0f)) % 8;
   return names[sector];
@@ -163,8 +172,9 @@ Rig library_rig(flinch_context ctx, flinch_library lib) {
         "skeleton");
   rig.parents.resize(count);
   rig.bind_pose.resize(count);
-  check(ctx, flinch_library_skeleton(ctx, lib, FLINCH_AXES_FLINCH, rig.parents.data(),
-                                     rig.bind_pose.data(), count, &count),
+  check(ctx,
+        flinch_library_skeleton(ctx, lib, FLINCH_AXES_FLINCH, rig.parents.data(),
+                                rig.bind_pose.data(), count, &count),
         "skeleton");
   for (uint32_t j = 0; j < count; ++j) {
     size_t length = 0;
@@ -178,8 +188,8 @@ Rig library_rig(flinch_context ctx, flinch_library lib) {
   return rig;
 }
 
-HostWorld make_world(flinch_context ctx, flinch_library lib, flinch_classifier cls,
-                     const Rig& rig, bool anticipate) {
+HostWorld make_world(flinch_context ctx, flinch_library lib, flinch_classifier cls, const Rig& rig,
+                     bool anticipate) {
   HostWorld w;
   flinch_world_def world_def = flinch_default_world_def();
   check(ctx, flinch_world_create(ctx, &world_def, &w.world), "world");
@@ -207,28 +217,36 @@ Throw* throw_at_time(std::vector<Throw>& throws, float time) {
   return current;
 }
 
-struct Recording {
-  std::vector<flinch::Pose> poses;
-  std::vector<float> times;
-  std::vector<flinch::tools::PoseMarker> ball;
-};
+using sample_files::Rigid;
 
-flinch::Quat quat(const float q[4]) { return flinch::Quat(q[3], q[0], q[1], q[2]).normalized(); }
-flinch::Vec3 vec(const float v[3]) { return flinch::Vec3(v[0], v[1], v[2]); }
+sample_files::Vec3 vec(const float v[3]) { return {v[0], v[1], v[2]}; }
+Rigid rigid(const flinch_transform& t) {
+  return {sample_files::normalized({t.rotation[0], t.rotation[1], t.rotation[2], t.rotation[3]}),
+          vec(t.translation)};
+}
 
-// The character's pose (host joints = the canonical ones here) with its placement, in the world.
-flinch::Pose record_pose(flinch_context ctx, const HostWorld& w, size_t joints) {
+// The take's skeleton: the library's own (host joints = the canonical ones here).
+sample_files::TakeSkeleton take_skeleton(const Rig& rig) {
+  sample_files::TakeSkeleton s;
+  s.names = rig.names;
+  s.parents = rig.parents;
+  for (const flinch_transform& b : rig.bind_pose) s.bind_local.push_back(rigid(b));
+  return s;
+}
+
+// The character's local pose with its placement applied to the root, so that the root sits in
+// the world.
+std::vector<Rigid> record_pose(flinch_context ctx, const HostWorld& w, size_t joints) {
   std::vector<flinch_transform> local(joints);
-  check(ctx, flinch_character_get_pose(w.world, w.character, FLINCH_POSE_LOCAL, local.data(),
-                                       static_cast<uint32_t>(joints), nullptr),
+  check(ctx,
+        flinch_character_get_pose(w.world, w.character, FLINCH_POSE_LOCAL, local.data(),
+                                  static_cast<uint32_t>(joints), nullptr),
         "pose");
   flinch_transform placement;
   check(ctx, flinch_character_get_placement(w.world, w.character, &placement), "placement");
-  flinch::Pose pose(static_cast<int>(joints));
-  for (size_t j = 0; j < joints; ++j) pose.rotations[j] = quat(local[j].rotation);
-  const flinch::Quat p = quat(placement.rotation);
-  pose.rotations[0] = (p * pose.rotations[0]).normalized();
-  pose.root_translation = p * vec(local[0].translation) + vec(placement.translation);
+  std::vector<Rigid> pose;
+  for (const flinch_transform& t : local) pose.push_back(rigid(t));
+  pose[0] = sample_files::compose(rigid(placement), pose[0]);
   return pose;
 }
 
@@ -276,11 +294,10 @@ std::string summary_table(const std::vector<Throw>& throws) {
   float total = 0.0f, total_idle = 0.0f;
   for (size_t i = 0; i < throws.size(); ++i) {
     const Throw& t = throws[i];
-    s << "| " << i + 1 << " | " << direction_name(t.azimuth_deg) << " ("
-      << fixed(t.azimuth_deg, 0) << "°) | " << fixed(t.height, 2) << " m"
-      << (t.wide ? ", 1 m wide" : "") << " | " << fixed(t.speed, 1) << " m/s | " << t.target
-      << " | " << t.clip << " | " << t.contact << " | " << fixed(t.damage, 2) << " | "
-      << fixed(t.idle_damage, 2) << " |\n";
+    s << "| " << i + 1 << " | " << direction_name(t.azimuth_deg) << " (" << fixed(t.azimuth_deg, 0)
+      << "°) | " << fixed(t.height, 2) << " m" << (t.wide ? ", 1 m wide" : "") << " | "
+      << fixed(t.speed, 1) << " m/s | " << t.target << " | " << t.clip << " | " << t.contact
+      << " | " << fixed(t.damage, 2) << " | " << fixed(t.idle_damage, 2) << " |\n";
     total += t.damage;
     total_idle += t.idle_damage;
   }
@@ -288,18 +305,26 @@ std::string summary_table(const std::vector<Throw>& throws) {
   return s.str();
 }
 
-void write_filmstrips(const Options& o, const flinch::Skeleton& skeleton, const Recording& rec,
-                      const std::vector<Throw>& throws) {
+void write_output(const fs::path& path, const std::string& bytes) {
+  if (const std::string problem = sample_files::write_file(path, bytes); !problem.empty()) {
+    die(problem);
+  }
+}
+
+void write_filmstrips(const Options& o, const sample_files::Take& take,
+                      const std::vector<float>& times, const std::vector<Throw>& throws) {
   for (size_t i = 0; i < throws.size(); ++i) {
     const Throw& t = throws[i];
     // From the throw to 2.4 s later: the flight, the anticipation, the hit, the way back.
     size_t first = 0, last = 0;
-    for (size_t f = 0; f < rec.times.size(); ++f) {
-      if (rec.times[f] < t.time) first = f + 1;
-      if (rec.times[f] <= t.time + 2.4f) last = f;
+    for (size_t f = 0; f < times.size(); ++f) {
+      // Frame f holds the state after the step that ends at times[f], and the ball is spawned
+      // before the step that starts at t.time: the first frame with it ends a frame after t.time.
+      if (times[f] < t.time + 0.5f * kFrame) first = f + 1;
+      if (times[f] <= t.time + 2.4f) last = f;
     }
     if (last <= first) continue;
-    flinch::tools::FilmstripStyle style;
+    sample_files::FilmstripStyle style;
     style.frame_count = 10;
     style.title = "throw " + std::to_string(i + 1) + ": from the " + direction_name(t.azimuth_deg) +
                   ", at " + fixed(t.height, 2) + " m, " + fixed(t.speed, 1) + " m/s" +
@@ -307,18 +332,15 @@ void write_filmstrips(const Options& o, const flinch::Skeleton& skeleton, const 
     style.subtitle = "target " + t.target + " -> " + t.clip + "; contact " + t.contact +
                      ", damage " + fixed(t.damage, 2) + " (keeping idle " +
                      fixed(t.idle_damage, 2) + ")";
-    style.highlight_time = t.contact_time >= 0.0f ? t.contact_time - rec.times[first] : -1.0f;
+    if (t.contact_time >= 0.0f) {
+      // The recorded frame nearest the first contact (frame f holds the pose at times[f]).
+      style.highlight_frame = std::lround(t.contact_time / kFrame) - 1;
+    }
     style.highlight_label = "contact";
-    std::vector<float> times;
-    for (size_t f = first; f <= last; ++f) times.push_back(rec.times[f] - rec.times[first]);
-    const std::span<const flinch::Pose> poses(rec.poses.data() + first, last - first + 1);
-    const std::span<const flinch::tools::PoseMarker> ball(rec.ball.data() + first,
-                                                          last - first + 1);
     char name[32];
     std::snprintf(name, sizeof name, "throw_%02zu.png", i + 1);
-    const flinch::Status s =
-        flinch::tools::render_pose_filmstrip(skeleton, poses, times, style, o.out / name, ball);
-    if (!s.ok()) die(s.error().message);
+    write_output(o.out / name,
+                 sample_files::png_bytes(sample_files::render_filmstrip(take, first, last, style)));
   }
 }
 
@@ -346,7 +368,11 @@ int main(int argc, char** argv) {
   // The fixed-timestep loop.
   const float end = throws.back().time + kThrowInterval;
   const int frames = o.frames >= 0 ? o.frames : static_cast<int>(std::ceil(end / kFrame));
-  Recording rec;
+  sample_files::Take take;
+  take.name = "idle_host";
+  take.skeleton = take_skeleton(rig);
+  take.frame_rate = 1.0f / kFrame;
+  std::vector<float> times;
   size_t next = 0;
   for (int f = 0; f < frames; ++f) {
     const float now = static_cast<float>(f) * kFrame;
@@ -359,9 +385,9 @@ int main(int argc, char** argv) {
     check(ctx, flinch_world_step(idling.world, kFrame), "step");
     handle_events(ctx, game.world, throws, false);
     handle_events(ctx, idling.world, throws, true);
-    rec.poses.push_back(record_pose(ctx, game, rig.names.size()));
-    rec.times.push_back(now + kFrame);
-    flinch::tools::PoseMarker ball;
+    take.frames.push_back(record_pose(ctx, game, rig.names.size()));
+    times.push_back(now + kFrame);
+    sample_files::BallFrame ball;
     if (next > 0) {
       flinch_threat_state state;
       if (flinch_threat_get_state(game.world, throws[next - 1].threat, &state) == FLINCH_OK &&
@@ -370,41 +396,23 @@ int main(int argc, char** argv) {
         ball.radius_m = throws[next - 1].def.radius;
       }
     }
-    rec.ball.push_back(ball);
+    take.ball.push_back(ball);
   }
 
-  // Files: the skeleton as the runtime's type, for the exporters.
-  flinch::RawSkeleton raw;
-  raw.names = rig.names;
-  raw.parents.assign(rig.parents.begin(), rig.parents.end());
-  for (const flinch_transform& b : rig.bind_pose) {
-    raw.bind_local.push_back({quat(b.rotation), vec(b.translation)});
+  // Files.
+  if (const std::string problem = sample_files::take_problem(take); !problem.empty()) {
+    die("the recorded take cannot be written: " + problem);
   }
-  auto skeleton = flinch::Skeleton::build(raw);
-  if (!skeleton.ok()) die(skeleton.error().message);
   std::error_code ec;
   fs::create_directories(o.out, ec);
   if (ec) die("cannot create " + o.out.string() + ": " + ec.message());
-  const flinch::tools::BallTrack track{"ball", rec.ball};
-  flinch::tools::ExportedMotion motion;
-  motion.skeleton = &*skeleton;
-  motion.poses = rec.poses;
-  motion.frame_rate = 60.0f;
-  motion.balls = std::span<const flinch::tools::BallTrack>(&track, 1);
-  motion.name = "idle_host";
-  if (flinch::Status s = flinch::tools::write_gltf(motion, o.out / "demo.gltf"); !s.ok()) {
-    die(s.error().message);
-  }
-  if (flinch::Status s = flinch::tools::write_bvh(motion, o.out / "demo.bvh"); !s.ok()) {
-    die(s.error().message);
-  }
-  write_filmstrips(o, *skeleton, rec, throws);
+  write_output(o.out / "demo.gltf", sample_files::gltf_document(take));
+  write_output(o.out / "demo.bvh", sample_files::bvh_document(take));
+  write_filmstrips(o, take, times, throws);
   const std::string table = summary_table(throws);
-  const std::string report = "# idle_host: " + std::to_string(throws.size()) +
-                             " throws, seed " + std::to_string(o.seed) + "\n\n" + table;
-  if (flinch::Status s = flinch::tools::write_file_text(o.out / "summary.md", report); !s.ok()) {
-    die(s.error().message);
-  }
+  const std::string report = "# idle_host: " + std::to_string(throws.size()) + " throws, seed " +
+                             std::to_string(o.seed) + "\n\n" + table;
+  write_output(o.out / "summary.md", report);
   std::printf("%s\nwrote %s: demo.gltf, demo.bvh, throw_NN.png, summary.md\n", table.c_str(),
               o.out.string().c_str());
   flinch_context_destroy(ctx);

@@ -1,6 +1,7 @@
 # SPDX-License-Identifier: MIT
 # Samples are tests: each runs headless under CTest, and again on a corrupt asset, where it must
-# fail (a non-zero exit) with Flinch's message (the loader's error code in its output).
+# fail (a non-zero exit) with Flinch's message (the loader's error code in its output). idle_host
+# is also checked to contain no code of the runtime or the editor tools (check_abi_only.cmake).
 if(TARGET hello_flinch)
   # A library archive that is not one: the loader must refuse it, naming the problem.
   set(corrupt_assets ${PROJECT_BINARY_DIR}/samples/corrupt_assets)
@@ -23,7 +24,21 @@ if(TARGET hello_flinch)
       COMMAND ${CMAKE_COMMAND} -DPROGRAM=$<TARGET_FILE:idle_host>
         "-DARGS=--headless|--throws|1|--assets|${corrupt_assets}|--out|${PROJECT_BINARY_DIR}/samples/idle_host_corrupt"
         -DEXPECT=FLINCH_ERROR_CORRUPT_DATA -P ${expect_failure})
+    # idle_host reaches Flinch through libflinch.so alone: no runtime or tools code inside it.
+    set(_flinch_nm "${CMAKE_NM}")
+    if(NOT _flinch_nm)
+      find_program(_flinch_nm nm REQUIRED)
+    endif()
+    set(_flinch_readelf "${CMAKE_READELF}")
+    if(NOT _flinch_readelf)
+      find_program(_flinch_readelf readelf REQUIRED)
+    endif()
+    add_test(NAME sample_idle_host_abi_only
+      COMMAND ${CMAKE_COMMAND} "-DNM=${_flinch_nm}" "-DREADELF=${_flinch_readelf}"
+        "-DPROGRAM=$<TARGET_FILE:idle_host>" -P ${CMAKE_CURRENT_LIST_DIR}/check_abi_only.cmake)
+    unset(_flinch_nm)
+    unset(_flinch_readelf)
     set_tests_properties(sample_idle_host sample_hello_flinch sample_hello_flinch_corrupt
-      sample_idle_host_corrupt PROPERTIES LABELS "sample")
+      sample_idle_host_corrupt sample_idle_host_abi_only PROPERTIES LABELS "sample")
   endif()
 endif()
