@@ -12,6 +12,10 @@ target_link_libraries(flinch-tests PRIVATE flinch_runtime doctest::doctest)
 if(FLINCH_BUILD_TOOLS)
   target_link_libraries(flinch-tests PRIVATE flinch_tools)
   target_compile_definitions(flinch-tests PRIVATE FLINCH_HAVE_TOOLS=1)
+else()
+  # Without the tools a test file keeps only its runtime cases, so a helper that only its tools
+  # cases call (make_data in selection/classifier_tests.cpp) is left unused there.
+  target_compile_options(flinch-tests PRIVATE -Wno-unused-function)
 endif()
 target_include_directories(flinch-tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 target_compile_definitions(flinch-tests PRIVATE
