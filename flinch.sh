@@ -38,7 +38,8 @@ usage: ./flinch.sh <command> [args]
   runtime-only
           setup, then configure build-runtime/ with the editor tools off and every tools-only
           dependency (nlohmann_json, Assimp, libsvm, Cairo) barred from being found, build the
-          runtime, libflinch.so, the tests and the samples, and run the tests there
+          runtime, libflinch.so, the tests and the samples (failing if any of them was looked up
+          or one of their headers included), and run the tests there
   asan    setup, then build build-asan/ with AddressSanitizer + UBSan and run every test there
   bake-default
           setup + build, then bake assets/default.fcls from assets/default.flib with the committed
@@ -156,6 +157,7 @@ cmd_asan() {
 # (REQUIRED) or shows in the cache, which is checked afterwards: libsvm is found with
 # find_path/find_library, which no switch turns off.
 TOOLS_ONLY_PACKAGES=(nlohmann_json assimp PkgConfig MPI)
+TOOLS_ONLY_HEADERS='/(nlohmann|assimp|cairo|libsvm|openmpi)/'
 TOOLS_ONLY_CACHE_ENTRIES='^(nlohmann_json_DIR|assimp_DIR|LIBSVM_[A-Z_]*|CAIRO_[A-Z_]*|PKG_CONFIG_EXECUTABLE|MPI_[A-Z_]*)[:=]'
 
 cmd_runtime_only() {
@@ -171,6 +173,12 @@ cmd_runtime_only() {
   [[ ! -d "$RUNTIME_BUILD_DIR/editor_tools" ]] ||
     die "$RUNTIME_BUILD_DIR/ configured the editor tools although FLINCH_BUILD_TOOLS is OFF"
   build_dir "$RUNTIME_BUILD_DIR"
+  # Their headers sit in /usr/include, where a stray #include would compile even with the packages
+  # unfindable: the compiler's own record of the headers each object read says whether one did.
+  local included
+  included="$(ninja -C "$RUNTIME_BUILD_DIR" -t deps | grep -E "$TOOLS_ONLY_HEADERS" | sort -u || true)"
+  [[ -z "$included" ]] ||
+    die "the build without tools includes editor-tools headers:"$'\n'"$included"
   run_ctest "$RUNTIME_BUILD_DIR" "$@"
 }
 
