@@ -1,6 +1,9 @@
 # SPDX-License-Identifier: MIT
 # One doctest executable (tests/<area>/<thing>_tests.cpp, a TEST_SUITE each), registered with CTest,
-# plus the C ABI checks, the package-consumer check and the benchmarks.
+# plus the C ABI checks, the package-consumer check and the benchmarks. Without the editor tools
+# (FLINCH_BUILD_TOOLS=OFF) it needs none of their dependencies: a test file that uses tools code
+# guards itself with FLINCH_HAVE_TOOLS, and a tests.cmake that runs a tool returns early when the
+# tool is not a target.
 find_package(doctest REQUIRED)
 
 file(GLOB FLINCH_TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*/*_tests.cpp)
@@ -9,6 +12,10 @@ target_link_libraries(flinch-tests PRIVATE flinch_runtime doctest::doctest)
 if(FLINCH_BUILD_TOOLS)
   target_link_libraries(flinch-tests PRIVATE flinch_tools)
   target_compile_definitions(flinch-tests PRIVATE FLINCH_HAVE_TOOLS=1)
+else()
+  # Without the tools a test file keeps only its runtime cases, so a helper that only its tools
+  # cases call (make_data in selection/classifier_tests.cpp) is left unused there.
+  target_compile_options(flinch-tests PRIVATE -Wno-unused-function)
 endif()
 target_include_directories(flinch-tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 target_compile_definitions(flinch-tests PRIVATE

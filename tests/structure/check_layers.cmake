@@ -7,7 +7,6 @@
 set(rank_core 0)
 set(rank_anim 1)
 set(rank_body 2)
-set(rank_quality 3)  # until the offline metrics leave the runtime
 set(rank_physics 4)
 set(rank_synthesis 4)
 set(rank_response 5)

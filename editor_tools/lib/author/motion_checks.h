@@ -1,6 +1,6 @@
 // SPDX-License-Identifier: MIT
 // The default library's acceptance (issue 3): measure_clip() gathers every quality measure of a
-// library clip (runtime/quality) into a report, acceptance_failures() turns a report into the
+// library clip (editor_tools/lib/quality) into a report, acceptance_failures() turns a report into the
 // verdict flinch-author and the tests apply, near_duplicates() compares clips of one cell.
 #pragma once
 
@@ -8,11 +8,11 @@
 #include <string>
 #include <vector>
 
+#include "editor_tools/lib/quality/motion_metrics.h"
 #include "runtime/anim/clip.h"
 #include "runtime/anim/pose.h"
+#include "runtime/anim/range_of_motion.h"
 #include "runtime/anim/skeleton.h"
-#include "runtime/quality/motion_metrics.h"
-#include "runtime/quality/range_of_motion.h"
 
 namespace flinch::tools {
 
