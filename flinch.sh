@@ -6,6 +6,9 @@ set -euo pipefail
 
 ROOT="$(cd "$(dirname "${BASH_SOURCE[0]}")" && pwd)"
 cd "$ROOT"
+# ccache rewrites paths under the root as relative ones, so a clone in another folder hits the
+# same cache.
+export CCACHE_BASEDIR="$ROOT"
 
 BUILD_DIR="build"
 ASAN_BUILD_DIR="build-asan"
@@ -17,7 +20,7 @@ REQUIRED_PACKAGES=(
   build-essential cmake ninja-build pkgconf
   libbullet-dev libsvm-dev libsvm-tools libeigen3-dev libassimp-dev doctest-dev
   liblbfgspp-dev nlohmann-json3-dev libcxxopts-dev libcairo2-dev libbenchmark-dev libtbb-dev
-  libopenmpi-dev openmpi-bin binutils file
+  libopenmpi-dev openmpi-bin binutils file ccache
 )
 
 say() { printf 'flinch: %s\n' "$*"; }
@@ -107,8 +110,14 @@ configure_dir() {
     cmake -S "$ROOT" -B "$dir" "$@"
     return
   fi
+  # Every build compiles through ccache (setup installs it): the runtime-only build then reuses
+  # what the release build compiled with the same flags.
+  local cache=()
+  if command -v ccache >/dev/null 2>&1; then
+    cache=(-DCMAKE_CXX_COMPILER_LAUNCHER=ccache -DCMAKE_C_COMPILER_LAUNCHER=ccache)
+  fi
   say "configuring $dir/"
-  cmake -S "$ROOT" -B "$dir" -G Ninja "$@"
+  cmake -S "$ROOT" -B "$dir" -G Ninja "${cache[@]}" "$@"
 }
 
 build_dir() {

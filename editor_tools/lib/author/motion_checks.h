@@ -1,6 +1,6 @@
 // SPDX-License-Identifier: MIT
 // The default library's acceptance (issue 3): measure_clip() gathers every quality measure of a
-// library clip (editor_tools/lib/quality) into a report, acceptance_failures() turns a report into the
+// library clip (lib/quality) into a report, acceptance_failures() turns a report into the
 // verdict flinch-author and the tests apply, near_duplicates() compares clips of one cell.
 #pragma once
 
