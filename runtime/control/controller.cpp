@@ -215,7 +215,7 @@ ThreatDef CharacterController::to_frame(const ThreatDef& ball, const Transform& 
 // ---- the step -------------------------------------------------------------------------------
 
 void CharacterController::update(int64_t step0, int steps, const ThreatMap& threats,
-                                 ClassifierScratch& scratch, std::vector<ThreatHandover>& handovers,
+                                 std::span<const SlotId> candidates, ClassifierScratch& scratch, std::vector<ThreatHandover>& handovers,
                                  std::vector<SceneEvent>& out) {
   classifier_scratch_ = &scratch;
   const int64_t now_step = step0 + steps;
@@ -234,11 +234,11 @@ void CharacterController::update(int64_t step0, int steps, const ThreatMap& thre
   // Threats are recognised and chosen for during a response too: the ragdoll then tracks the new
   // anticipation (a second ball while the first one's hit plays out).
   if (def_.anticipate) {
-    recognise(now_step, threats);
+    recognise(now_step, threats, candidates);
     decide(now_step, threats, out);
   }
   settle(now_step, out);
-  plan_claims(now_step, steps, threats, handovers);
+  plan_claims(now_step, steps, threats, candidates, handovers);
 }
 
 // The physics steps of one host step: the claims that fall in it start or join the response at
@@ -305,7 +305,8 @@ CharacterController::FramedPrediction CharacterController::predict_in_playback_f
   return out;
 }
 
-void CharacterController::recognise(int64_t now_step, const ThreatMap& threats) {
+void CharacterController::recognise(int64_t now_step, const ThreatMap& threats,
+                                    std::span<const SlotId> candidates) {
   const float now = time_of(now_step);
   // Forget what no longer exists or is long over.
   std::erase_if(tracked_, [&](const Tracked& t) {
@@ -313,21 +314,23 @@ void CharacterController::recognise(int64_t now_step, const ThreatMap& threats) 
   });
   std::erase_if(ignored_, [&](const Ignored& i) { return threats.find(i.threat) == nullptr; });
   const Vec3 pelvis_scene = placement_.apply(pose_.root_translation);
-  threats.for_each([&](SlotId id, const SceneThreat& threat) {
-    if (threat.holder != 0) return;
+  for (const SlotId id : candidates) {
+    const SceneThreat* found = threats.find(id);
+    if (found == nullptr || found->holder != 0) continue;
+    const SceneThreat& threat = *found;
     // Cheap cull before anything else: can it come near the body within the horizon at all?
     // (In the scene frame: the placement is a yaw and a shift, which keep horizontal distances.)
     const float reach = kBodyReach + threat.ball.radius + def_.miss_tolerance_m;
     if (!std::isfinite(
             horizontal_entry_time(threat.ball, pelvis_scene, reach, def_.recognition_horizon_s))) {
-      return;
+      continue;
     }
     const bool known = std::any_of(tracked_.begin(), tracked_.end(),
                                    [&](const Tracked& t) { return t.threat == id; });
-    if (known) return;
+    if (known) continue;
     auto ignored = std::find_if(ignored_.begin(), ignored_.end(),
                                 [&](const Ignored& i) { return i.threat == id; });
-    if (ignored != ignored_.end() && now < ignored->retry_at) return;
+    if (ignored != ignored_.end() && now < ignored->retry_at) continue;
     const ThreatPrediction p = predict_in_playback_frame(now_step, threat).prediction;
     if (p.will_hit || p.miss_distance <= def_.miss_tolerance_m) {
       if (ignored != ignored_.end()) ignored_.erase(ignored);
@@ -337,7 +340,7 @@ void CharacterController::recognise(int64_t now_step, const ThreatMap& threats) 
     } else {
       ignored_.push_back({id, now + kIgnoreRetry});
     }
-  });
+  }
 }
 
 void CharacterController::decide(int64_t now_step, const ThreatMap& threats,
@@ -406,6 +409,7 @@ bool CharacterController::act_on(int64_t now_step, Tracked& tracked, const Scene
     // (whose idle starts at the scenario's phase), step for step.
     idle_.start_time = source_at(now_step).start_time;
     base_start_ = now_step;
+    motion_changed();
   }
   decision.scenario.start_phase = source_at(now_step).start_time;
   last_decision_ = decision;
@@ -440,6 +444,7 @@ bool CharacterController::plan_into(int64_t now_step, int clip, float time_to_im
   transition_start_ = now_step;
   returning_ = false;
   active_clip_ = clip;
+  motion_changed();
   if (!response_) state_ = ControllerState::kAnticipate;
   return true;
 }
@@ -459,11 +464,13 @@ void CharacterController::return_to_idle(int64_t now_step) {
     base_start_ = now_step;
     transition_.reset();
     returning_ = false;
+    motion_changed();
     return;
   }
   transition_.emplace(std::move(planned).value());
   transition_start_ = now_step;
   returning_ = true;
+  motion_changed();
   active_threat_ = 0;
   if (!response_) state_ = ControllerState::kRecover;
 }
@@ -486,6 +493,7 @@ void CharacterController::settle(int64_t now_step, std::vector<SceneEvent>& out)
     base_start_ = now_step;
     transition_.reset();
     returning_ = false;
+    motion_changed();
   }
   if (!response_ && !transition_ && fade_length_ == 0.0f && state_ != ControllerState::kIdle) {
     state_ = ControllerState::kIdle;
@@ -506,41 +514,53 @@ bool CharacterController::spent(const ThreatDef& ball) const {
   return on_floor && ball.velocity.norm() < kMinThreatSpeed;
 }
 
+// The motion's capsules at a step ahead. They are kept by step until the motion changes
+// (motion_changed()), so the next host step's sweep reuses the steps it looked at before.
+const PlacedCapsules& CharacterController::capsules_ahead(int64_t s) {
+  // Grown once, the first time a ball comes near: idle characters never pay for it. 32 steps hold
+  // a 60 Hz host step and the lead with room; a longer look-ahead still works, recomputing.
+  if (ahead_.empty()) ahead_.resize(32);
+  AheadFrame& f = ahead_[static_cast<size_t>(s) % ahead_.size()];
+  if (f.step != s || f.motion != motion_version_) {
+    animate(s, work_pose_);
+    local_to_model(*rig_.skeleton, work_pose_, work_model_);
+    f.capsules = place_capsules(*assets_.body, work_model_);
+    f.step = s;
+    f.motion = motion_version_;
+  }
+  return f.capsules;
+}
+
 // The what-if's rule, at the end of a host step: a free ball whose flight may touch the motion's
 // capsules (widened by the model's margin) at step e takes the body to the ragdoll at e minus
 // the lead, or now if that has passed. The sweep looks at the motion the character will play
 // over the next host step (as long as this one) and the lead; the frames are this character's
 // own motion, as the what-if sweeps its candidate's.
 void CharacterController::plan_claims(int64_t now_step, int window, const ThreatMap& threats,
+                                      std::span<const SlotId> candidates,
                                       std::vector<ThreatHandover>& handovers) {
   claims_.clear();
   const int lead = model_def_->lead_steps();
   const int last = std::max(window, 1) + lead;
   const Vec3 pelvis_scene = placement_.apply(pose_.root_translation);
-  // Capsules at the steps ahead, synthesised once and only when a ball comes near (the buffer
-  // keeps its capacity: no allocation per frame once it has grown).
-  ahead_.clear();
+  // Capsules now, and at the steps ahead (synthesised only when a ball comes near).
+  std::optional<PlacedCapsules> current;
   auto capsules_at = [&](int k) -> const PlacedCapsules& {
-    if (ahead_.empty()) ahead_.resize(static_cast<size_t>(last + 1));
-    std::optional<PlacedCapsules>& slot = ahead_[static_cast<size_t>(k)];
-    if (!slot) {
-      if (k == 0 || response_) {
-        slot = place_capsules(*assets_.body, model_now());
-      } else {
-        animate(now_step + k, work_pose_);
-        local_to_model(*rig_.skeleton, work_pose_, work_model_);
-        slot = place_capsules(*assets_.body, work_model_);
-      }
+    if (k == 0 || response_) {
+      if (!current) current = place_capsules(*assets_.body, model_now());
+      return *current;
     }
-    return *slot;
+    return capsules_ahead(now_step + k);
   };
-  threats.for_each([&](SlotId id, const SceneThreat& threat) {
-    if (threat.holder != 0) return;
+  for (const SlotId id : candidates) {
+    const SceneThreat* found = threats.find(id);
+    if (found == nullptr || found->holder != 0) continue;
+    const SceneThreat& threat = *found;
     const float reach = kBodyReach + threat.ball.radius + model_def_->sweep_margin;
     const float horizon = static_cast<float>(last) * step_;
-    if (!std::isfinite(horizontal_entry_time(threat.ball, pelvis_scene, reach, horizon))) return;
+    if (!std::isfinite(horizontal_entry_time(threat.ball, pelvis_scene, reach, horizon))) continue;
     const ThreatDef ball = to_model(threat.ball);
-    if (spent(ball)) return;
+    if (spent(ball)) continue;
     SweepQuery query;
     query.last = last;
     query.step = step_;
@@ -550,14 +570,14 @@ void CharacterController::plan_claims(int64_t now_step, int window, const Threat
     // farther from where it is now than its fastest speed allows over the look-ahead.
     query.pelvis_travel = response_ ? 0.0f : assets_.what_if->pelvis_speed * horizon;
     const SweepResult hit = sweep_threat(BallFlight::of(ball), query, capsules_at);
-    if (!hit.touches()) return;
+    if (!hit.touches()) continue;
     const Claim claim{id, now_step + std::max(0, hit.contact_step - lead), now_step, ball};
     if (claim.step == now_step) {
       take(claim, threats, handovers);
     } else {
       claims_.push_back(claim);
     }
-  });
+  }
   model_valid_ = false;
 }
 
@@ -654,6 +674,7 @@ void CharacterController::end_response(int64_t now_step, std::vector<ThreatHando
   fade_start_ = time_of(now_step);
   fade_length_ = def_.return_blend_s;
   response_.reset();
+  motion_changed();
   state_ = ControllerState::kRecover;
 }
 

@@ -123,7 +123,10 @@ class CharacterController {
   /// are already where they are at the end of the step. `scratch` is the classifier's working
   /// memory, shared by every character of a scene (it is 100 KB for the default classifier, and
   /// a scene steps one character at a time). The character asks for threats in `handovers`.
-  void update(int64_t step0, int steps, const ThreatMap& threats, ClassifierScratch& scratch,
+  /// `candidates` are the free threats that may come near (the scene's broadphase); the others
+  /// are not looked at.
+  void update(int64_t step0, int steps, const ThreatMap& threats,
+              std::span<const SlotId> candidates, ClassifierScratch& scratch,
               std::vector<ThreatHandover>& handovers, std::vector<SceneEvent>& out);
 
   /// The host's own physics hit the body at scene step `step`. Starts a response if none runs.
@@ -134,6 +137,10 @@ class CharacterController {
   void give_back_threats(std::vector<ThreatHandover>& handovers);
 
   SlotId id() const { return id_; }
+  const ControllerDef& def() const { return def_; }
+  const ResponseModel& response_model() const { return *model_def_; }
+  /// Where the pelvis is now, in the scene frame.
+  Vec3 pelvis_in_scene() const { return placement_.apply(pose_.root_translation); }
   ControllerState state() const { return state_; }
   const Pose& pose() const { return pose_; }  ///< Model frame.
   const Transform& placement() const { return placement_; }
@@ -191,7 +198,7 @@ class CharacterController {
     ThreatPrediction prediction;
   };
   FramedPrediction predict_in_playback_frame(int64_t now, const SceneThreat& threat);
-  void recognise(int64_t now, const ThreatMap& threats);
+  void recognise(int64_t now, const ThreatMap& threats, std::span<const SlotId> candidates);
   void decide(int64_t now, const ThreatMap& threats, std::vector<SceneEvent>& out);
   bool act_on(int64_t now, Tracked& tracked, const SceneThreat& threat,
               std::vector<SceneEvent>& out);
@@ -201,7 +208,10 @@ class CharacterController {
 
   // Response.
   bool spent(const ThreatDef& ball_model) const;
+  void motion_changed() { ++motion_version_; }
+  const PlacedCapsules& capsules_ahead(int64_t step);
   void plan_claims(int64_t now, int window, const ThreatMap& threats,
+                   std::span<const SlotId> candidates,
                    std::vector<ThreatHandover>& handovers);
   void take(const Claim& claim, const ThreatMap& threats, std::vector<ThreatHandover>& handovers);
   bool begin_response(int64_t s);
@@ -247,7 +257,14 @@ class CharacterController {
   std::vector<Tracked> tracked_;
   std::vector<Ignored> ignored_;
   std::vector<Claim> claims_;
-  std::vector<std::optional<PlacedCapsules>> ahead_;  ///< Scratch of plan_claims.
+  // The motion's capsules at steps ahead, by step modulo the size (see capsules_ahead()).
+  struct AheadFrame {
+    int64_t step = -1;
+    uint64_t motion = 0;  ///< motion_version_ it was synthesised for.
+    PlacedCapsules capsules;
+  };
+  std::vector<AheadFrame> ahead_;
+  uint64_t motion_version_ = 1;  ///< Changes whenever the motion from now on does.
 
   // Response.
   std::unique_ptr<PhysicalResponse> response_;

@@ -9,6 +9,7 @@
 
 #include "runtime/control/controller.h"
 #include "runtime/physics/ball.h"
+#include "runtime/response/threat_sweep.h"
 
 namespace flinch {
 namespace {
@@ -179,6 +180,24 @@ void Scene::expire_threats() {
   for (SlotId id : expired_) threats_.erase(id);
 }
 
+// The threats each character must look at this step: those whose path from above comes within
+// the farthest any character looks (its recognition horizon, or its claim look-ahead) and the
+// widest reach any character tests them with. The pelvis may move during the step; the slack
+// covers a host step's worth of any motion.
+void Scene::build_broadphase(int steps) {
+  constexpr float kPelvisSlack = 0.5f;  // [m]
+  constexpr int kClaimLookahead = 32;   // the claim sweep's lead and more [steps]
+  pelvis_.clear();
+  float horizon = static_cast<float>(steps + kClaimLookahead) * def_.physics_step;
+  float tolerance = 0.0f;
+  characters_.for_each([&](SlotId, const std::unique_ptr<CharacterController>& c) {
+    pelvis_.push_back(c->pelvis_in_scene());
+    horizon = std::max(horizon, c->def().recognition_horizon_s);
+    tolerance = std::max({tolerance, c->def().miss_tolerance_m, c->response_model().sweep_margin});
+  });
+  broadphase_.build(threats_, pelvis_, horizon, kBodyReach + tolerance + kPelvisSlack);
+}
+
 Status Scene::step(float dt) {
   if (!std::isfinite(dt) || dt <= 0.0f || dt > 0.25f) {
     return Error{ErrorCode::kInvalidArgument, "scene: step dt must be within (0, 0.25] s"};
@@ -193,8 +212,11 @@ Status Scene::step(float dt) {
   // Time is counted in steps so that hours of play do not round it away.
   step_count_ += steps;
   time_ = static_cast<float>(static_cast<double>(step_count_) * def_.physics_step);
+  build_broadphase(steps);
+  size_t index = 0;
   characters_.for_each([&](SlotId id, const std::unique_ptr<CharacterController>& c) {
-    c->update(step0, steps, threats_, scratch_for(c->classifier()), handovers_, events_);
+    c->update(step0, steps, threats_, broadphase_.candidates(index++), scratch_for(c->classifier()),
+              handovers_, events_);
     apply_handovers(id);
   });
   expire_threats();

@@ -24,6 +24,7 @@
 #include "runtime/anim/pose.h"
 #include "runtime/control/controller.h"
 #include "runtime/control/scene_records.h"
+#include "runtime/control/threat_broadphase.h"
 #include "runtime/core/result.h"
 #include "runtime/core/slot_map.h"
 #include "runtime/selection/classifier.h"
@@ -98,6 +99,7 @@ class Scene {
   void fly_threats(int steps);
   void expire_threats();
   void apply_handovers(SlotId character);
+  void build_broadphase(int steps);
   ClassifierScratch& scratch_for(const Classifier* classifier);
 
   SceneDef def_;
@@ -108,6 +110,8 @@ class Scene {
   ThreatMap threats_;
   std::vector<ThreatHandover> handovers_;  // of the character being updated
   std::vector<SlotId> expired_;            // scratch of expire_threats
+  ThreatBroadphase broadphase_;
+  std::vector<Vec3> pelvis_;  // scratch of step: each character's pelvis, in slot order
   std::vector<SceneEvent> events_;
   // One classifier scratch per classifier in use, shared by its characters.
   std::vector<std::pair<const Classifier*, std::unique_ptr<ClassifierScratch>>> scratch_;

@@ -1,0 +1,81 @@
+// SPDX-License-Identifier: MIT
+#include "runtime/control/threat_broadphase.h"
+
+#include <algorithm>
+#include <cmath>
+
+namespace flinch {
+
+uint64_t ThreatBroadphase::cell_key(int64_t x, int64_t z) {
+  // Two 32-bit cell coordinates (a world of 17 million km is plenty).
+  return (static_cast<uint64_t>(static_cast<uint32_t>(x)) << 32) |
+         static_cast<uint64_t>(static_cast<uint32_t>(z));
+}
+
+void ThreatBroadphase::build(const ThreatMap& threats, std::span<const Vec3> pelvis,
+                             float horizon, float reach) {
+  const size_t n = pelvis.size();
+  begin_.assign(n + 1, 0);
+  pairs_.clear();
+  pair_char_.clear();
+  pair_threat_.clear();
+  if (n == 0 || threats.size() == 0) return;
+  auto cell_of = [](float v) { return static_cast<int64_t>(std::floor(v / kCellSize)); };
+  binned_.clear();
+  for (size_t i = 0; i < n; ++i) {
+    binned_.push_back({cell_key(cell_of(pelvis[i].x()), cell_of(pelvis[i].z())),
+                       static_cast<uint32_t>(i)});
+  }
+  std::sort(binned_.begin(), binned_.end());
+  seen_by_.assign(n, 0);
+
+  uint32_t ordinal = 0;
+  threats.for_each([&](SlotId id, const SceneThreat& t) {
+    ++ordinal;
+    if (t.holder != 0) return;
+    // A millimetre more than asked: a pair at the very edge must not fall to rounding.
+    const float r = reach + t.ball.radius + 1e-3f;
+    const float r2 = r * r;
+    const float x0 = t.ball.position.x(), z0 = t.ball.position.z();
+    const float dx = t.ball.velocity.x() * horizon, dz = t.ball.velocity.z() * horizon;
+    const float length = std::sqrt(dx * dx + dz * dz);
+    // Walk the segment in pieces no longer than a cell; each piece's box, grown by the reach,
+    // covers a few cells. A character met twice is taken once.
+    const int pieces = std::max(1, static_cast<int>(std::ceil(length / kCellSize)));
+    for (int p = 0; p < pieces; ++p) {
+      const float a = static_cast<float>(p) / static_cast<float>(pieces);
+      const float b = static_cast<float>(p + 1) / static_cast<float>(pieces);
+      const float ax = x0 + a * dx, az = z0 + a * dz, bx = x0 + b * dx, bz = z0 + b * dz;
+      const int64_t cx0 = cell_of(std::min(ax, bx) - r), cx1 = cell_of(std::max(ax, bx) + r);
+      const int64_t cz0 = cell_of(std::min(az, bz) - r), cz1 = cell_of(std::max(az, bz) + r);
+      for (int64_t cx = cx0; cx <= cx1; ++cx) {
+        for (int64_t cz = cz0; cz <= cz1; ++cz) {
+          const uint64_t key = cell_key(cx, cz);
+          auto it = std::lower_bound(binned_.begin(), binned_.end(), Binned{key, 0});
+          for (; it != binned_.end() && it->cell == key; ++it) {
+            const uint32_t c = it->character;
+            if (seen_by_[c] == ordinal) continue;
+            // Distance from the pelvis to the segment, seen from above.
+            const float px = pelvis[c].x() - x0, pz = pelvis[c].z() - z0;
+            const float l2 = dx * dx + dz * dz;
+            const float s = l2 > 0.0f ? std::clamp((px * dx + pz * dz) / l2, 0.0f, 1.0f) : 0.0f;
+            const float ex = px - s * dx, ez = pz - s * dz;
+            if (ex * ex + ez * ez > r2) continue;
+            seen_by_[c] = ordinal;
+            pair_char_.push_back(c);
+            pair_threat_.push_back(id);
+          }
+        }
+      }
+    }
+  });
+  // Per-character lists (a counting sort keeps each list in threat slot order).
+  for (uint32_t c : pair_char_) ++begin_[c + 1];
+  for (size_t i = 0; i < n; ++i) begin_[i + 1] += begin_[i];
+  pairs_.resize(pair_char_.size());
+  std::vector<size_t>& next = fill_;
+  next.assign(begin_.begin(), begin_.end() - 1);
+  for (size_t k = 0; k < pair_char_.size(); ++k) pairs_[next[pair_char_[k]]++] = pair_threat_[k];
+}
+
+}  // namespace flinch

@@ -1,0 +1,55 @@
+// SPDX-License-Identifier: MIT
+// The scene's broadphase: which free threats each character needs to look at this step. Seen
+// from above a ball flies a straight line (gravity and bounces change only its height), so over
+// a look-ahead its path is a segment; a character needs the threats whose segment passes within
+// reach of its pelvis. Characters are binned in a uniform grid, each threat walks the cells along
+// its segment, and the pairs it meets become per-character candidate lists, in the threats' slot
+// order (the order a character looked at them in before, so choices do not depend on the grid).
+// The characters' own culls stay exact; this only spares each character the threats far away,
+// so a scene's cost grows with the pairs that are near, not with characters × threats.
+#pragma once
+
+#include <cstdint>
+#include <span>
+#include <vector>
+
+#include "runtime/anim/math.h"
+#include "runtime/control/scene_records.h"
+
+namespace flinch {
+
+class ThreatBroadphase {
+ public:
+  /// Side of a grid cell. [Units: m]
+  static constexpr float kCellSize = 4.0f;
+
+  /// Finds, for character i at `pelvis[i]` (scene frame), the free threats whose horizontal path
+  /// over `horizon` seconds comes within `reach` plus the ball's radius of it. Allocates only
+  /// while its buffers grow.
+  void build(const ThreatMap& threats, std::span<const Vec3> pelvis, float horizon, float reach);
+
+  /// Character i's candidates, in slot order.
+  std::span<const SlotId> candidates(size_t character) const {
+    return {pairs_.data() + begin_[character], begin_[character + 1] - begin_[character]};
+  }
+
+ private:
+  struct Binned {
+    uint64_t cell;
+    uint32_t character;
+    bool operator<(const Binned& o) const {
+      return cell != o.cell ? cell < o.cell : character < o.character;
+    }
+  };
+  static uint64_t cell_key(int64_t x, int64_t z);
+
+  std::vector<Binned> binned_;       // characters by cell, sorted
+  std::vector<uint32_t> seen_by_;    // per character: the last threat ordinal that met it, + 1
+  std::vector<uint32_t> pair_char_;  // pairs as found: character ...
+  std::vector<SlotId> pair_threat_;  // ... and threat, in threat slot order
+  std::vector<size_t> begin_;        // per character, into pairs_ (CSR)
+  std::vector<SlotId> pairs_;
+  std::vector<size_t> fill_;  // scratch of the counting sort
+};
+
+}  // namespace flinch
