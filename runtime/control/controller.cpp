@@ -215,7 +215,8 @@ ThreatDef CharacterController::to_frame(const ThreatDef& ball, const Transform& 
 // ---- the step -------------------------------------------------------------------------------
 
 void CharacterController::update(int64_t step0, int steps, const ThreatMap& threats,
-                                 std::span<const SlotId> candidates, ClassifierScratch& scratch, std::vector<ThreatHandover>& handovers,
+                                 std::span<const SlotId> candidates, ClassifierScratch& scratch,
+                                 std::vector<ThreatHandover>& handovers,
                                  std::vector<SceneEvent>& out) {
   classifier_scratch_ = &scratch;
   const int64_t now_step = step0 + steps;
@@ -566,9 +567,12 @@ void CharacterController::plan_claims(int64_t now_step, int window, const Threat
     query.step = step_;
     query.margin = model_def_->sweep_margin;
     query.pelvis_origin = capsules_at(0).root;
-    // While responding, the ragdoll's pose stands in for the motion. Else the pelvis gets no
-    // farther from where it is now than its fastest speed allows over the look-ahead.
     query.pelvis_travel = response_ ? 0.0f : assets_.what_if->pelvis_speed * horizon;
+    // While responding, the ragdoll's pose stands in for the motion. Else the body's surface gets
+    // no farther from where it is now than its fastest point allows: a step ahead is synthesised
+    // only while the ball is that close.
+    query.surface_origin = &capsules_at(0);
+    query.surface_speed = response_ ? 0.0f : assets_.what_if->surface_speed;
     const SweepResult hit = sweep_threat(BallFlight::of(ball), query, capsules_at);
     if (!hit.touches()) continue;
     const Claim claim{id, now_step + std::max(0, hit.contact_step - lead), now_step, ball};

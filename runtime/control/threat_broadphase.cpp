@@ -12,8 +12,8 @@ uint64_t ThreatBroadphase::cell_key(int64_t x, int64_t z) {
          static_cast<uint64_t>(static_cast<uint32_t>(z));
 }
 
-void ThreatBroadphase::build(const ThreatMap& threats, std::span<const Vec3> pelvis,
-                             float horizon, float reach) {
+void ThreatBroadphase::build(const ThreatMap& threats, std::span<const Vec3> pelvis, float horizon,
+                             float reach) {
   const size_t n = pelvis.size();
   begin_.assign(n + 1, 0);
   pairs_.clear();
@@ -23,8 +23,8 @@ void ThreatBroadphase::build(const ThreatMap& threats, std::span<const Vec3> pel
   auto cell_of = [](float v) { return static_cast<int64_t>(std::floor(v / kCellSize)); };
   binned_.clear();
   for (size_t i = 0; i < n; ++i) {
-    binned_.push_back({cell_key(cell_of(pelvis[i].x()), cell_of(pelvis[i].z())),
-                       static_cast<uint32_t>(i)});
+    binned_.push_back(
+        {cell_key(cell_of(pelvis[i].x()), cell_of(pelvis[i].z())), static_cast<uint32_t>(i)});
   }
   std::sort(binned_.begin(), binned_.end());
   seen_by_.assign(n, 0);

@@ -41,6 +41,11 @@ struct SweepQuery {
   /// standing still has travel 0. [Units: m]
   Vec3 pelvis_origin = Vec3::Zero();
   float pelvis_travel = 0.0f;
+  /// A tighter bound, when set: the body's capsules at step `from` and the fastest any point of
+  /// them can move. A step's capsules are not asked for while the ball is farther from these
+  /// than that speed allows since `from`. [Units: m/s]
+  const PlacedCapsules* surface_origin = nullptr;
+  float surface_speed = 0.0f;
 };
 
 struct SweepResult {
@@ -72,6 +77,11 @@ SweepResult sweep_threat(BallFlight flight, const SweepQuery& query, CapsulesAt&
       // Too far from wherever the pelvis can be: no need for this step's capsules.
       const float far = kBodyReach + reach + query.pelvis_travel;
       if ((flight.position - query.pelvis_origin).norm() > far) continue;
+    }
+    if (query.surface_origin != nullptr) {
+      const float since = static_cast<float>(k - query.from) * query.step;
+      const float bound = reach + query.surface_speed * since;
+      if (nearest_capsule(*query.surface_origin, flight.position).clearance > bound) continue;
     }
     const PlacedCapsules& capsules = capsules_at(k);
     if (!query.track_closest && (flight.position - capsules.root).norm() > kBodyReach + reach) {

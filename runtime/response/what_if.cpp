@@ -19,8 +19,9 @@ namespace {
 // the pelvis by the balance offset (centimetres) and aligns the clip on the support foot, which
 // may turn it; 30 cm is several times what the tests measure (test "pelvis_travel bounds ...").
 constexpr float kPelvisTravelSlack = 0.3f;
-// Added to the fastest retimed pelvis speed for WhatIfContext::pelvis_speed: the balance shift
-// moves the pelvis a few centimetres in 0.1 s, and the blend mixes two motions' speeds.
+// Added to the fastest retimed pelvis (and capsule) speed for WhatIfContext::pelvis_speed and
+// surface_speed: the balance shift moves the pelvis a few centimetres in 0.1 s, and the blend
+// mixes two motions' speeds.
 constexpr float kPelvisSpeedSlack = 1.0f;
 
 // Adds the time since the last lap to one stage's total.
@@ -148,22 +149,34 @@ Result<WhatIfContext> make_what_if_context(const Library& library, const BodyMod
   c.body = &body;
   c.model = model;
   Pose pose(library.skeleton().joint_count());
-  float excursion = 0.0f, speed = 0.0f;
+  float excursion = 0.0f, speed = 0.0f, surface = 0.0f;
   constexpr float kSampling = 1.0f / 60.0f;
+  std::vector<Transform> joint_model(static_cast<size_t>(library.skeleton().joint_count()));
   for (const Clip& clip : library.clips()) {
     c.clip_work.push_back(clip_work(body, library.skeleton(), clip));
     clip.sample(0.0f, pose);
     const Vec3 start = pose.root_translation;
     Vec3 last = start;
+    local_to_model(library.skeleton(), pose, joint_model);
+    PlacedCapsules last_capsules = place_capsules(body, joint_model);
     for (float t = 0.0f; t <= clip.duration(); t += kSampling) {
       clip.sample(t, pose);
       excursion = std::max(excursion, (pose.root_translation - start).norm());
       speed = std::max(speed, (pose.root_translation - last).norm() / kSampling);
       last = pose.root_translation;
+      local_to_model(library.skeleton(), pose, joint_model);
+      const PlacedCapsules capsules = place_capsules(body, joint_model);
+      for (size_t i = 0; i < kSegmentCount; ++i) {
+        const float moved = std::max((capsules.a[i] - last_capsules.a[i]).norm(),
+                                     (capsules.b[i] - last_capsules.b[i]).norm());
+        surface = std::max(surface, moved / kSampling);
+      }
+      last_capsules = capsules;
     }
   }
   c.pelvis_travel = excursion + kPelvisTravelSlack;
   c.pelvis_speed = speed * model.timing.max_time_scale + kPelvisSpeedSlack;
+  c.surface_speed = surface * model.timing.max_time_scale + kPelvisSpeedSlack;
   return c;
 }
 

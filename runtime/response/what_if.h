@@ -43,6 +43,9 @@ struct WhatIfContext {
   /// make_what_if_context). A character's claim sweep skips synthesising the steps ahead while
   /// the ball is farther than this bound allows. [Units: m/s] [Default: 10, safe for any library]
   float pelvis_speed = 10.0f;
+  /// The same for any point of the body's capsules (a hand in a block moves faster than the
+  /// pelvis). [Units: m/s] [Default: 20, safe for any library]
+  float surface_speed = 20.0f;
 
   SynthesisRig rig() const { return {&library->skeleton(), body}; }
   /// The effort of a candidate: the clip's work, nothing to keep idling (the character idles
