@@ -107,6 +107,18 @@ Result<ThreatDef> Scene::threat_state(SlotId id) const {
   return t->ball;
 }
 
+Status Scene::hold_threat_id(SlotId id) {
+  if (!threats_.hold(id)) return no_such("threat", id);
+  return {};
+}
+
+Status Scene::release_threat_id(SlotId id) {
+  if (!threats_.release(id)) {
+    return Error{ErrorCode::kNotFound, "scene: threat id " + std::to_string(id) + " is not held"};
+  }
+  return {};
+}
+
 Status Scene::report_hit(SlotId character, Role joint, const Vec3& point, const Vec3& impulse) {
   CharacterController* c = find_character(character);
   if (c == nullptr) return no_such("character", character);

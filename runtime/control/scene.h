@@ -61,6 +61,12 @@ class Scene {
   bool has_threat(SlotId id) const;
   /// The ball's state now.
   Result<ThreatDef> threat_state(SlotId id) const;
+  /// Keeps the id from naming any later ball, even once the scene retires this one, until
+  /// release_threat_id: for a caller that hands the id out (the C ABI's threat handle is built
+  /// from it) and must still tell it apart after the ball is gone.
+  Status hold_threat_id(SlotId id);
+  /// Ends hold_threat_id; the slot may be reused once the ball is gone. Does not remove the ball.
+  Status release_threat_id(SlotId id);
 
   /// The host's own physics hit the character: `impulse` at `point` (scene frame) on the body
   /// segment of canonical joint `joint`. The character responds physically.

@@ -71,14 +71,37 @@ class SlotMap {
   }
   const T* find(SlotId id) const { return const_cast<SlotMap*>(this)->find(id); }
 
-  /// Removes the object; false when the id does not name one.
+  /// Removes the object; false when the id does not name one. A held slot stays out of reuse.
   bool erase(SlotId id) {
     if (find(id) == nullptr) return false;
     const uint32_t index = slot_index(id);
     slots_[index].value.reset();
-    free_.push(index);
+    if (!slots_[index].held) free_.push(index);
     --size_;
     return true;
+  }
+
+  /// Keeps the slot of a live object from being reused after its erase, until release(id): an id
+  /// that someone outside keeps (a C ABI handle) then names no later object while they keep it,
+  /// whatever the map's owner erases meanwhile. False when the id does not name a live object.
+  bool hold(SlotId id) {
+    if (find(id) == nullptr) return false;
+    slots_[slot_index(id)].held = true;
+    return true;
+  }
+  /// Ends hold(id); the slot is free again if its object is gone. False when `id` is not held.
+  bool release(SlotId id) {
+    if (!held(id)) return false;
+    Slot& slot = slots_[slot_index(id)];
+    slot.held = false;
+    if (!slot.value) free_.push(slot_index(id));
+    return true;
+  }
+  /// True from hold(id) to release(id), whether or not the object is still there.
+  bool held(SlotId id) const {
+    const uint32_t index = slot_index(id);
+    return slot_generation(id) != 0 && index < slots_.size() && slots_[index].held &&
+           slots_[index].generation == slot_generation(id);
   }
 
   size_t size() const { return size_; }
@@ -103,6 +126,7 @@ class SlotMap {
   struct Slot {
     std::optional<T> value;
     uint32_t generation = 0;  // Of the live object, or of the last one when empty.
+    bool held = false;        // Out of reuse until released, even when empty.
   };
   static uint32_t next_generation(uint32_t g) {
     const uint32_t n = (g + 1) & 0xFFFFu;
