@@ -68,8 +68,9 @@ flinch_result read_controller(Call& call, const flinch_character_def& def, Contr
     }
   }
   if (def.anticipate != 0 && def.anticipate != 1) {
-    return call.fail(FLINCH_ERROR_INVALID_ARGUMENT,
-                     "def->anticipate is " + std::to_string(def.anticipate) + "; it must be 0 or 1");
+    return call.fail(
+        FLINCH_ERROR_INVALID_ARGUMENT,
+        "def->anticipate is " + std::to_string(def.anticipate) + "; it must be 0 or 1");
   }
   out.recognition_horizon_s = def.recognition_horizon;
   out.reaction_delay_s = def.reaction_delay;
@@ -139,9 +140,8 @@ flinch_result create(Call& call, World& world, const flinch_character_def* def,
     return call.fail(FLINCH_ERROR_INVALID_ARGUMENT, std::string("def->idle_phase is ") + bad);
   }
   if (def->idle_phase < 0.0f) {
-    return call.fail(FLINCH_ERROR_INVALID_ARGUMENT, "def->idle_phase is " +
-                                                        number_text(def->idle_phase) +
-                                                        " s; it must be >= 0");
+    return call.fail(FLINCH_ERROR_INVALID_ARGUMENT,
+                     "def->idle_phase is " + number_text(def->idle_phase) + " s; it must be >= 0");
   }
   ControllerDef controller;
   if (const flinch_result r = read_controller(call, *def, controller); r != FLINCH_OK) return r;
@@ -159,17 +159,15 @@ flinch_result create(Call& call, World& world, const flinch_character_def* def,
   assets.body = &*library->body;
   assets.classifier = &classifier->classifier;
   assets.what_if = &*library->what_if;
-  if (world.characters().full()) {
-    return call.fail(FLINCH_ERROR_OUT_OF_MEMORY, "the world is full of characters");
-  }
-  const Result<uint32_t> id =
+  // The scene refuses a character beyond its slots (kOutOfMemory), which is the world's limit.
+  const Result<SlotId> id =
       world.scene().add_character(assets, controller, placement, def->idle_phase);
   if (!id.ok()) {
     return call.fail(to_flinch_result(id.error().code),
                      "cannot add the character to the world: " + id.error().message);
   }
   try {
-    *out = world.characters().emplace(context.memory(), *id, std::move(*rig), *library,
+    *out = world.characters().emplace(*id, context.memory(), *id, std::move(*rig), *library,
                                       *classifier);
   } catch (...) {
     (void)world.scene().remove_character(*id);
@@ -181,8 +179,8 @@ flinch_result create(Call& call, World& world, const flinch_character_def* def,
 // `space_value` holds the enum argument's bits: a host may pass any integer, and copying an enum
 // argument that holds none of its enumerators is undefined behaviour in C++ (UBSan reports it).
 flinch_result get_pose(Call& call, World& world, const flinch_character& handle,
-                       uint32_t space_value, flinch_transform* out_joints,
-                       uint32_t joint_capacity, uint32_t* out_joint_count) {
+                       uint32_t space_value, flinch_transform* out_joints, uint32_t joint_capacity,
+                       uint32_t* out_joint_count) {
   CharacterEntry* c = find_character(call, world, handle);
   if (c == nullptr) return FLINCH_ERROR_INVALID_HANDLE;
   if (space_value != FLINCH_POSE_LOCAL && space_value != FLINCH_POSE_MODEL) {
@@ -219,8 +217,7 @@ flinch_result get_pose(Call& call, World& world, const flinch_character& handle,
 }
 
 flinch_result report_hit(Call& call, World& world, const flinch_character& handle,
-                         uint32_t host_joint_index, const float point[3],
-                         const float impulse[3]) {
+                         uint32_t host_joint_index, const float point[3], const float impulse[3]) {
   CharacterEntry* c = find_character(call, world, handle);
   if (c == nullptr) return FLINCH_ERROR_INVALID_HANDLE;
   if (point == nullptr) return call.fail(FLINCH_ERROR_NULL_POINTER, "point is NULL");
@@ -229,8 +226,8 @@ flinch_result report_hit(Call& call, World& world, const flinch_character& handl
   if (host_joint_index >= count) {
     return call.fail(FLINCH_ERROR_INVALID_ARGUMENT,
                      "host_joint_index " + std::to_string(host_joint_index) +
-                         " is out of range: the character's skeleton has " +
-                         std::to_string(count) + " joints");
+                         " is out of range: the character's skeleton has " + std::to_string(count) +
+                         " joints");
   }
   if (auto bad = first_non_finite(point, 3, "point")) {
     return call.fail(FLINCH_ERROR_INVALID_ARGUMENT, *bad);
@@ -242,7 +239,8 @@ flinch_result report_hit(Call& call, World& world, const flinch_character& handl
   if (role < 0) {
     return call.fail(FLINCH_ERROR_INVALID_ARGUMENT,
                      "host joint " + std::to_string(host_joint_index) + " '" +
-                         std::string(c->rig.names[host_joint_index]) + "' plays no role, and neither does any of its ancestors: it is not part "
+                         std::string(c->rig.names[host_joint_index]) +
+                         "' plays no role, and neither does any of its ancestors: it is not part "
                          "of the body Flinch simulates");
   }
   const Vec3 point_flinch = world.axes().to_flinch(point);
@@ -251,12 +249,12 @@ flinch_result report_hit(Call& call, World& world, const flinch_character& handl
     return call.fail(FLINCH_ERROR_INVALID_ARGUMENT, *bad + ": it overflows");
   }
   if (impulse_flinch.norm() > 1000.0f) {
-    return call.fail(FLINCH_ERROR_INVALID_ARGUMENT,
-                     "impulse has a magnitude of " + number_text(impulse_flinch.norm()) +
-                         " N s; it must be at most 1000 N s");
+    return call.fail(FLINCH_ERROR_INVALID_ARGUMENT, "impulse has a magnitude of " +
+                                                        number_text(impulse_flinch.norm()) +
+                                                        " N s; it must be at most 1000 N s");
   }
-  const Status s = world.scene().report_hit(c->scene_id, role_at(role), point_flinch,
-                                            impulse_flinch);
+  const Status s =
+      world.scene().report_hit(c->scene_id, role_at(role), point_flinch, impulse_flinch);
   if (!s.ok()) return call.fail(to_flinch_result(s.error().code), s.error().message);
   world.collect_events();
   return FLINCH_OK;
@@ -321,7 +319,8 @@ flinch_result flinch_character_destroy(flinch_world world, flinch_character char
     // Its events are converted while its handle is still known.
     w.collect_events();
     const flinch::Status s = w.scene().remove_character(c->scene_id);
-    if (!s.ok()) return call.fail(flinch::capi::to_flinch_result(s.error().code), s.error().message);
+    if (!s.ok())
+      return call.fail(flinch::capi::to_flinch_result(s.error().code), s.error().message);
     w.characters().erase(character);
     return FLINCH_OK;
   });
@@ -360,8 +359,7 @@ flinch_result flinch_character_get_placement(flinch_world world, flinch_characte
     if (out_placement == nullptr) {
       return call.fail(FLINCH_ERROR_NULL_POINTER, "out_placement is NULL");
     }
-    const flinch::Result<flinch::Transform> placement =
-        w.scene().character_placement(c->scene_id);
+    const flinch::Result<flinch::Transform> placement = w.scene().character_placement(c->scene_id);
     if (!placement.ok()) {
       return call.fail(flinch::capi::to_flinch_result(placement.error().code),
                        placement.error().message);

@@ -16,12 +16,13 @@ constexpr int32_t kThreatDefCookie = 0x464C5448;
 
 // The runtime's limits (ThreatDef::validate), checked here first so that the message speaks the
 // host's units.
-constexpr float kMinMass = 0.01f, kMaxMass = 20.0f;        // [kg]
-constexpr float kMinRadius = 0.01f, kMaxRadius = 0.5f;     // [m]
+constexpr float kMinMass = 0.01f, kMaxMass = 20.0f;     // [kg]
+constexpr float kMinRadius = 0.01f, kMaxRadius = 0.5f;  // [m]
 
 ThreatEntry* find_threat(Call& call, World& world, const flinch_threat& handle) {
   ThreatEntry* entry = world.threats().find(handle);
-  if (entry == nullptr) call.fail(FLINCH_ERROR_INVALID_HANDLE, world.threats().describe_invalid(handle));
+  if (entry == nullptr)
+    call.fail(FLINCH_ERROR_INVALID_HANDLE, world.threats().describe_invalid(handle));
   return entry;
 }
 
@@ -40,10 +41,10 @@ flinch_result spawn(Call& call, World& world, const flinch_threat_def* def, flin
     const char* name;
   };
   const Field fields[] = {{def->position, 3, "def->position"},
-                         {def->velocity, 3, "def->velocity"},
-                         {&def->mass, 1, "def->mass"},
-                         {&def->radius, 1, "def->radius"},
-                         {&def->restitution, 1, "def->restitution"}};
+                          {def->velocity, 3, "def->velocity"},
+                          {&def->mass, 1, "def->mass"},
+                          {&def->radius, 1, "def->radius"},
+                          {&def->restitution, 1, "def->restitution"}};
   for (const Field& f : fields) {
     if (auto bad = first_non_finite(f.values, f.count, f.name)) {
       return call.fail(FLINCH_ERROR_INVALID_ARGUMENT, *bad);
@@ -56,17 +57,16 @@ flinch_result spawn(Call& call, World& world, const flinch_threat_def* def, flin
   }
   const float radius = axes.length_to_flinch(def->radius);
   if (!(radius >= kMinRadius && radius <= kMaxRadius)) {
-    return call.fail(FLINCH_ERROR_INVALID_ARGUMENT,
-                     "def->radius is " + number_text(def->radius) + " host units (" +
-                         number_text(radius) + " m); it must be within [" +
-                         number_text(axes.length_to_host(kMinRadius)) + ", " +
-                         number_text(axes.length_to_host(kMaxRadius)) +
-                         "] host units (0.01 to 0.5 m)");
+    return call.fail(
+        FLINCH_ERROR_INVALID_ARGUMENT,
+        "def->radius is " + number_text(def->radius) + " host units (" + number_text(radius) +
+            " m); it must be within [" + number_text(axes.length_to_host(kMinRadius)) + ", " +
+            number_text(axes.length_to_host(kMaxRadius)) + "] host units (0.01 to 0.5 m)");
   }
   if (!(def->restitution >= 0.0f && def->restitution <= 1.0f)) {
-    return call.fail(FLINCH_ERROR_INVALID_ARGUMENT, "def->restitution is " +
-                                                        number_text(def->restitution) +
-                                                        "; it must be within [0, 1]");
+    return call.fail(
+        FLINCH_ERROR_INVALID_ARGUMENT,
+        "def->restitution is " + number_text(def->restitution) + "; it must be within [0, 1]");
   }
   ThreatDef ball;
   ball.mass = def->mass;
@@ -78,15 +78,19 @@ flinch_result spawn(Call& call, World& world, const flinch_threat_def* def, flin
     return call.fail(FLINCH_ERROR_INVALID_ARGUMENT,
                      "def->position or def->velocity overflows when converted to metres");
   }
-  const Result<uint32_t> id = world.scene().spawn_threat(ball);
+  const Result<SlotId> id = world.scene().spawn_threat(ball);
   if (!id.ok()) {
     return call.fail(to_flinch_result(id.error().code),
                      "cannot spawn the threat: " + id.error().message);
   }
+  // The handle is the scene id: held until the host destroys it, so that once the scene retires
+  // the ball its slot goes to no other ball while the host can still ask for this one.
+  (void)world.scene().hold_threat_id(*id);
   try {
-    *out = world.threats().emplace(ThreatEntry{*id, ball, true});
+    *out = world.threats().emplace(*id, ThreatEntry{*id, ball, true});
   } catch (...) {
     (void)world.scene().remove_threat(*id);
+    (void)world.scene().release_threat_id(*id);
     throw;
   }
   return FLINCH_OK;
@@ -128,6 +132,7 @@ flinch_result flinch_threat_destroy(flinch_world world, flinch_threat threat) {
     // A ball a character holds in its physics world leaves once it flies free; one the scene
     // already retired is simply forgotten.
     if (w.scene().has_threat(t->scene_id)) (void)w.scene().remove_threat_when_free(t->scene_id);
+    (void)w.scene().release_threat_id(t->scene_id);
     w.threats().erase(threat);
     return FLINCH_OK;
   });

@@ -27,8 +27,8 @@ flinch_event_type event_type(SceneEvent::Type type) {
 
 }  // namespace
 
-CharacterEntry::CharacterEntry(std::pmr::memory_resource* memory, uint32_t id,
-                               CharacterRig&& built, LibraryEntry& lib, ClassifierEntry& cls)
+CharacterEntry::CharacterEntry(std::pmr::memory_resource* memory, SlotId id, CharacterRig&& built,
+                               LibraryEntry& lib, ClassifierEntry& cls)
     : scene_id(id),
       rig(std::move(built)),
       library(&lib),
@@ -68,41 +68,23 @@ World::World(std::pmr::memory_resource* memory, const SceneDef& def, const AxesC
 
 void World::bind_handle(const flinch_world& handle) {
   const uint32_t slot = handle.index & WorldTable::kSlotMask;
-  characters_.bind_owner(slot);
-  threats_.bind_owner(slot);
+  characters_.bind_world(slot, handle.generation);
+  threats_.bind_world(slot, handle.generation);
 }
 
 void World::after_step() {
-  threats_.for_each([this](const flinch_threat&, ThreatEntry& threat) {
+  threats_.for_each([this](SlotId id, ThreatEntry& threat) {
     if (!threat.in_flight) return;
-    Result<ThreatDef> state = scene_.threat_state(threat.scene_id);
+    Result<ThreatDef> state = scene_.threat_state(id);
     if (state.ok()) {
       threat.last = *state;
     } else {
-      // Retired by the scene (at rest on the floor, or too old). Its scene id is forgotten: the
-      // id's 16-bit generation comes round again, and a later ball must not be taken for it.
+      // Retired by the scene (at rest on the floor, or too old). The scene keeps the id held
+      // until the host destroys the handle, so no later ball can be taken for this one.
       threat.in_flight = false;
-      threat.scene_id = 0;
     }
   });
   collect_events();
-}
-
-flinch_character World::character_handle(uint32_t scene_id) const {
-  flinch_character found{};
-  characters_.for_each([&](const flinch_character& handle, const CharacterEntry& c) {
-    if (c.scene_id == scene_id) found = handle;
-  });
-  return found;
-}
-
-flinch_threat World::threat_handle(uint32_t scene_id) const {
-  flinch_threat found{};
-  if (scene_id == 0) return found;
-  threats_.for_each([&](const flinch_threat& handle, const ThreatEntry& t) {
-    if (t.scene_id == scene_id) found = handle;
-  });
-  return found;
 }
 
 void World::collect_events() {
@@ -111,8 +93,13 @@ void World::collect_events() {
     QueuedEvent q{flinch_event{}, String(memory_), e.segment};
     flinch_event& out = q.event;
     out.type = event_type(e.type);
-    out.character = character_handle(e.character);
-    out.threat = e.type == SceneEvent::Type::kHostHit ? flinch_threat{} : threat_handle(e.threat);
+    // A handle is the id with the world's bits; an object the host already destroyed (a ball
+    // still leaving the scene) has none, and its event carries the null handle.
+    const CharacterEntry* character = characters_.find_id(e.character);
+    if (character != nullptr) out.character = characters_.handle_of(e.character);
+    if (e.type != SceneEvent::Type::kHostHit && threats_.find_id(e.threat) != nullptr) {
+      out.threat = threats_.handle_of(e.threat);
+    }
     out.time = e.time;
     out.clip_index = e.clip;
     out.segment_index = e.segment;
@@ -121,11 +108,9 @@ void World::collect_events() {
     out.damage = e.damage;
     // The name is copied now: by the time the host polls, the character (and with it the
     // library's last user) may be gone.
-    characters_.for_each([&](const flinch_character&, const CharacterEntry& c) {
-      if (c.scene_id == e.character && e.clip >= 0 && e.clip < c.library->library.clip_count()) {
-        q.clip_name.assign(c.library->library.clip(e.clip).name());
-      }
-    });
+    if (character != nullptr && e.clip >= 0 && e.clip < character->library->library.clip_count()) {
+      q.clip_name.assign(character->library->library.clip(e.clip).name());
+    }
     events_.push_back(std::move(q));
   }
   scene_.clear_events();

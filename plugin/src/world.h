@@ -1,7 +1,7 @@
 // SPDX-License-Identifier: MIT
 // A world of the C ABI: one flinch::Scene, the host's axes and units, the characters and threats
-// in it (each a generation-checked handle over a scene id), and the queue of events converted to
-// the host's terms, waiting to be polled.
+// in it (each handle built from its scene id, see scene_handle_table.h), and the queue of events
+// converted to the host's terms, waiting to be polled.
 #pragma once
 
 #include <cstdint>
@@ -16,6 +16,7 @@
 #include "runtime/anim/pose.h"
 #include "runtime/anim/retarget.h"
 #include "runtime/control/scene.h"
+#include "scene_handle_table.h"
 
 namespace flinch::capi {
 
@@ -31,8 +32,9 @@ struct CharacterRig {
   float root_scale = 1.0f;
 };
 
+/// What the plugin keeps about a character beside the scene's controller, at its scene slot.
 struct CharacterEntry {
-  CharacterEntry(std::pmr::memory_resource* memory, uint32_t id, CharacterRig&& built,
+  CharacterEntry(std::pmr::memory_resource* memory, SlotId id, CharacterRig&& built,
                  LibraryEntry& lib, ClassifierEntry& cls);
   ~CharacterEntry();
   CharacterEntry(const CharacterEntry&) = delete;
@@ -43,25 +45,28 @@ struct CharacterEntry {
   /// are sized to the host's joint count. Allocates nothing.
   void host_pose(const Pose& canonical, bool model_space);
 
-  uint32_t scene_id;
+  SlotId scene_id;
   CharacterRig rig;
   LibraryEntry* library;  ///< Its users count holds it alive (see LibraryEntry::users).
   ClassifierEntry* classifier;
-  Pose scaled;             ///< Scratch: the canonical pose with its root translation scaled.
+  Pose scaled;              ///< Scratch: the canonical pose with its root translation scaled.
   Vector<Transform> local;  ///< Scratch: host local transforms.
   Vector<Transform> model;  ///< Scratch: host model transforms.
 };
 
+/// What the plugin keeps about a threat, at its scene slot, from spawn until the host destroys
+/// it. The scene holds the id (Scene::hold_threat_id) as long, so a retired ball's slot is not
+/// given to another while the host can still ask for this one's last state.
 struct ThreatEntry {
-  uint32_t scene_id = 0;
+  SlotId scene_id = 0;
   ThreatDef last;         ///< The ball's state after the latest step (scene frame).
   bool in_flight = true;  ///< False once the scene has retired the ball.
 };
 
-using CharacterTable = HandleTable<CharacterEntry, flinch_character>;
-using ThreatTable = HandleTable<ThreatEntry, flinch_threat>;
-inline constexpr CharacterTable::Names kCharacterNames{"character", "world", "created"};
-inline constexpr ThreatTable::Names kThreatNames{"threat", "world", "spawned"};
+using CharacterTable = SceneHandleTable<CharacterEntry, flinch_character>;
+using ThreatTable = SceneHandleTable<ThreatEntry, flinch_threat>;
+inline constexpr CharacterTable::Names kCharacterNames{"character", "created"};
+inline constexpr ThreatTable::Names kThreatNames{"threat", "spawned"};
 
 class World {
  public:
@@ -95,9 +100,6 @@ class World {
     String clip_name;
     int segment = -1;
   };
-
-  flinch_character character_handle(uint32_t scene_id) const;
-  flinch_threat threat_handle(uint32_t scene_id) const;
 
   std::pmr::memory_resource* memory_;
   Scene scene_;

@@ -193,8 +193,10 @@ typedef struct flinch_character {
 
 /**
  * A threat (a ball) that Flinch flies in a world. Pass it with its world. A destroyed threat's
- * handle is refused (FLINCH_ERROR_INVALID_HANDLE), never reaches another ball. A zero-initialised
- * value is the null handle.
+ * handle is refused (FLINCH_ERROR_INVALID_HANDLE), never reaches another ball (until the same
+ * slot of the world has held 65,535 more). Until the host destroys it, a handle stays valid and
+ * its slot taken, also once the ball has come to rest (flinch_threat_state.in_flight is 0), so
+ * destroy the threats you are done with. A zero-initialised value is the null handle.
  */
 typedef struct flinch_threat {
   uint32_t index;      /**< Internal. Do not interpret. */
@@ -857,11 +859,9 @@ FLINCH_API flinch_result flinch_character_get_placement(flinch_world world,
  *         nor any ancestor plays a role (the joint is named), or a value is NaN, infinite or too
  *         large (named).
  */
-FLINCH_API flinch_result flinch_character_report_hit(flinch_world world,
-                                                     flinch_character character,
+FLINCH_API flinch_result flinch_character_report_hit(flinch_world world, flinch_character character,
                                                      uint32_t host_joint_index,
-                                                     const float point[3],
-                                                     const float impulse[3]);
+                                                     const float point[3], const float impulse[3]);
 
 /* ---------------------------------------------------------------------------------------------
  * Threats
@@ -932,7 +932,6 @@ typedef struct flinch_threat_state {
  */
 FLINCH_API flinch_result flinch_threat_get_state(flinch_world world, flinch_threat threat,
                                                  flinch_threat_state* out_state);
-
 
 #ifdef __cplusplus
 } /* extern "C" */
