@@ -56,4 +56,16 @@ std::string number_text(double value) {
   return text;
 }
 
+std::optional<std::string> outside_limit(float value, const FieldLimit& limit,
+                                         std::string_view argument) {
+  std::string message(argument);
+  if (const char* name = non_finite_name(value); name != nullptr) {
+    return message.append(" is ").append(name);
+  }
+  if (limit.admits(value)) return std::nullopt;
+  message.append(" is ").append(number_text(value));
+  if (!limit.unit.empty()) message.append(" ").append(limit.unit);
+  return message.append("; it must be within ").append(limit.range_text());
+}
+
 }  // namespace flinch::capi

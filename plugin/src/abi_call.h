@@ -15,6 +15,7 @@
 #include "context.h"
 #include "context_table.h"
 #include "flinch/flinch.h"
+#include "runtime/core/limits.h"
 #include "runtime/core/result.h"
 
 namespace flinch::capi {
@@ -99,5 +100,11 @@ std::optional<std::string> first_non_finite(const float* values, size_t count,
 
 /// A float for a message: "%g".
 std::string number_text(double value);
+
+/// Nothing when `value` is within the runtime's `limit`; else "<argument> is NaN", or
+/// "<argument> is 9 s; it must be within [0.05, 5] s". For a value the host passes in the
+/// runtime's own unit (seconds, kilograms, a plain number); one in host lengths says both.
+std::optional<std::string> outside_limit(float value, const FieldLimit& limit,
+                                         std::string_view argument);
 
 }  // namespace flinch::capi

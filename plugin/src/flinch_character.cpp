@@ -38,32 +38,21 @@ CharacterEntry* find_character(Call& call, World& world, const flinch_character&
   return entry;
 }
 
-// A field within [lo, hi] (finite), or the message that says it is not.
-std::optional<std::string> out_of_range(float value, float lo, float hi, const char* field,
-                                        const char* unit) {
-  if (const char* bad = non_finite_name(value); bad != nullptr) {
-    return std::string(field) + " is " + bad;
-  }
-  if (value >= lo && value <= hi) return std::nullopt;
-  return std::string(field) + " is " + number_text(value) + unit + "; it must be within [" +
-         number_text(lo) + ", " + number_text(hi) + "]" + unit;
-}
-
 flinch_result read_controller(Call& call, const flinch_character_def& def, ControllerDef& out) {
   struct Field {
     float value;
-    float lo, hi;
+    const FieldLimit& limit;  // The runtime's (ControllerDef), in the same units as the ABI's.
     const char* name;
-    const char* unit;
   };
   const Field fields[] = {
-      {def.recognition_horizon, 0.05f, 5.0f, "def->recognition_horizon", " s"},
-      {def.reaction_delay, 0.0f, 1.0f, "def->reaction_delay", " s"},
-      {def.selection_noise, 0.0f, 1.0f, "def->selection_noise", ""},
-      {def.failure_rate, 0.0f, 1.0f, "def->failure_rate", ""},
+      {def.recognition_horizon, ControllerDef::kRecognitionHorizonLimit,
+       "def->recognition_horizon"},
+      {def.reaction_delay, ControllerDef::kReactionDelayLimit, "def->reaction_delay"},
+      {def.selection_noise, ControllerDef::kSelectionNoiseLimit, "def->selection_noise"},
+      {def.failure_rate, ControllerDef::kFailureRateLimit, "def->failure_rate"},
   };
   for (const Field& f : fields) {
-    if (auto bad = out_of_range(f.value, f.lo, f.hi, f.name, f.unit)) {
+    if (auto bad = outside_limit(f.value, f.limit, f.name)) {
       return call.fail(FLINCH_ERROR_INVALID_ARGUMENT, *bad);
     }
   }
@@ -248,10 +237,11 @@ flinch_result report_hit(Call& call, World& world, const flinch_character& handl
   if (auto bad = first_non_finite(impulse_flinch.data(), 3, "impulse (in N s)")) {
     return call.fail(FLINCH_ERROR_INVALID_ARGUMENT, *bad + ": it overflows");
   }
-  if (impulse_flinch.norm() > 1000.0f) {
-    return call.fail(FLINCH_ERROR_INVALID_ARGUMENT, "impulse has a magnitude of " +
-                                                        number_text(impulse_flinch.norm()) +
-                                                        " N s; it must be at most 1000 N s");
+  if (!Scene::kReportedImpulseLimit.admits(impulse_flinch.norm())) {
+    return call.fail(FLINCH_ERROR_INVALID_ARGUMENT,
+                     "impulse has a magnitude of " + number_text(impulse_flinch.norm()) +
+                         " N s; it must be at most " + Scene::kReportedImpulseLimit.highest.text() +
+                         " N s");
   }
   const Status s =
       world.scene().report_hit(c->scene_id, role_at(role), point_flinch, impulse_flinch);

@@ -14,11 +14,6 @@ namespace {
 // Set by flinch_default_threat_def and checked on spawn. 'FLTH' in ASCII.
 constexpr int32_t kThreatDefCookie = 0x464C5448;
 
-// The runtime's limits (ThreatDef::validate), checked here first so that the message speaks the
-// host's units.
-constexpr float kMinMass = 0.01f, kMaxMass = 20.0f;     // [kg]
-constexpr float kMinRadius = 0.01f, kMaxRadius = 0.5f;  // [m]
-
 ThreatEntry* find_threat(Call& call, World& world, const flinch_threat& handle) {
   ThreatEntry* entry = world.threats().find(handle);
   if (entry == nullptr)
@@ -50,23 +45,24 @@ flinch_result spawn(Call& call, World& world, const flinch_threat_def* def, flin
       return call.fail(FLINCH_ERROR_INVALID_ARGUMENT, *bad);
     }
   }
+  // The runtime's limits (ThreatDef), checked here first so that the message speaks the host's
+  // units.
   const AxesConversion& axes = world.axes();
-  if (!(def->mass >= kMinMass && def->mass <= kMaxMass)) {
-    return call.fail(FLINCH_ERROR_INVALID_ARGUMENT, "def->mass is " + number_text(def->mass) +
-                                                        " kg; it must be within [0.01, 20] kg");
+  if (auto bad = outside_limit(def->mass, ThreatDef::kMassLimit, "def->mass")) {
+    return call.fail(FLINCH_ERROR_INVALID_ARGUMENT, *bad);
   }
   const float radius = axes.length_to_flinch(def->radius);
-  if (!(radius >= kMinRadius && radius <= kMaxRadius)) {
+  if (const FieldLimit& limit = ThreatDef::kRadiusLimit; !limit.admits(radius)) {
     return call.fail(
         FLINCH_ERROR_INVALID_ARGUMENT,
         "def->radius is " + number_text(def->radius) + " host units (" + number_text(radius) +
-            " m); it must be within [" + number_text(axes.length_to_host(kMinRadius)) + ", " +
-            number_text(axes.length_to_host(kMaxRadius)) + "] host units (0.01 to 0.5 m)");
+            " m); it must be within [" + number_text(axes.length_to_host(limit.lowest.value())) +
+            ", " + number_text(axes.length_to_host(limit.highest.value())) + "] host units (" +
+            limit.lowest.text() + " to " + limit.highest.text() + " m)");
   }
-  if (!(def->restitution >= 0.0f && def->restitution <= 1.0f)) {
-    return call.fail(
-        FLINCH_ERROR_INVALID_ARGUMENT,
-        "def->restitution is " + number_text(def->restitution) + "; it must be within [0, 1]");
+  if (auto bad =
+          outside_limit(def->restitution, ThreatDef::kRestitutionLimit, "def->restitution")) {
+    return call.fail(FLINCH_ERROR_INVALID_ARGUMENT, *bad);
   }
   ThreatDef ball;
   ball.mass = def->mass;

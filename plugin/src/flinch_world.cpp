@@ -37,19 +37,18 @@ flinch_result create(Call& call, const flinch_world_def* def, flinch_world* out)
   }
   SceneDef scene_def;
   scene_def.physics_step = def->physics_step;
-  if (!(def->physics_step >= 1.0f / 1000.0f && def->physics_step <= 1.0f / 30.0f)) {
-    return call.fail(FLINCH_ERROR_INVALID_ARGUMENT,
-                     "def->physics_step is " + number_text(def->physics_step) +
-                         " s; it must be within [1/1000, 1/30] s");
+  if (auto bad =
+          outside_limit(def->physics_step, SceneDef::kPhysicsStepLimit, "def->physics_step")) {
+    return call.fail(FLINCH_ERROR_INVALID_ARGUMENT, *bad);
   }
   if (const Status s = scene_def.validate(); !s.ok()) {
     return call.fail(FLINCH_ERROR_INVALID_ARGUMENT, s.error().message);
   }
   WorldTable& worlds = call.context().worlds();
   if (worlds.full()) {
-    return call.fail(FLINCH_ERROR_OUT_OF_MEMORY,
-                     "the context already has " + std::to_string(worlds.max_slots()) +
-                         " worlds; destroy one first");
+    return call.fail(FLINCH_ERROR_OUT_OF_MEMORY, "the context already has " +
+                                                     std::to_string(worlds.max_slots()) +
+                                                     " worlds; destroy one first");
   }
   flinch_world handle = worlds.emplace(call.context().memory(), scene_def, *axes);
   handle.context_generation = call.context().handle().generation;
@@ -59,12 +58,8 @@ flinch_result create(Call& call, const flinch_world_def* def, flinch_world* out)
 }
 
 flinch_result step(Call& call, World& world, float dt) {
-  if (const char* bad = non_finite_name(dt); bad != nullptr) {
-    return call.fail(FLINCH_ERROR_INVALID_ARGUMENT, std::string("dt is ") + bad);
-  }
-  if (!(dt > 0.0f && dt <= 0.25f)) {
-    return call.fail(FLINCH_ERROR_INVALID_ARGUMENT,
-                     "dt is " + number_text(dt) + " s; it must be within (0, 0.25] s");
+  if (auto bad = outside_limit(dt, Scene::kStepDtLimit, "dt")) {
+    return call.fail(FLINCH_ERROR_INVALID_ARGUMENT, *bad);
   }
   const Status s = world.scene().step(dt);
   if (!s.ok()) return call.fail(to_flinch_result(s.error().code), s.error().message);
@@ -90,9 +85,8 @@ flinch_world_def flinch_default_world_def(void) {
 
 flinch_result flinch_world_create(flinch_context ctx, const flinch_world_def* def,
                                   flinch_world* out_world) {
-  return with_context(ctx, "flinch_world_create", [&](Call& call) {
-    return flinch::capi::create(call, def, out_world);
-  });
+  return with_context(ctx, "flinch_world_create",
+                      [&](Call& call) { return flinch::capi::create(call, def, out_world); });
 }
 
 flinch_result flinch_world_destroy(flinch_world world) {
@@ -103,9 +97,8 @@ flinch_result flinch_world_destroy(flinch_world world) {
 }
 
 flinch_result flinch_world_step(flinch_world world, float dt) {
-  return with_world(world, "flinch_world_step", [&](Call& call, World& w) {
-    return flinch::capi::step(call, w, dt);
-  });
+  return with_world(world, "flinch_world_step",
+                    [&](Call& call, World& w) { return flinch::capi::step(call, w, dt); });
 }
 
 flinch_result flinch_world_get_time(flinch_world world, float* out_seconds) {

@@ -33,29 +33,25 @@ const float kDecisionDuration = Scenario{}.duration;
 }  // namespace
 
 Status ControllerDef::validate() const {
-  auto within = [](float v, float lo, float hi) { return std::isfinite(v) && v >= lo && v <= hi; };
-  auto fail = [](const std::string& what) {
-    return Status(Error{ErrorCode::kInvalidArgument, "controller def: " + what});
+  const std::pair<float, const FieldLimit&> fields[] = {
+      {recognition_horizon_s, kRecognitionHorizonLimit},
+      {miss_tolerance_m, kMissToleranceLimit},
+      {reaction_delay_s, kReactionDelayLimit},
+      {selection_noise, kSelectionNoiseLimit},
+      {failure_rate, kFailureRateLimit},
+      {response_hold_s, kResponseHoldLimit},
+      {return_blend_s, kReturnBlendLimit},
+      {replan_blend_s, kReplanBlendLimit},
+      {apex_hold_s, kApexHoldLimit},
+      // Exact in float: iteration counts are small integers.
+      {static_cast<float>(settle_solver_iterations), kSettleSolverIterationsLimit},
+      {settle_after_s, kSettleAfterLimit},
   };
-  if (!within(recognition_horizon_s, 0.05f, 5.0f))
-    return fail("recognition_horizon_s must be within [0.05, 5] s");
-  if (!within(miss_tolerance_m, 0.0f, 2.0f))
-    return fail("miss_tolerance_m must be within [0, 2] m");
-  if (!within(reaction_delay_s, 0.0f, 1.0f))
-    return fail("reaction_delay_s must be within [0, 1] s");
-  if (!within(selection_noise, 0.0f, 1.0f)) return fail("selection_noise must be within [0, 1]");
-  if (!within(failure_rate, 0.0f, 1.0f)) return fail("failure_rate must be within [0, 1]");
-  if (!within(response_hold_s, 0.0f, 3.0f)) return fail("response_hold_s must be within [0, 3] s");
-  if (!within(return_blend_s, 0.02f, 2.0f))
-    return fail("return_blend_s must be within [0.02, 2] s");
-  if (!within(replan_blend_s, 0.02f, 1.0f))
-    return fail("replan_blend_s must be within [0.02, 1] s");
-  if (!within(apex_hold_s, 0.0f, 3.0f)) return fail("apex_hold_s must be within [0, 3] s");
-  if (settle_solver_iterations < 1 || settle_solver_iterations > kSolverIterations) {
-    return fail("settle_solver_iterations must be within [1, kSolverIterations = " +
-                std::to_string(kSolverIterations) + "]");
+  for (const auto& [value, limit] : fields) {
+    if (auto bad = check(value, limit)) {
+      return Error{ErrorCode::kInvalidArgument, "controller def: " + *bad};
+    }
   }
-  if (!within(settle_after_s, 0.0f, 1.0f)) return fail("settle_after_s must be within [0, 1] s");
   return {};
 }
 

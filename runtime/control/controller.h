@@ -31,6 +31,7 @@
 #include "runtime/body/body_model.h"
 #include "runtime/body/capsule_distance.h"
 #include "runtime/control/scene_records.h"
+#include "runtime/core/limits.h"
 #include "runtime/core/random.h"
 #include "runtime/response/physical_response.h"
 #include "runtime/response/what_if.h"
@@ -41,41 +42,53 @@
 namespace flinch {
 
 /// How a character anticipates. The last four fields are the paper's remedies for characters that
-/// react "super-humanly": all seeded, so a run is deterministic.
+/// react "super-humanly": all seeded, so a run is deterministic. Each limit is the constant above
+/// its field.
 struct ControllerDef {
-  /// A threat is recognised once its predicted time to impact is below this. [Units: s]
-  /// [Limit: 0.05..5]
+  /// A threat is recognised once its predicted time to impact is below this.
+  static constexpr FieldLimit kRecognitionHorizonLimit{
+      "recognition_horizon_s", {0.05f}, {5.0f}, "s"};
   float recognition_horizon_s = 1.6f;
-  /// Threats that pass farther than this from the body are not acted on. [Units: m] [Limit: 0..2]
+  /// Threats that pass farther than this from the body are not acted on.
+  static constexpr FieldLimit kMissToleranceLimit{"miss_tolerance_m", {0.0f}, {2.0f}, "m"};
   float miss_tolerance_m = 0.25f;
-  /// From recognition to the choice and the start of the anticipation. [Units: s] [Limit: 0..1]
+  /// From recognition to the choice and the start of the anticipation.
+  static constexpr FieldLimit kReactionDelayLimit{"reaction_delay_s", {0.0f}, {1.0f}, "s"};
   float reaction_delay_s = 0.08f;
   /// Probability that the choice is a random clip of the target region instead of the
-  /// classifier's. [Limit: 0..1]
+  /// classifier's.
+  static constexpr FieldLimit kSelectionNoiseLimit{"selection_noise", {0.0f}, {1.0f}, ""};
   float selection_noise = 0.0f;
   /// Probability of not anticipating a threat at all (the character still responds to the hit).
-  /// [Limit: 0..1]
+  static constexpr FieldLimit kFailureRateLimit{"failure_rate", {0.0f}, {1.0f}, ""};
   float failure_rate = 0.0f;
   uint64_t seed = 1;
   /// False: the character never anticipates, and only responds physically (a baseline).
   bool anticipate = true;
-  /// The ragdoll keeps the body this long after the last threat contact. [Units: s] [Limit: 0..3]
+  /// The ragdoll keeps the body this long after the last threat contact.
+  static constexpr FieldLimit kResponseHoldLimit{"response_hold_s", {0.0f}, {3.0f}, "s"};
   float response_hold_s = 0.35f;
-  /// Crossfade from the ragdoll's pose back to the animation. [Units: s] [Limit: 0.02..2]
+  /// Crossfade from the ragdoll's pose back to the animation.
+  static constexpr FieldLimit kReturnBlendLimit{"return_blend_s", {0.02f}, {2.0f}, "s"};
   float return_blend_s = 0.25f;
-  /// Crossfade when a more urgent threat re-plans an anticipation. [Units: s] [Limit: 0.02..1]
+  /// Crossfade when a more urgent threat re-plans an anticipation.
+  static constexpr FieldLimit kReplanBlendLimit{"replan_blend_s", {0.02f}, {1.0f}, "s"};
   float replan_blend_s = 0.15f;
   /// Once the threat is over, the anticipation holds this long past its apex before the
-  /// character transitions back to the idle. [Units: s] [Limit: 0..3]
+  /// character transitions back to the idle.
+  static constexpr FieldLimit kApexHoldLimit{"apex_hold_s", {0.0f}, {3.0f}, "s"};
   float apex_hold_s = 0.15f;
   /// Solver iterations while a response settles: no held ball can touch the body any more and
   /// settle_after_s passed since the last contact. The bake never simulates this phase (a what-if
   /// stops once no contact is possible), so it can be cheaper than the impact, which always runs
-  /// the bake's kSolverIterations. [Limit: 1..kSolverIterations]
+  /// the bake's kSolverIterations.
+  static constexpr FieldLimit kSettleSolverIterationsLimit{
+      "settle_solver_iterations", {1.0f}, {static_cast<float>(kSolverIterations)}, ""};
   int settle_solver_iterations = 6;
-  /// [Units: s] [Limit: 0..1]
+  static constexpr FieldLimit kSettleAfterLimit{"settle_after_s", {0.0f}, {1.0f}, "s"};
   float settle_after_s = 0.05f;
 
+  /// Rules: the limits above.
   Status validate() const;
 };
 

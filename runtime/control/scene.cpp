@@ -25,10 +25,8 @@ Error no_such(const char* what, SlotId id) {
 }  // namespace
 
 Status SceneDef::validate() const {
-  if (!std::isfinite(physics_step) || physics_step < 1.0f / 1000.0f ||
-      physics_step > 1.0f / 30.0f) {
-    return Error{ErrorCode::kInvalidArgument,
-                 "scene def: physics_step must be within [1/1000, 1/30] s"};
+  if (auto bad = check(physics_step, kPhysicsStepLimit)) {
+    return Error{ErrorCode::kInvalidArgument, "scene def: " + *bad};
   }
   return {};
 }
@@ -127,9 +125,8 @@ Status Scene::report_hit(SlotId character, Role joint, const Vec3& point, const 
                  "scene: a reported hit's point and impulse must be "
                  "finite"};
   }
-  if (impulse.norm() > 1000.0f) {
-    return Error{ErrorCode::kInvalidArgument,
-                 "scene: a reported hit's impulse must be at most 1000 N·s"};
+  if (auto bad = check(impulse.norm(), kReportedImpulseLimit)) {
+    return Error{ErrorCode::kInvalidArgument, "scene: a reported hit's " + *bad};
   }
   // The body segment that carries the joint, or its nearest carried ancestor.
   const BodyModel* body = c->body();
@@ -192,8 +189,8 @@ void Scene::expire_threats() {
 }
 
 Status Scene::step(float dt) {
-  if (!std::isfinite(dt) || dt <= 0.0f || dt > 0.25f) {
-    return Error{ErrorCode::kInvalidArgument, "scene: step dt must be within (0, 0.25] s"};
+  if (auto bad = check(dt, kStepDtLimit)) {
+    return Error{ErrorCode::kInvalidArgument, "scene: step " + *bad};
   }
   carry_ += dt;
   // The tolerance keeps a host's 1/60 s (not exact in float) from losing a physics step.

@@ -31,7 +31,11 @@
 namespace flinch {
 
 struct SceneDef {
-  float physics_step = 1.0f / 240.0f;  ///< [Units: s] [Limit: 1/1000..1/30]
+  /// The response model's step limit: a character's response runs at the scene's step.
+  static constexpr FieldLimit kPhysicsStepLimit{"physics_step", ResponseModel::kStepLimit.lowest,
+                                                ResponseModel::kStepLimit.highest, "s"};
+  float physics_step = 1.0f / 240.0f;
+  /// Rules: the limit above.
   Status validate() const;
 };
 
@@ -68,12 +72,17 @@ class Scene {
   /// Ends hold_threat_id; the slot may be reused once the ball is gone. Does not remove the ball.
   Status release_threat_id(SlotId id);
 
+  /// A reported hit's impulse magnitude: more than any thrown ball gives, so a host that passes a
+  /// momentum or a force by mistake is told.
+  static constexpr FieldLimit kReportedImpulseLimit{"impulse", {0.0f}, {1000.0f}, "N·s"};
   /// The host's own physics hit the character: `impulse` at `point` (scene frame) on the body
-  /// segment of canonical joint `joint`. The character responds physically.
+  /// segment of canonical joint `joint`. The character responds physically. [Limit: finite; the
+  /// impulse's magnitude kReportedImpulseLimit]
   Status report_hit(SlotId character, Role joint, const Vec3& point, const Vec3& impulse);
 
+  static constexpr FieldLimit kStepDtLimit{"dt", {0.0f}, {0.25f}, "s", true};
   /// Advances the scene by `dt` (any positive value; the physics runs at the fixed step and
-  /// carries the remainder to the next call). [Units: s] [Limit: 0 < dt <= 0.25]
+  /// carries the remainder to the next call). [Limit: kStepDtLimit]
   Status step(float dt);
   float time() const { return time_; }
   /// Physics steps taken since the scene was made.

@@ -2,18 +2,16 @@
 #include "runtime/physics/ball.h"
 
 #include <cmath>
+#include <utility>
 
 namespace flinch {
 
 Status ThreatDef::validate() const {
-  if (!std::isfinite(mass) || mass < 0.01f || mass > 20.0f) {
-    return Error{ErrorCode::kInvalidArgument, "threat: mass must be within [0.01, 20] kg"};
-  }
-  if (!std::isfinite(radius) || radius < 0.01f || radius > 0.5f) {
-    return Error{ErrorCode::kInvalidArgument, "threat: radius must be within [0.01, 0.5] m"};
-  }
-  if (!std::isfinite(restitution) || restitution < 0.0f || restitution > 1.0f) {
-    return Error{ErrorCode::kInvalidArgument, "threat: restitution must be within [0, 1]"};
+  const std::pair<float, const FieldLimit&> fields[] = {
+      {mass, kMassLimit}, {radius, kRadiusLimit}, {restitution, kRestitutionLimit}};
+  for (const auto& [value, limit] : fields) {
+    if (auto bad = check(value, limit))
+      return Error{ErrorCode::kInvalidArgument, "threat: " + *bad};
   }
   if (!is_finite(position) || !is_finite(velocity)) {
     return Error{ErrorCode::kInvalidArgument, "threat: position and velocity must be finite"};

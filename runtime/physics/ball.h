@@ -8,18 +8,23 @@
 #pragma once
 
 #include "runtime/anim/math.h"
+#include "runtime/core/limits.h"
 #include "runtime/core/result.h"
 
 namespace flinch {
 
-/// A thrown ball. [Units: kg, m, m/s]
+/// A thrown ball. [Units: kg, m, m/s] Each limit is the constant above its field.
 struct ThreatDef {
-  float mass = 0.45f;        ///< [Limit: 0.01..20]
-  float radius = 0.11f;      ///< [Limit: 0.01..0.5]
-  float restitution = 0.6f;  ///< [Limit: 0..1]
-  Vec3 position = Vec3::Zero();
-  Vec3 velocity = Vec3::Zero();
+  static constexpr FieldLimit kMassLimit{"mass", {0.01f}, {20.0f}, "kg"};
+  float mass = 0.45f;
+  static constexpr FieldLimit kRadiusLimit{"radius", {0.01f}, {0.5f}, "m"};
+  float radius = 0.11f;
+  static constexpr FieldLimit kRestitutionLimit{"restitution", {0.0f}, {1.0f}, ""};
+  float restitution = 0.6f;
+  Vec3 position = Vec3::Zero();  ///< [Limit: finite]
+  Vec3 velocity = Vec3::Zero();  ///< [Limit: finite]
 
+  /// Rules: the limits above.
   Status validate() const;
 };
 

@@ -6,6 +6,7 @@
 #pragma once
 
 #include "runtime/body/damage.h"
+#include "runtime/core/limits.h"
 #include "runtime/core/result.h"
 #include "runtime/physics/ragdoll.h"
 #include "runtime/synthesis/transition.h"
@@ -15,15 +16,19 @@ namespace flinch {
 struct ResponseModel {
   RagdollDef ragdoll;  ///< The ragdoll and how it tracks the motion.
   VulnerabilityTable vulnerability = VulnerabilityTable::default_ball();
-  DamageSettings damage;       ///< Brawn and the effort's reference speed.
-  TransitionTiming timing;     ///< How the anticipation blends in (apex_at is set per threat).
-  float step = 1.0f / 240.0f;  ///< Physics step. [Units: s] [Limit: 1/1000..1/30]
+  DamageSettings damage;    ///< Brawn and the effort's reference speed.
+  TransitionTiming timing;  ///< How the anticipation blends in (apex_at is set per threat).
+  /// Physics step; a scene's (SceneDef::physics_step) has the same limit.
+  static constexpr FieldLimit kStepLimit{"step", {1.0f, 1000.0f}, {1.0f, 30.0f}, "s"};
+  float step = 1.0f / 240.0f;
   /// Added to capsule radii in the contact sweep. The ragdoll folds the clavicles and the neck
   /// into fixed pivots on the chest, so its shoulders and head can sit several centimetres from
   /// where the animation has them during a shrug or a nod; 12 cm covers that and the tracking lag.
-  float sweep_margin = 0.12f;  ///< [Units: m] [Limit: 0..0.5]
+  static constexpr FieldLimit kSweepMarginLimit{"sweep_margin", {0.0f}, {0.5f}, "m"};
+  float sweep_margin = 0.12f;
   /// The physics starts this long before the earliest possible contact, so that the ragdoll has
-  /// settled onto the animation when the ball arrives. [Units: s] [Limit: 0..0.5]
+  /// settled onto the animation when the ball arrives.
+  static constexpr FieldLimit kLeadTimeLimit{"lead_time", {0.0f}, {0.5f}, "s"};
   float lead_time = 0.04f;
 
   /// lead_time in whole physics steps.
