@@ -5,7 +5,7 @@
 //               [--threads N] [--shard i/n | --mpi] [--progress]
 //   mpirun -np N flinch-bake --mpi --config ... (rank r bakes shard r/N; rank 0 writes the merge)
 //   flinch-bake merge -o all.fobs shard0.fobs shard1.fobs ...
-//   flinch-bake train --library lib.flib --observations all.fobs -o out.fcls
+//   flinch-bake train --config bake.json --library lib.flib --observations all.fobs -o out.fcls
 //
 // A bake writes obs.fobs.journal as it goes; killed and restarted with the same arguments it
 // continues from there, and its result is byte-identical to an uninterrupted bake.
@@ -34,14 +34,13 @@ int fail(const std::string& message) {
 }
 
 int usage() {
-  std::fprintf(
-      stderr,
-      "usage: flinch-bake --config <bake.json> --library <lib.flib> -o <obs.fobs>\n"
-      "                   [--classifier <out.fcls>] [--threads N] [--shard i/n | --mpi]\n"
-      "                   [--progress]\n"
-      "       flinch-bake merge -o <all.fobs> <shard.fobs>...\n"
-      "       flinch-bake train --library <lib.flib> --observations <all.fobs> -o <out.fcls>\n"
-      "                         [--threads N]\n");
+  std::fprintf(stderr,
+               "usage: flinch-bake --config <bake.json> --library <lib.flib> -o <obs.fobs>\n"
+               "                   [--classifier <out.fcls>] [--threads N] [--shard i/n | --mpi]\n"
+               "                   [--progress]\n"
+               "       flinch-bake merge -o <all.fobs> <shard.fobs>...\n"
+               "       flinch-bake train --config <bake.json> --library <lib.flib>\n"
+               "                         --observations <all.fobs> -o <out.fcls> [--threads N]\n");
   return 2;
 }
 
@@ -61,13 +60,14 @@ Result<std::unique_ptr<Loaded>> load(const std::string& path) {
   return std::make_unique<Loaded>(Loaded{std::move(bytes).value(), std::move(lib).value(), *body});
 }
 
-int train(const Library& library, const ObservationSet& set, const std::string& out,
-          int threads) {
+// `model` is the one the observations were labelled with; the .fcls carries it to the game.
+int train(const Library& library, const ResponseModel& model, const ObservationSet& set,
+          const std::string& out, int threads) {
   TrainingReport report;
   TrainingGrid grid;
   grid.threads = threads;
   const auto t0 = std::chrono::steady_clock::now();
-  auto archive = train_selector(set, library, grid, &report);
+  auto archive = train_selector(set, library, model, grid, &report);
   const double training_s =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   if (!archive.ok()) return fail(archive.error().message);
@@ -99,11 +99,12 @@ void print_stage_report(const BakeTimings& t) {
   row("sweep", s.sweep_s);
   row("physics", s.physics_s);
   row("labelling", s.labelling_s);
-  std::printf("total CPU %.2f s over %.2f s wall; %lld of %lld what-ifs needed physics, %.0f steps "
-              "each\n",
-              cpu, t.wall_s, static_cast<long long>(s.simulated),
-              static_cast<long long>(t.what_ifs),
-              s.simulated > 0 ? static_cast<double>(s.physics_steps) / static_cast<double>(s.simulated) : 0.0);
+  std::printf(
+      "total CPU %.2f s over %.2f s wall; %lld of %lld what-ifs needed physics, %.0f steps "
+      "each\n",
+      cpu, t.wall_s, static_cast<long long>(s.simulated), static_cast<long long>(t.what_ifs),
+      s.simulated > 0 ? static_cast<double>(s.physics_steps) / static_cast<double>(s.simulated)
+                      : 0.0);
 }
 
 int run_merge(int argc, char** argv) {
@@ -131,12 +132,14 @@ int run_merge(int argc, char** argv) {
 }
 
 int run_train(int argc, char** argv) {
-  std::string library, observations, out;
+  std::string config, library, observations, out;
   int threads = 1;
   for (int i = 2; i + 1 < argc; i += 2) {
     const std::string flag = argv[i];
     if (flag == "--threads")
       threads = std::max(1, std::atoi(argv[i + 1]));
+    else if (flag == "--config")
+      config = argv[i + 1];
     else if (flag == "--library")
       library = argv[i + 1];
     else if (flag == "--observations")
@@ -146,9 +149,14 @@ int run_train(int argc, char** argv) {
     else
       return usage();
   }
-  if (library.empty() || observations.empty() || out.empty()) return usage();
+  if (config.empty() || library.empty() || observations.empty() || out.empty()) return usage();
+  auto bake_config = load_bake_config(config);
+  if (!bake_config.ok()) return fail(bake_config.error().message);
   auto lib = load(library);
   if (!lib.ok()) return fail(lib.error().message);
+  // The observations were labelled with this config's model; the classifier carries it.
+  auto context = make_bake_context((*lib)->library, (*lib)->body, *bake_config);
+  if (!context.ok()) return fail(config + ": " + context.error().message);
   auto bytes = read_file_bytes(observations);
   if (!bytes.ok()) return fail(bytes.error().message);
   auto set = load_observations(*bytes);
@@ -157,7 +165,7 @@ int run_train(int argc, char** argv) {
   if (checksum.ok() && *checksum != set->library_checksum) {
     return fail(observations + " was baked from another library than " + library);
   }
-  return train((*lib)->library, *set, out, threads);
+  return train((*lib)->library, context->model, *set, out, threads);
 }
 
 struct BakeCommand {
@@ -252,9 +260,9 @@ int run_bake_command(int argc, char** argv) {
   ObservationSet result = std::move(set).value();
   if (mpi) {
     const auto shards_bytes = mpi->gather(save_observations(result));
-    print_bake_summary(timings, cmd.options.threads,
-                       "rank " + std::to_string(mpi->rank()) + " of " +
-                           std::to_string(mpi->size()));
+    print_bake_summary(
+        timings, cmd.options.threads,
+        "rank " + std::to_string(mpi->rank()) + " of " + std::to_string(mpi->size()));
     if (mpi->rank() != 0) {
       std::filesystem::remove(cmd.options.journal);
       return 0;
@@ -279,7 +287,7 @@ int run_bake_command(int argc, char** argv) {
     print_bake_summary(timings, cmd.options.threads, "wrote " + cmd.out);
   }
   if (!cmd.classifier.empty()) {
-    return train((*lib)->library, result, cmd.classifier, cmd.options.threads);
+    return train((*lib)->library, context->model, result, cmd.classifier, cmd.options.threads);
   }
   return 0;
 }

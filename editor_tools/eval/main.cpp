@@ -79,15 +79,31 @@ double regret_share_on_first(const Evaluation& e, size_t selector, int n) {
   return best > 0.0 ? regret / best : 0.0;
 }
 
-// The noise-floor study on the held-out set, as Markdown and JSON.
-Result<NoiseFloor> noise_floor(const Library& library, const std::string& config_path,
-                               const ObservationSet& heldout, const NoiseFloorOptions& options) {
+// The noise-floor study on the held-out set, as Markdown and JSON. Its what-ifs run on the
+// classifier's response model: the physics and scoring its choices are played with. The config
+// only draws the throws; what it sets of the model (vulnerability, brawn) must be the
+// classifier's, or the held-out damages would score another game.
+Result<NoiseFloor> noise_floor(const Library& library, const ResponseModel& model,
+                               const std::string& config_path, const ObservationSet& heldout,
+                               const NoiseFloorOptions& options) {
   auto config = load_bake_config(config_path);
   if (!config.ok()) return config.error();
+  if (config->vulnerability.threat_type != model.vulnerability.threat_type ||
+      config->vulnerability.value != model.vulnerability.value ||
+      static_cast<float>(config->brawn) != model.damage.brawn) {
+    return Error{ErrorCode::kInvalidArgument,
+                 config_path +
+                     ": its vulnerability table or brawn is not the classifier's response "
+                     "model's (brawn " +
+                     std::to_string(config->brawn) + " against " +
+                     std::to_string(model.damage.brawn) +
+                     "); bake the held-out set with the classifier's settings"};
+  }
   auto body = BodyModel::build(library.skeleton());
   if (!body.ok()) return body.error();
-  auto context = make_bake_context(library, *body, *config);
-  if (!context.ok()) return context.error();
+  auto context = make_what_if_context(library, *body, model);
+  if (!context.ok())
+    return Error{context.error().code, "the classifier's " + context.error().message};
   auto floor = measure_noise_floor(*context, *config, heldout, options);
   if (!floor.ok()) return Error{floor.error().code, config_path + ": " + floor.error().message};
   return floor;
@@ -149,7 +165,7 @@ int run(int argc, char** argv) {
   std::string markdown = evaluation_markdown(*evaluation);
   auto json = nlohmann::ordered_json::parse(evaluation_json(*evaluation));
   if (!noise_config.empty()) {
-    auto floor = noise_floor(*library, noise_config, *heldout, noise);
+    auto floor = noise_floor(*library, classifier->response_model, noise_config, *heldout, noise);
     if (!floor.ok()) return fail(floor.error().message);
     floor->selector_regret_share = regret_share_on_first(*evaluation, 1, floor->scenarios);
     floor->spacing = measure_training_spacing(*training, *heldout, floor->scenarios);

@@ -10,7 +10,7 @@ namespace {
 
 constexpr FourCC kMagic("FCLS");
 constexpr std::array<uint32_t, 1> kAcceptedVersions = {
-    static_cast<uint32_t>(ClassifierFormatVersion::kV1)};
+    static_cast<uint32_t>(ClassifierFormatVersion::kV2)};
 constexpr FourCC kSchemaTag("SCHM");
 constexpr FourCC kScalingTag("SCAL");
 constexpr FourCC kKernelTag("KERN");
@@ -20,9 +20,10 @@ constexpr FourCC kCoefficientsTag("COEF");
 constexpr FourCC kRhoTag("RHOS");
 constexpr FourCC kLibraryTag("LIBR");
 constexpr FourCC kStatsTag("STAT");
-constexpr std::array<FourCC, 9> kTags = {kSchemaTag,  kScalingTag, kKernelTag,
-                                         kClassesTag, kVectorsTag, kCoefficientsTag,
-                                         kRhoTag,     kLibraryTag, kStatsTag};
+constexpr FourCC kResponseTag("RESP");
+constexpr std::array<FourCC, 10> kTags = {kSchemaTag,  kScalingTag,      kKernelTag, kClassesTag,
+                                          kVectorsTag, kCoefficientsTag, kRhoTag,    kLibraryTag,
+                                          kStatsTag,   kResponseTag};
 
 Error prefixed(const Error& e) {
   const ErrorCode code = e.code == ErrorCode::kInvalidArgument ? ErrorCode::kCorruptData : e.code;
@@ -42,6 +43,99 @@ bool get_doubles(ChunkCursor& c, std::vector<double>& out, std::string_view what
     if (!c.get_f64(x, what)) return false;
   }
   return true;
+}
+
+// The header's version field (little endian); only called once open() has read the header.
+uint32_t stored_version(std::span<const std::byte> bytes) {
+  uint32_t v = 0;
+  for (size_t i = 0; i < 4; ++i) {
+    v |= static_cast<uint32_t>(bytes[kArchiveVersionOffset + i]) << (8 * i);
+  }
+  return v;
+}
+
+// The RESP chunk, field by field in ResponseModel's order: the ragdoll (its scalars, the joint
+// limits switch, then a count and one servo/strength pair per segment), the vulnerability table
+// (threat type, a count and one value per segment), the damage settings, the transition timing,
+// then step, sweep margin and lead time. Every float is stored as its bits.
+void put_response_model(ArchiveWriter& w, const ResponseModel& m) {
+  const RagdollDef& r = m.ragdoll;
+  for (float v : {r.servo_time, r.root_servo, r.root_force, r.root_torque, r.impact_gain_scale,
+                  r.recovery_time, r.limit_margin_deg}) {
+    w.put_f32(v);
+  }
+  w.put_bool(r.joint_limits);
+  w.put_u32(static_cast<uint32_t>(r.joints.size()));
+  for (const JointGain& g : r.joints) {
+    w.put_f32(g.servo);
+    w.put_f32(g.strength);
+  }
+  w.put_string(m.vulnerability.threat_type);
+  w.put_u32(static_cast<uint32_t>(m.vulnerability.value.size()));
+  for (float v : m.vulnerability.value) w.put_f32(v);
+  w.put_f32(m.damage.brawn);
+  w.put_f32(m.damage.reference_speed);
+  const TransitionTiming& t = m.timing;
+  for (float v : {t.balance_time, t.blend_time, t.balance_fraction, t.apex_at, t.min_time_scale,
+                  t.max_time_scale, t.step_threshold_m, t.step_lift_m}) {
+    w.put_f32(v);
+  }
+  w.put_f32(m.step);
+  w.put_f32(m.sweep_margin);
+  w.put_f32(m.lead_time);
+}
+
+// A per-segment table's count must be the body model's segment count.
+bool get_segment_count(ChunkCursor& c, std::string_view what) {
+  uint32_t n = 0;
+  if (!c.get_u32(n, what)) return false;
+  if (n != kSegmentCount) {
+    return c.fail(std::string(what) + " is " + std::to_string(n) + "; it must be " +
+                  std::to_string(kSegmentCount) + " (one per body segment)");
+  }
+  return true;
+}
+
+bool get_response_model(ChunkCursor& c, ResponseModel& m) {
+  RagdollDef& r = m.ragdoll;
+  if (!c.get_finite_f32(r.servo_time, "ragdoll servo_time") ||
+      !c.get_finite_f32(r.root_servo, "ragdoll root_servo") ||
+      !c.get_finite_f32(r.root_force, "ragdoll root_force") ||
+      !c.get_finite_f32(r.root_torque, "ragdoll root_torque") ||
+      !c.get_finite_f32(r.impact_gain_scale, "ragdoll impact_gain_scale") ||
+      !c.get_finite_f32(r.recovery_time, "ragdoll recovery_time") ||
+      !c.get_finite_f32(r.limit_margin_deg, "ragdoll limit_margin_deg") ||
+      !c.get_bool(r.joint_limits, "ragdoll joint_limits") ||
+      !get_segment_count(c, "ragdoll joint gain count")) {
+    return false;
+  }
+  for (JointGain& g : r.joints) {
+    if (!c.get_finite_f32(g.servo, "ragdoll joint servo") ||
+        !c.get_finite_f32(g.strength, "ragdoll joint strength")) {
+      return false;
+    }
+  }
+  if (!c.get_string(m.vulnerability.threat_type, "vulnerability threat type") ||
+      !get_segment_count(c, "vulnerability value count")) {
+    return false;
+  }
+  for (float& v : m.vulnerability.value) {
+    if (!c.get_finite_f32(v, "vulnerability value")) return false;
+  }
+  TransitionTiming& t = m.timing;
+  return c.get_finite_f32(m.damage.brawn, "brawn") &&
+         c.get_finite_f32(m.damage.reference_speed, "damage reference_speed") &&
+         c.get_finite_f32(t.balance_time, "timing balance_time") &&
+         c.get_finite_f32(t.blend_time, "timing blend_time") &&
+         c.get_finite_f32(t.balance_fraction, "timing balance_fraction") &&
+         c.get_finite_f32(t.apex_at, "timing apex_at") &&
+         c.get_finite_f32(t.min_time_scale, "timing min_time_scale") &&
+         c.get_finite_f32(t.max_time_scale, "timing max_time_scale") &&
+         c.get_finite_f32(t.step_threshold_m, "timing step_threshold_m") &&
+         c.get_finite_f32(t.step_lift_m, "timing step_lift_m") &&
+         c.get_finite_f32(m.step, "physics step") &&
+         c.get_finite_f32(m.sweep_margin, "sweep margin") &&
+         c.get_finite_f32(m.lead_time, "lead time");
 }
 
 const ArchiveChunk* single(const ArchiveReader& r, FourCC tag, Error& error) {
@@ -96,12 +190,26 @@ std::vector<std::byte> save_classifier(const ClassifierArchive& a) {
     w.put_f64(value);
   }
   w.end_chunk();
+  w.begin_chunk(kResponseTag);
+  put_response_model(w, a.response_model);
+  w.end_chunk();
   return w.finish();
 }
 
 Result<ClassifierArchive> load_classifier(std::span<const std::byte> bytes) {
   auto reader = ArchiveReader::open(bytes, kMagic, kAcceptedVersions);
-  if (!reader.ok()) return prefixed(reader.error());
+  if (!reader.ok()) {
+    if (reader.error().code == ErrorCode::kWrongVersion &&
+        stored_version(bytes) == static_cast<uint32_t>(ClassifierFormatVersion::kV1)) {
+      // The reader's message names the version; say what the retired version lacks.
+      return prefixed(Error{reader.error().code,
+                            reader.error().message +
+                                "; a version 1 classifier carries no response model (the physics "
+                                "and damage it was labelled with): re-bake it with flinch-bake "
+                                "from its config"});
+    }
+    return prefixed(reader.error());
+  }
   if (Status s = reader->refuse_unknown_tags(kTags); !s.ok()) return prefixed(s.error());
   ClassifierArchive a;
   Error error;
@@ -168,20 +276,23 @@ Result<ClassifierArchive> load_classifier(std::span<const std::byte> bytes) {
       read(kRhoTag, [&](ChunkCursor& c) { return get_doubles(c, a.def.rho, "rho"); }) &&
       read(kLibraryTag,
            [&](ChunkCursor& c) { return c.get_u64(a.library_checksum, "library checksum"); }) &&
-      read(kStatsTag, [&](ChunkCursor& c) {
-        uint32_t n = 0;
-        if (!c.get_count(n, 12, "statistics count")) return false;
-        for (uint32_t i = 0; i < n; ++i) {
-          std::string key;
-          double value = 0.0;
-          if (!c.get_string(key, "statistic name") || !c.get_f64(value, "statistic value"))
-            return false;
-          a.stats.emplace_back(std::move(key), value);
-        }
-        return true;
-      });
+      read(kStatsTag,
+           [&](ChunkCursor& c) {
+             uint32_t n = 0;
+             if (!c.get_count(n, 12, "statistics count")) return false;
+             for (uint32_t i = 0; i < n; ++i) {
+               std::string key;
+               double value = 0.0;
+               if (!c.get_string(key, "statistic name") || !c.get_f64(value, "statistic value"))
+                 return false;
+               a.stats.emplace_back(std::move(key), value);
+             }
+             return true;
+           }) &&
+      read(kResponseTag, [&](ChunkCursor& c) { return get_response_model(c, a.response_model); });
   if (!ok) return prefixed(error);
   if (Status s = a.def.validate(); !s.ok()) return prefixed(s.error());
+  if (Status s = a.response_model.validate(); !s.ok()) return prefixed(s.error());
   return a;
 }
 

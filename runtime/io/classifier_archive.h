@@ -2,8 +2,9 @@
 // The classifier archive (.fcls): the trained selector as the bake writes it and the runtime
 // reads it with its own checked reader (never libsvm's svm_load_model, which crashes on malformed
 // input): the feature schema, the scaling, the kernel, the support vectors, one name per class
-// (a clip of the library, or "keep_idling"), the checksum of the library it was baked from, and
-// the training statistics.
+// (a clip of the library, or "keep_idling"), the checksum of the library it was baked from, the
+// training statistics, and (from version 2) the response model the bake labelled with: the physics
+// and the damage scoring a game must play the classifier's choices with.
 #pragma once
 
 #include <cstdint>
@@ -13,13 +14,17 @@
 #include <vector>
 
 #include "runtime/core/result.h"
+#include "runtime/response/response_model.h"
 #include "runtime/selection/classifier.h"
 
 namespace flinch {
 
+/// Append-only. The reader accepts kCurrent only: an older archive is refused (kWrongVersion)
+/// with its version and the advice to re-bake it from its config.
 enum class ClassifierFormatVersion : uint32_t {
-  kV1 = 1,
-  kCurrent = kV1,
+  kV1 = 1,  ///< Retired: no response model; its game physics came from code defaults.
+  kV2 = 2,  ///< Adds the RESP chunk: the response model the bake labelled with.
+  kCurrent = kV2,
 };
 
 inline constexpr const char* kKeepIdlingName = "keep_idling";
@@ -31,13 +36,17 @@ struct ClassifierArchive {
   uint64_t library_checksum = 0;
   /// Training statistics, e.g. {"cv_regret", 0.31}, {"observations", 8200}.
   std::vector<std::pair<std::string, double>> stats;
+  /// The response model the observations were labelled with (the bake's WhatIfContext::model,
+  /// after its config's overrides). A game's characters respond and score with it.
+  ResponseModel response_model;
 };
 
 /// The bytes are a pure function of the contents.
 std::vector<std::byte> save_classifier(const ClassifierArchive& archive);
 
 /// Parses and validates; any malformed byte gives an error ("classifier archive: ...") naming
-/// the field and offset, never a crash.
+/// the field and offset, never a crash. The response model is bounds-checked field by field and
+/// then validated (ResponseModel::validate).
 Result<ClassifierArchive> load_classifier(std::span<const std::byte> bytes);
 
 }  // namespace flinch

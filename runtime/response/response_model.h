@@ -28,7 +28,10 @@ struct ResponseModel {
 
   /// lead_time in whole physics steps.
   int lead_steps() const;
-  /// Rules: the limits above; each part's own validate().
+  /// Rules: the limits above; each part's own validate(); the ragdoll's servo_time within
+  /// [1e-4, 1] s, root_servo and impact_gain_scale within [0, 1], root force and torque within
+  /// [0, 1e6], recovery_time within [1e-3, 10] s, limit_margin_deg within [0, 90], and per joint
+  /// a servo within [0, 1] and a strength within [0, 1e5] N·m; every value finite.
   Status validate() const;
 };
 

@@ -8,16 +8,16 @@
 
 #include <cstring>
 #include <filesystem>
-#include <nlohmann/json.hpp>
 #include <fstream>
+#include <nlohmann/json.hpp>
 #include <set>
 #include <vector>
 
 #include "editor_tools/lib/bake/bake.h"
+#include "editor_tools/lib/common/file_io.h"
 #include "editor_tools/lib/eval/evaluation.h"
 #include "editor_tools/lib/eval/noise_floor.h"
 #include "editor_tools/lib/render/damage_plot.h"
-#include "editor_tools/lib/common/file_io.h"
 #include "editor_tools/lib/train/selector_training.h"
 #include "runtime/io/classifier_archive.h"
 #include "runtime/io/library_archive.h"
@@ -140,9 +140,9 @@ TEST_SUITE("bake") {
     REQUIRE_OK(c);
     const TargetBands bands = target_bands(s.library, s.body);
     // Bands in body order, from the floor up, each within the body's height.
-    CHECK(bands.region[3].lo == doctest::Approx(0.0));               // legs reach the floor
-    CHECK(bands.region[0].hi > 1.6);                                  // the head is the top
-    CHECK(bands.region[0].lo > bands.region[1].lo);                  // head above trunk
+    CHECK(bands.region[3].lo == doctest::Approx(0.0));  // legs reach the floor
+    CHECK(bands.region[0].hi > 1.6);                    // the head is the top
+    CHECK(bands.region[0].lo > bands.region[1].lo);     // head above trunk
     CHECK(bands.region[2].hi > bands.region[3].lo);
     const Clip& idle = s.library.clip(s.library.idle_index());
     Pose pose(s.library.skeleton().joint_count());
@@ -164,8 +164,8 @@ TEST_SUITE("bake") {
     MESSAGE(on_target << " of " << throws << " throws hit the head or the legs");
     CHECK(on_target >= throws * 7 / 10);
 
-    auto both_speeds = parse_bake_config(R"({"speed_m_s": [5, 9], "time_to_impact_s": [0.3, 1]})",
-                                         "b");
+    auto both_speeds =
+        parse_bake_config(R"({"speed_m_s": [5, 9], "time_to_impact_s": [0.3, 1]})", "b");
     REQUIRE(!both_speeds.ok());
     CHECK(both_speeds.error().message.find("time_to_impact_s") != std::string::npos);
     CHECK(!parse_bake_config(R"({"height_m": [0, 1], "target": ["head"]})", "b").ok());
@@ -240,8 +240,8 @@ TEST_SUITE("bake") {
 
     // And the classifier trained from it is the same bytes every time.
     const TrainingGrid grid = one_point_grid();
-    auto a = train_selector(*straight, s.library, grid);
-    auto b = train_selector(*again, s.library, grid);
+    auto a = train_selector(*straight, s.library, s.context.model, grid);
+    auto b = train_selector(*again, s.library, s.context.model, grid);
     REQUIRE_OK(a);
     REQUIRE(b.ok());
     CHECK(save_classifier(*a) == save_classifier(*b));
@@ -249,6 +249,47 @@ TEST_SUITE("bake") {
     REQUIRE(loaded.ok());
     CHECK(loaded->library_checksum == s.checksum);
     std::filesystem::remove_all(temp_dir());
+  }
+
+  TEST_CASE("the classifier carries the response model the bake labelled with") {
+    // A config that overrides the scoring: the archive must hold the overrides, and its model
+    // must reproduce every damage of the observations it was trained on.
+    const SmallBake& s = small();
+    BakeConfig config = test_config();
+    config.count = 6;
+    config.vulnerability.value[static_cast<size_t>(index_of(Segment::kHead))] = 5.0f;
+    config.brawn = 0.0;
+    auto context = make_bake_context(s.library, s.body, config);
+    REQUIRE_OK(context);
+    auto set = run_bake(*context, s.checksum, config, BakeOptions{});
+    REQUIRE_OK(set);
+    auto trained = train_selector(*set, s.library, context->model, one_point_grid());
+    REQUIRE_OK(trained);
+    auto archive = load_classifier(save_classifier(*trained));
+    REQUIRE_OK(archive);
+    const ResponseModel& m = archive->response_model;
+    CHECK(m.vulnerability[Segment::kHead] == 5.0f);
+    CHECK(m.damage.brawn == 0.0f);
+    CHECK(m.vulnerability.value == config.vulnerability.value);
+    CHECK(m.step == context->model.step);
+    auto replay = make_what_if_context(s.library, s.body, m);
+    REQUIRE_OK(replay);
+    for (const Observation& o : set->observations) {
+      std::vector<int> candidates;
+      for (const CandidateDamage& d : o.candidates) candidates.push_back(d.candidate);
+      const Observation again =
+          observe_scenario(*replay, bake_scenario(*replay, config, o.index), candidates);
+      REQUIRE(again.candidates.size() == o.candidates.size());
+      for (size_t i = 0; i < o.candidates.size(); ++i) {
+        CHECK(again.candidates[i].damage == o.candidates[i].damage);
+      }
+    }
+    // An invalid model is refused before any training.
+    ResponseModel bad = context->model;
+    bad.step = 1.0f;
+    auto refused = train_selector(*set, s.library, bad, one_point_grid());
+    REQUIRE(!refused.ok());
+    CHECK(refused.error().message.find("step") != std::string::npos);
   }
 
   TEST_CASE("observations: a truncated or flipped .fobs is refused") {
@@ -276,7 +317,7 @@ TEST_SUITE("bake") {
     config.count = std::max<int64_t>(config.count / 2, 3);
     auto heldout = run_bake(s.context, s.checksum, config, BakeOptions{}).value();
     const TrainingGrid grid = one_point_grid();
-    auto classifier = train_selector(training, s.library, grid).value();
+    auto classifier = train_selector(training, s.library, s.context.model, grid).value();
     EvalOptions options;
     options.timing_repeats = 1;
     auto e = evaluate(s.library, s.checksum, classifier, training, heldout, options);
@@ -377,7 +418,7 @@ TEST_SUITE("bake") {
     auto moved = measure_noise_floor(s.context, config, heldout, far);
     REQUIRE_OK(moved);
     MESSAGE("0.5 m: neighbour regret " << moved->rows[0].neighbour_regret_share << ", same choice "
-                                        << moved->rows[0].neighbour_same_choice);
+                                       << moved->rows[0].neighbour_same_choice);
     CHECK(moved->rows[0].neighbour_same_choice < 1.0);
 
     // The held-out set must come from this config.

@@ -3,12 +3,12 @@
 
 #include <atomic>
 #include <cmath>
-#include <optional>
-#include <thread>
 #include <limits>
 #include <map>
-#include <string_view>
+#include <optional>
 #include <string>
+#include <string_view>
+#include <thread>
 
 #include "editor_tools/lib/train/svm_training.h"
 #include "runtime/response/what_if.h"
@@ -46,7 +46,8 @@ std::vector<int> mirror_clips(const Library& library) {
                            name.compare(name.size() - kSuffix.size(), kSuffix.size(), kSuffix) == 0;
     const std::string other =
         is_mirror ? name.substr(0, name.size() - kSuffix.size()) : name + std::string(kSuffix);
-    if (auto it = by_name.find(other); it != by_name.end()) mirror[static_cast<size_t>(i)] = it->second;
+    if (auto it = by_name.find(other); it != by_name.end())
+      mirror[static_cast<size_t>(i)] = it->second;
   }
   return mirror;
 }
@@ -61,11 +62,11 @@ TrainingRows training_rows(const ObservationSet& set, const Library& library,
     t.labels.push_back(o.label);
     t.source.push_back(i);
     if (!with_mirrors) continue;
-    const int32_t label = o.label == Candidate::kKeepIdling
-                              ? o.label
-                              : (o.label >= 0 && o.label < library.clip_count()
-                                     ? mirror[static_cast<size_t>(o.label)]
-                                     : -1);
+    const int32_t label =
+        o.label == Candidate::kKeepIdling
+            ? o.label
+            : (o.label >= 0 && o.label < library.clip_count() ? mirror[static_cast<size_t>(o.label)]
+                                                              : -1);
     if (o.label != Candidate::kKeepIdling && label < 0) continue;  // no mirror clip to learn
     t.rows.push_back(scaled(scaling, mirror_features(o.features)));
     t.labels.push_back(label);
@@ -113,7 +114,11 @@ double regret(const Observation& o, int32_t predicted) {
 }
 
 Result<ClassifierArchive> train_selector(const ObservationSet& set, const Library& library,
+                                         const ResponseModel& response_model,
                                          const TrainingGrid& grid, TrainingReport* report) {
+  if (Status s = response_model.validate(); !s.ok()) {
+    return Error{s.error().code, "train: " + s.error().message};
+  }
   if (set.observations.size() < static_cast<size_t>(2 * grid.folds)) {
     return Error{ErrorCode::kInvalidArgument, "train: too few observations for the folds"};
   }
@@ -187,6 +192,7 @@ Result<ClassifierArchive> train_selector(const ObservationSet& set, const Librar
                                       : std::string(library.clip(label).name()));
   }
   archive.library_checksum = set.library_checksum;
+  archive.response_model = response_model;
   archive.stats = {{"observations", static_cast<double>(set.observations.size())},
                    {"cv_regret", best.cv_regret},
                    {"cv_accuracy", best.cv_accuracy},

@@ -39,8 +39,11 @@ struct TrainingReport {
 /// prediction outside the observation's candidates costs keep-idling's damage).
 double regret(const Observation& o, int32_t predicted);
 
-/// Trains on `set` and returns the classifier archive (class names from `library`).
+/// Trains on `set` and returns the classifier archive (class names from `library`), carrying
+/// `response_model`: the response model `set` was labelled with (the bake context's), which a game
+/// plays the choices with. Fails on an invalid model.
 Result<ClassifierArchive> train_selector(const ObservationSet& set, const Library& library,
+                                         const ResponseModel& response_model,
                                          const TrainingGrid& grid,
                                          TrainingReport* report = nullptr);
 
