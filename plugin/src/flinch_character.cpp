@@ -150,15 +150,18 @@ flinch_result create(Call& call, World& world, const flinch_character_def* def,
       r != FLINCH_OK) {
     return r;
   }
-  // The body model and what-if context of the library: built by its first character, shared.
-  if (const Status s = library->prepare_characters(); !s.ok()) {
-    return call.fail(to_flinch_result(s.error().code), s.error().message);
+  // The what-if context of the library with the classifier's response model (the physics and
+  // damage the classifier was baked with): built by the pair's first character, shared.
+  const Result<const WhatIfContext*> what_if =
+      classifier->what_if_for(def->library, *library, context.libraries());
+  if (!what_if.ok()) {
+    return call.fail(to_flinch_result(what_if.error().code), what_if.error().message);
   }
   CharacterAssets assets;
   assets.library = &library->library;
   assets.body = &*library->body;
   assets.classifier = &classifier->classifier;
-  assets.what_if = &*library->what_if;
+  assets.what_if = *what_if;
   if (world.characters().full()) {
     return call.fail(FLINCH_ERROR_OUT_OF_MEMORY, "the world is full of characters");
   }

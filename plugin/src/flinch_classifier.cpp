@@ -1,8 +1,11 @@
 // SPDX-License-Identifier: MIT
-// The C ABI's classifier functions, and the check that a classifier fits a library.
+// The C ABI's classifier functions, the check that a classifier fits a library, and the what-if
+// context a pair of them gives its characters.
+#include <algorithm>
 #include <cinttypes>
 #include <cstddef>
 #include <cstdio>
+#include <memory>
 #include <span>
 #include <string>
 
@@ -40,6 +43,7 @@ flinch_result load(Call& call, const void* bytes, size_t size, flinch_classifier
                          " classes");
   }
   const uint64_t checksum = archive->library_checksum;
+  const ResponseModel model = archive->response_model;
   Vector<String> names(call.context().memory());
   names.reserve(archive->class_names.size());
   for (const std::string& name : archive->class_names) names.emplace_back(name);
@@ -49,14 +53,14 @@ flinch_result load(Call& call, const void* bytes, size_t size, flinch_classifier
     const ErrorCode code = classifier.error().code == ErrorCode::kInvalidArgument
                                ? ErrorCode::kCorruptData
                                : classifier.error().code;
-    return call.fail(to_flinch_result(code),
-                     "the classifier archive holds an invalid classifier: " +
-                         classifier.error().message);
+    return call.fail(
+        to_flinch_result(code),
+        "the classifier archive holds an invalid classifier: " + classifier.error().message);
   }
   const int classes = classifier->class_count();
   const int svs = classifier->sv_count();
   *out = call.context().classifiers().emplace(std::move(classifier).value(), std::move(names),
-                                              checksum);
+                                              checksum, model);
   const std::string message = std::string(call.function()) + ": loaded a classifier of " +
                               std::to_string(classes) + " classes and " + std::to_string(svs) +
                               " support vectors, baked from library " + checksum_text(checksum);
@@ -65,6 +69,29 @@ flinch_result load(Call& call, const void* bytes, size_t size, flinch_classifier
 }
 
 }  // namespace
+
+Result<const WhatIfContext*> ClassifierEntry::what_if_for(flinch_library handle,
+                                                          LibraryEntry& library,
+                                                          const LibraryTable& libraries) {
+  std::erase_if(what_ifs,
+                [&](const PairedWhatIf& p) { return libraries.find(p.library) == nullptr; });
+  for (const PairedWhatIf& p : what_ifs) {
+    if (p.library.index == handle.index && p.library.generation == handle.generation) {
+      return static_cast<const WhatIfContext*>(p.context.get());
+    }
+  }
+  if (const Status s = library.prepare_characters(); !s.ok()) return s.error();
+  Result<WhatIfContext> context =
+      make_what_if_context(library.library, *library.body, response_model);
+  if (!context.ok()) {
+    return make_error(context.error().code,
+                      "cannot prepare the library for characters with the classifier's response "
+                      "model: " +
+                          context.error().message);
+  }
+  what_ifs.push_back({handle, std::make_unique<WhatIfContext>(std::move(context).value())});
+  return static_cast<const WhatIfContext*>(what_ifs.back().context.get());
+}
 
 Status check_pair(const ClassifierEntry& classifier, const LibraryEntry& library) {
   if (classifier.library_checksum != library.checksum) {
@@ -80,9 +107,8 @@ Status check_pair(const ClassifierEntry& classifier, const LibraryEntry& library
   for (size_t i = 0; i < labels.size(); ++i) {
     const int32_t label = labels[i];
     const String& name = classifier.class_names[i];
-    const std::string where =
-        "classifier class " + std::to_string(i) + " ('" + std::string(name) + "', label " +
-        std::to_string(label) + ")";
+    const std::string where = "classifier class " + std::to_string(i) + " ('" + std::string(name) +
+                              "', label " + std::to_string(label) + ")";
     if (label == -1) {
       if (name != kKeepIdlingName) {
         return make_error(ErrorCode::kInvalidArgument,
@@ -122,7 +148,8 @@ flinch_result flinch_classifier_destroy(flinch_context ctx, flinch_classifier cl
   return with_context(ctx, "flinch_classifier_destroy", [&](Call& call) {
     flinch::capi::ClassifierTable& table = call.context().classifiers();
     const flinch::capi::ClassifierEntry* entry = table.find(cls);
-    if (entry == nullptr) return call.fail(FLINCH_ERROR_INVALID_HANDLE, table.describe_invalid(cls));
+    if (entry == nullptr)
+      return call.fail(FLINCH_ERROR_INVALID_HANDLE, table.describe_invalid(cls));
     if (entry->users > 0) {
       return call.fail(FLINCH_ERROR_INVALID_ARGUMENT,
                        "the classifier is used by " + std::to_string(entry->users) +
@@ -143,7 +170,8 @@ flinch_result flinch_classifier_check_library(flinch_context ctx, flinch_classif
     }
     const flinch::capi::LibraryEntry* library = call.context().libraries().find(lib);
     if (library == nullptr) {
-      return call.fail(FLINCH_ERROR_INVALID_HANDLE, call.context().libraries().describe_invalid(lib));
+      return call.fail(FLINCH_ERROR_INVALID_HANDLE,
+                       call.context().libraries().describe_invalid(lib));
     }
     const flinch::Status fits = flinch::capi::check_pair(*classifier, *library);
     if (!fits.ok()) return call.fail(FLINCH_ERROR_INVALID_ARGUMENT, fits.error().message);

@@ -1,7 +1,8 @@
 // SPDX-License-Identifier: MIT
 // The libraries of one context, reached through generation-checked handles (handle_table.h), each
 // with what the characters built on it share: the archive's checksum (which a classifier must
-// name), and, built on first use, the body model and the what-if context.
+// name), and, built on first use, the body model. The what-if context depends on the classifier's
+// response model too, so the classifier entry keeps it (classifier_table.h).
 #pragma once
 
 #include <cstdint>
@@ -12,7 +13,6 @@
 #include "runtime/anim/library.h"
 #include "runtime/body/body_model.h"
 #include "runtime/core/result.h"
-#include "runtime/response/what_if.h"
 
 namespace flinch::capi {
 
@@ -22,14 +22,13 @@ struct LibraryEntry {
   LibraryEntry(const LibraryEntry&) = delete;
   LibraryEntry& operator=(const LibraryEntry&) = delete;
 
-  /// Builds the body model and the what-if context once; later calls return at once. They point
-  /// into this entry, which never moves (HandleTable), and live as long as it does.
+  /// Builds the body model once; later calls return at once. It lives in this entry, which never
+  /// moves (HandleTable), as long as the entry does.
   Status prepare_characters();
 
   Library library;
   uint64_t checksum = 0;  ///< library_checksum() of the archive it was loaded from.
   std::optional<BodyModel> body;
-  std::optional<WhatIfContext> what_if;
   /// Characters (of any world of the context) built on this library: it cannot be destroyed
   /// while this is not 0.
   uint32_t users = 0;

@@ -1,6 +1,7 @@
 // SPDX-License-Identifier: MIT
-// What a character needs, from the committed assets: the default library, its body model and
-// what-if context, and the default classifier (assets/default.fcls). For tests and benchmarks of
+// What a character needs, from the committed assets: the default library, its body model, the
+// default classifier (assets/default.fcls) and the what-if context of the library with the
+// classifier's response model (as the C ABI builds it). For tests and benchmarks of
 // the controller. Aborts with the reader's message when an asset is missing or unreadable.
 #pragma once
 
@@ -33,11 +34,12 @@ inline std::unique_ptr<DefaultCharacter> load_default_character() {
                  (!body.ok() ? body.error() : archive.error()).message.c_str());
     std::abort();
   }
+  const ResponseModel model = archive->response_model;
   auto classifier = Classifier::build(std::move(archive->def));
   if (!classifier.ok()) std::abort();
   auto* c = new DefaultCharacter{std::move(library), std::move(body).value(), WhatIfContext{},
                                  std::move(classifier).value()};
-  auto what_if = make_what_if_context(c->library, c->body);
+  auto what_if = make_what_if_context(c->library, c->body, model);
   if (!what_if.ok()) std::abort();
   c->what_if = std::move(what_if).value();
   return std::unique_ptr<DefaultCharacter>(c);
