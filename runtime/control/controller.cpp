@@ -625,9 +625,10 @@ bool CharacterController::begin_response(int64_t s) {
 
 // Whether a held ball, flying free from where it is now, could touch the body (as it stands now)
 // within the release look-ahead.
-bool CharacterController::can_touch_soon() const {
+bool CharacterController::can_touch_soon() {
   if (held_.empty()) return false;
-  const PlacedCapsules capsules = place_capsules(*assets_.body, model_);
+  // The pose this step ended in (model_now(): the ragdoll's, just read back).
+  const PlacedCapsules capsules = place_capsules(*assets_.body, model_now());
   SweepQuery query;
   query.last = static_cast<int>(std::ceil(kReleaseLookahead / step_));
   query.pelvis_origin = capsules.root;

@@ -230,7 +230,7 @@ class CharacterController {
   bool begin_response(int64_t s);
   void run_steps(int64_t step0, int steps, const ThreatMap& threats,
                  std::vector<ThreatHandover>& handovers);
-  bool can_touch_soon() const;
+  bool can_touch_soon();
   void end_response(int64_t now, std::vector<ThreatHandover>& handovers,
                     std::vector<SceneEvent>& out);
 
