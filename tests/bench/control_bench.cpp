@@ -84,11 +84,12 @@ Prepared prepare(int n, Mode mode, int idle_extra = 0) {
 void run_frames(benchmark::State& state, Mode mode, int idle_extra = 0) {
   const int n = static_cast<int>(state.range(0));
   Prepared p = prepare(n, mode, idle_extra);
-  int64_t frames = 0;
+  int64_t frames = 0, windows = 1;
   for (auto _ : state) {
     if (!all_in(p, n, mode)) {
       state.PauseTiming();
       p = prepare(n, mode, idle_extra);
+      ++windows;
       if (!all_in(p, n, mode)) {
         state.SkipWithError("could not prepare every character in the wanted state");
         break;
@@ -100,6 +101,10 @@ void run_frames(benchmark::State& state, Mode mode, int idle_extra = 0) {
     ++frames;
   }
   state.counters["characters"] = static_cast<double>(n);
+  // How many frames one prepared state lasts: the frame that leaves it (a response beginning,
+  // for anticipating characters) weighs more in a shorter window.
+  state.counters["frames_per_window"] =
+      static_cast<double>(frames) / static_cast<double>(windows);
   state.counters["us_per_character"] = benchmark::Counter(
       static_cast<double>(frames) * n * 1e-6, benchmark::Counter::kIsRate |
                                                   benchmark::Counter::kInvert);
