@@ -197,6 +197,10 @@ void Scene::build_broadphase(int steps) {
   constexpr float kPelvisSlack = 0.5f;  // [m]
   constexpr int kClaimLookahead = 32;   // the claim sweep's lead and more [steps]
   pelvis_.clear();
+  if (threats_.size() == 0) {
+    broadphase_.clear(characters_.size());  // nothing to look at: every list is empty
+    return;
+  }
   float horizon = static_cast<float>(steps + kClaimLookahead) * def_.physics_step;
   float tolerance = 0.0f;
   characters_.for_each([&](SlotId, const std::unique_ptr<CharacterController>& c) {

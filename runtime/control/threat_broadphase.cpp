@@ -20,6 +20,59 @@ void ThreatBroadphase::build(const ThreatMap& threats, std::span<const Vec3> pel
   pair_char_.clear();
   pair_threat_.clear();
   if (n == 0 || threats.size() == 0) return;
+  if (n * threats.size() <= kDirectPairs) {
+    test_every_pair(threats, pelvis, horizon, reach);
+  } else {
+    walk_grid(threats, pelvis, horizon, reach);
+  }
+  // Per-character lists (a counting sort keeps each list in threat slot order).
+  for (uint32_t c : pair_char_) ++begin_[c + 1];
+  for (size_t i = 0; i < n; ++i) begin_[i + 1] += begin_[i];
+  pairs_.resize(pair_char_.size());
+  std::vector<size_t>& next = fill_;
+  next.assign(begin_.begin(), begin_.end() - 1);
+  for (size_t k = 0; k < pair_char_.size(); ++k) pairs_[next[pair_char_[k]]++] = pair_threat_[k];
+}
+
+ThreatBroadphase::Path ThreatBroadphase::path_of(const SceneThreat& t, float horizon, float reach) {
+  Path p;
+  // A millimetre more than asked: a pair at the very edge must not fall to rounding.
+  const float r = reach + t.ball.radius + 1e-3f;
+  p.r2 = r * r;
+  p.r = r;
+  p.x0 = t.ball.position.x();
+  p.z0 = t.ball.position.z();
+  p.dx = t.ball.velocity.x() * horizon;
+  p.dz = t.ball.velocity.z() * horizon;
+  return p;
+}
+
+// Distance from the pelvis to the segment, seen from above, against the reach.
+bool ThreatBroadphase::Path::passes_near(const Vec3& pelvis) const {
+  const float px = pelvis.x() - x0, pz = pelvis.z() - z0;
+  const float l2 = dx * dx + dz * dz;
+  const float s = l2 > 0.0f ? std::clamp((px * dx + pz * dz) / l2, 0.0f, 1.0f) : 0.0f;
+  const float ex = px - s * dx, ez = pz - s * dz;
+  return ex * ex + ez * ez <= r2;
+}
+
+// A few pairs: testing them all costs less than binning the characters.
+void ThreatBroadphase::test_every_pair(const ThreatMap& threats, std::span<const Vec3> pelvis,
+                                       float horizon, float reach) {
+  threats.for_each([&](SlotId id, const SceneThreat& t) {
+    if (t.holder != 0) return;
+    const Path path = path_of(t, horizon, reach);
+    for (size_t c = 0; c < pelvis.size(); ++c) {
+      if (!path.passes_near(pelvis[c])) continue;
+      pair_char_.push_back(static_cast<uint32_t>(c));
+      pair_threat_.push_back(id);
+    }
+  });
+}
+
+void ThreatBroadphase::walk_grid(const ThreatMap& threats, std::span<const Vec3> pelvis,
+                                 float horizon, float reach) {
+  const size_t n = pelvis.size();
   auto cell_of = [](float v) { return static_cast<int64_t>(std::floor(v / kCellSize)); };
   binned_.clear();
   for (size_t i = 0; i < n; ++i) {
@@ -33,11 +86,8 @@ void ThreatBroadphase::build(const ThreatMap& threats, std::span<const Vec3> pel
   threats.for_each([&](SlotId id, const SceneThreat& t) {
     ++ordinal;
     if (t.holder != 0) return;
-    // A millimetre more than asked: a pair at the very edge must not fall to rounding.
-    const float r = reach + t.ball.radius + 1e-3f;
-    const float r2 = r * r;
-    const float x0 = t.ball.position.x(), z0 = t.ball.position.z();
-    const float dx = t.ball.velocity.x() * horizon, dz = t.ball.velocity.z() * horizon;
+    const Path path = path_of(t, horizon, reach);
+    const float r = path.r, x0 = path.x0, z0 = path.z0, dx = path.dx, dz = path.dz;
     const float length = std::sqrt(dx * dx + dz * dz);
     // Walk the segment in pieces no longer than a cell; each piece's box, grown by the reach,
     // covers a few cells. A character met twice is taken once.
@@ -54,13 +104,7 @@ void ThreatBroadphase::build(const ThreatMap& threats, std::span<const Vec3> pel
           auto it = std::lower_bound(binned_.begin(), binned_.end(), Binned{key, 0});
           for (; it != binned_.end() && it->cell == key; ++it) {
             const uint32_t c = it->character;
-            if (seen_by_[c] == ordinal) continue;
-            // Distance from the pelvis to the segment, seen from above.
-            const float px = pelvis[c].x() - x0, pz = pelvis[c].z() - z0;
-            const float l2 = dx * dx + dz * dz;
-            const float s = l2 > 0.0f ? std::clamp((px * dx + pz * dz) / l2, 0.0f, 1.0f) : 0.0f;
-            const float ex = px - s * dx, ez = pz - s * dz;
-            if (ex * ex + ez * ez > r2) continue;
+            if (seen_by_[c] == ordinal || !path.passes_near(pelvis[c])) continue;
             seen_by_[c] = ordinal;
             pair_char_.push_back(c);
             pair_threat_.push_back(id);
@@ -69,13 +113,6 @@ void ThreatBroadphase::build(const ThreatMap& threats, std::span<const Vec3> pel
       }
     }
   });
-  // Per-character lists (a counting sort keeps each list in threat slot order).
-  for (uint32_t c : pair_char_) ++begin_[c + 1];
-  for (size_t i = 0; i < n; ++i) begin_[i + 1] += begin_[i];
-  pairs_.resize(pair_char_.size());
-  std::vector<size_t>& next = fill_;
-  next.assign(begin_.begin(), begin_.end() - 1);
-  for (size_t k = 0; k < pair_char_.size(); ++k) pairs_[next[pair_char_[k]]++] = pair_threat_[k];
 }
 
 }  // namespace flinch

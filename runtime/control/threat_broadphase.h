@@ -28,6 +28,12 @@ class ThreatBroadphase {
   /// while its buffers grow.
   void build(const ThreatMap& threats, std::span<const Vec3> pelvis, float horizon, float reach);
 
+  /// No candidates for any of `characters` characters (a scene with no threats).
+  void clear(size_t characters) {
+    begin_.assign(characters + 1, 0);
+    pairs_.clear();
+  }
+
   /// Character i's candidates, in slot order.
   std::span<const SlotId> candidates(size_t character) const {
     return {pairs_.data() + begin_[character], begin_[character + 1] - begin_[character]};
@@ -42,6 +48,19 @@ class ThreatBroadphase {
     }
   };
   static uint64_t cell_key(int64_t x, int64_t z);
+
+  /// Up to this many character-threat pairs are tested directly, without the grid.
+  static constexpr size_t kDirectPairs = 64;
+  /// A threat's path from above over the horizon, and the reach around it.
+  struct Path {
+    float x0 = 0.0f, z0 = 0.0f, dx = 0.0f, dz = 0.0f, r = 0.0f, r2 = 0.0f;
+    bool passes_near(const Vec3& pelvis) const;
+  };
+  static Path path_of(const SceneThreat& t, float horizon, float reach);
+  void test_every_pair(const ThreatMap& threats, std::span<const Vec3> pelvis, float horizon,
+                       float reach);
+  void walk_grid(const ThreatMap& threats, std::span<const Vec3> pelvis, float horizon,
+                 float reach);
 
   std::vector<Binned> binned_;       // characters by cell, sorted
   std::vector<uint32_t> seen_by_;    // per character: the last threat ordinal that met it, + 1
