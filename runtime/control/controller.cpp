@@ -261,7 +261,12 @@ void CharacterController::run_steps(int64_t step0, int steps, const ThreatMap& t
   claims_.clear();
   const int64_t now_step = step0 + steps;
   if (!response_) {
-    animate(now_step, pose_);
+    // The last host step's claim sweep may have synthesised this step already.
+    if (const AheadFrame* f = synthesised(now_step)) {
+      pose_ = f->pose;
+    } else {
+      animate(now_step, pose_);
+    }
     return;
   }
   const ImpulseLedger& ledger = response_->ledger();
@@ -516,16 +521,33 @@ bool CharacterController::spent(const ThreatDef& ball) const {
 const PlacedCapsules& CharacterController::capsules_ahead(int64_t s) {
   // Grown once, the first time a ball comes near: idle characters never pay for it. 32 steps hold
   // a 60 Hz host step and the lead with room; a longer look-ahead still works, recomputing.
-  if (ahead_.empty()) ahead_.resize(32);
+  if (ahead_.empty()) {
+    ahead_.resize(32);
+    for (AheadFrame& f : ahead_) f.pose = Pose(rig_.skeleton->joint_count());
+  }
   AheadFrame& f = ahead_[static_cast<size_t>(s) % ahead_.size()];
   if (f.step != s || f.motion != motion_version_) {
-    animate(s, work_pose_);
-    local_to_model(*rig_.skeleton, work_pose_, work_model_);
+    animate(s, f.pose);
+    local_to_model(*rig_.skeleton, f.pose, work_model_);
     f.capsules = place_capsules(*assets_.body, work_model_);
     f.step = s;
     f.motion = motion_version_;
   }
   return f.capsules;
+}
+
+// The model transforms of the motion at step s (from the claim sweep's frames when it has them).
+void CharacterController::motion_model_at(int64_t s, std::vector<Transform>& out) {
+  const AheadFrame* f = synthesised(s);
+  if (f == nullptr) animate(s, work_pose_);
+  local_to_model(*rig_.skeleton, f != nullptr ? f->pose : work_pose_, out);
+}
+
+// The frame at step s, if a sweep synthesised it for the motion as it stands; else null.
+const CharacterController::AheadFrame* CharacterController::synthesised(int64_t s) const {
+  if (ahead_.empty()) return nullptr;
+  const AheadFrame& f = ahead_[static_cast<size_t>(s) % ahead_.size()];
+  return f.step == s && f.motion == motion_version_ ? &f : nullptr;
 }
 
 // The what-if's rule, at the end of a host step: a free ball whose flight may touch the motion's
@@ -537,6 +559,7 @@ void CharacterController::plan_claims(int64_t now_step, int window, const Threat
                                       std::span<const SlotId> candidates,
                                       std::vector<ThreatHandover>& handovers) {
   claims_.clear();
+  if (candidates.empty()) return;
   const int lead = model_def_->lead_steps();
   const int last = std::max(window, 1) + lead;
   const Vec3 pelvis_scene = placement_.apply(pose_.root_translation);
@@ -544,10 +567,27 @@ void CharacterController::plan_claims(int64_t now_step, int window, const Threat
   std::optional<PlacedCapsules> current;
   auto capsules_at = [&](int k) -> const PlacedCapsules& {
     if (k == 0 || response_) {
-      if (!current) current = place_capsules(*assets_.body, model_now());
+      if (!current) {
+        // A copy: a long look-ahead may reuse the cached frame's slot during the sweep.
+        const AheadFrame* f = response_ ? nullptr : synthesised(now_step);
+        current = f != nullptr ? f->capsules : place_capsules(*assets_.body, model_now());
+      }
       return *current;
     }
     return capsules_ahead(now_step + k);
+  };
+  // The nearest step ahead already synthesised (by this sweep or the last host step's), else
+  // the body now: the sweep's surface bound counts the steps from there.
+  auto known_near = [&](int k) -> KnownSurface {
+    for (int d = 0; !response_ && d < k; ++d) {
+      if (const AheadFrame* f = synthesised(now_step + k - d); f != nullptr && d < k) {
+        return {&f->capsules, k - d};
+      }
+      if (const AheadFrame* f = synthesised(now_step + k + d); f != nullptr && d > 0) {
+        return {&f->capsules, k + d};
+      }
+    }
+    return {&capsules_at(0), 0};
   };
   for (const SlotId id : candidates) {
     const SceneThreat* found = threats.find(id);
@@ -569,7 +609,7 @@ void CharacterController::plan_claims(int64_t now_step, int window, const Threat
     // only while the ball is that close.
     query.surface_origin = &capsules_at(0);
     query.surface_speed = response_ ? 0.0f : assets_.what_if->surface_speed;
-    const SweepResult hit = sweep_threat(BallFlight::of(ball), query, capsules_at);
+    const SweepResult hit = sweep_threat(BallFlight::of(ball), query, capsules_at, known_near);
     if (!hit.touches()) continue;
     const Claim claim{id, now_step + std::max(0, hit.contact_step - lead), now_step, ball};
     if (claim.step == now_step) {
@@ -605,10 +645,8 @@ void CharacterController::take(const Claim& claim, const ThreatMap& threats,
 // builds its ragdoll on.
 bool CharacterController::begin_response(int64_t s) {
   const Skeleton& skeleton = *rig_.skeleton;
-  animate(s, work_pose_);
-  local_to_model(skeleton, work_pose_, work_model_);
-  animate(s - 1, work_pose_);
-  local_to_model(skeleton, work_pose_, previous_model_);
+  motion_model_at(s, work_model_);
+  motion_model_at(s - 1, previous_model_);
   auto begun =
       PhysicalResponse::begin(*model_def_, skeleton, *assets_.body, work_model_, previous_model_);
   if (!begun.ok()) return false;

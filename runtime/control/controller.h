@@ -222,10 +222,12 @@ class CharacterController {
   // Response.
   bool spent(const ThreatDef& ball_model) const;
   void motion_changed() { ++motion_version_; }
+  struct AheadFrame;
   const PlacedCapsules& capsules_ahead(int64_t step);
+  const AheadFrame* synthesised(int64_t step) const;
+  void motion_model_at(int64_t step, std::vector<Transform>& out);
   void plan_claims(int64_t now, int window, const ThreatMap& threats,
-                   std::span<const SlotId> candidates,
-                   std::vector<ThreatHandover>& handovers);
+                   std::span<const SlotId> candidates, std::vector<ThreatHandover>& handovers);
   void take(const Claim& claim, const ThreatMap& threats, std::vector<ThreatHandover>& handovers);
   bool begin_response(int64_t s);
   void run_steps(int64_t step0, int steps, const ThreatMap& threats,
@@ -274,6 +276,7 @@ class CharacterController {
   struct AheadFrame {
     int64_t step = -1;
     uint64_t motion = 0;  ///< motion_version_ it was synthesised for.
+    Pose pose;            ///< The motion at the step: what the character shows when it gets there.
     PlacedCapsules capsules;
   };
   std::vector<AheadFrame> ahead_;

@@ -62,12 +62,31 @@ struct SweepResult {
   bool touches() const { return contact_step >= 0; }
 };
 
+/// Capsules the caller already has, at some step: what the surface bound measures from.
+struct KnownSurface {
+  const PlacedCapsules* capsules = nullptr;
+  int step = 0;
+};
+
 /// Steps `flight` (its state at query.from) up to query.last and tests it against
 /// `capsules_at(k)`, a `const PlacedCapsules&` for step k, asked at most once per step and only
-/// for the steps the ball is within reach of.
-template <typename CapsulesAt>
-SweepResult sweep_threat(BallFlight flight, const SweepQuery& query, CapsulesAt&& capsules_at) {
+/// for the steps the ball is within reach of. With a surface bound (query.surface_origin), the
+/// caller may also give `known_near(k)`, the KnownSurface nearest to step k it has without
+/// synthesising (before or after k): the bound then grows with the steps from there rather than
+/// from `from`, so a body already synthesised nearby is not synthesised again while the ball is
+/// still far from it.
+template <typename CapsulesAt, typename KnownNear>
+SweepResult sweep_threat(BallFlight flight, const SweepQuery& query, CapsulesAt&& capsules_at,
+                         KnownNear&& known_near) {
   SweepResult r;
+  // The ball's clearance from the known surface, last measured at surface_at. Clearance is a
+  // distance: it changes by no more than the ball moves, so until the ball has moved enough to
+  // come within the bound it need not be measured again. The slack keeps rounding from skipping a
+  // step the exact test would look at.
+  constexpr float kBoundSlack = 1e-4f;  // [m]
+  KnownSurface measured;
+  float surface_clearance = -std::numeric_limits<float>::infinity();
+  Vec3 surface_at = Vec3::Zero();
   for (int k = query.from; k <= query.last; ++k) {
     if (k > query.from) flight.advance(query.step);
     // The ball moves up to |v| dt between samples: a conservative sweep widens by that much.
@@ -79,9 +98,18 @@ SweepResult sweep_threat(BallFlight flight, const SweepQuery& query, CapsulesAt&
       if ((flight.position - query.pelvis_origin).norm() > far) continue;
     }
     if (query.surface_origin != nullptr) {
-      const float since = static_cast<float>(k - query.from) * query.step;
-      const float bound = reach + query.surface_speed * since;
-      if (nearest_capsule(*query.surface_origin, flight.position).clearance > bound) continue;
+      const KnownSurface known = known_near(k);
+      if (known.capsules != measured.capsules || known.step != measured.step) {
+        measured = known;
+        surface_clearance = -std::numeric_limits<float>::infinity();
+      }
+      const float apart = static_cast<float>(std::abs(k - known.step)) * query.step;
+      const float bound = reach + query.surface_speed * apart;
+      const float at_least = surface_clearance - (flight.position - surface_at).norm();
+      if (at_least > bound + kBoundSlack) continue;
+      surface_clearance = nearest_capsule(*known.capsules, flight.position).clearance;
+      surface_at = flight.position;
+      if (surface_clearance > bound) continue;
     }
     const PlacedCapsules& capsules = capsules_at(k);
     if (!query.track_closest && (flight.position - capsules.root).norm() > kBodyReach + reach) {
@@ -109,6 +137,14 @@ SweepResult sweep_threat(BallFlight flight, const SweepQuery& query, CapsulesAt&
     }
   }
   return r;
+}
+
+/// The sweep with the surface bound measured from query.surface_origin at query.from.
+template <typename CapsulesAt>
+SweepResult sweep_threat(BallFlight flight, const SweepQuery& query, CapsulesAt&& capsules_at) {
+  return sweep_threat(flight, query, capsules_at, [&](int) {
+    return KnownSurface{query.surface_origin, query.from};
+  });
 }
 
 /// A sweep against one pose that stands still for the whole query.
