@@ -9,9 +9,11 @@
 #include <filesystem>
 #include <fstream>
 #include <numbers>
+#include <optional>
 #include <thread>
 #include <vector>
 
+#include "runtime/body/capsule_distance.h"
 #include "runtime/core/random.h"
 #include "runtime/io/library_archive.h"
 #include "runtime/response/what_if.h"
@@ -39,6 +41,38 @@ const Fixture& fixture() {
     return out;
   }();
   return *f;
+}
+
+constexpr float kTransitionStep = 1.0f / 240.0f;  // the physics step the motion is sampled at
+
+// Plans a transition from each of `sources(clip)` into every clip but the idle, for each apex,
+// and hands `visit(pose, t)` its pose at every physics step of its first 1.5 s. A transition from
+// the idle must plan; a re-plan the synthesis refuses is never played, and is skipped.
+template <typename Sources, typename Visit>
+void for_each_transition_step(const Fixture& fx, std::initializer_list<float> apexes,
+                              Sources&& sources, Visit&& visit) {
+  const Library& lib = fx.library;
+  SynthesisScratch scratch(lib.skeleton().joint_count());
+  Pose pose(lib.skeleton().joint_count());
+  for (int clip = 0; clip < lib.clip_count(); ++clip) {
+    if (lib.clip(clip).tags().is_idle) continue;
+    for (const ClipPlayback& from : sources(clip)) {
+      for (float apex : apexes) {
+        TransitionTiming timing = fx.context.model.timing;
+        timing.apex_at = apex;
+        auto tr = Transition::plan(fx.context.rig(), from, lib.clip(clip), 0.0f, timing, scratch);
+        if (!tr.ok()) {
+          CHECK_FALSE(from.clip->tags().is_idle);
+          continue;
+        }
+        for (int k = 0; static_cast<float>(k) * kTransitionStep <= 1.5f; ++k) {
+          const float t = static_cast<float>(k) * kTransitionStep;
+          tr->evaluate(t, scratch, pose);
+          visit(pose, t);
+        }
+      }
+    }
+  }
 }
 
 int find_clip(const Library& lib, std::string_view name) {
@@ -155,32 +189,54 @@ TEST_SUITE("physics") {
     // The sweep skips frames while the ball is farther from the start pelvis than the body's
     // reach plus pelvis_travel; that is sound only if no transition moves the pelvis farther.
     const Fixture& fx = fixture();
-    const Library& lib = fx.library;
-    const Clip& idle = lib.clip(lib.idle_index());
-    SynthesisScratch scratch(lib.skeleton().joint_count());
-    Pose pose(lib.skeleton().joint_count());
+    const Clip& idle = fx.library.clip(fx.library.idle_index());
     float worst = 0.0f;
-    for (int clip = 0; clip < lib.clip_count(); ++clip) {
-      if (lib.clip(clip).tags().is_idle) continue;
-      for (float phase : {0.0f, 1.7f, 4.1f}) {
-        const ClipPlayback from{&idle, phase, 1.0f, Transform::identity()};
-        for (float apex : {-1.0f, 0.25f, 0.9f}) {
-          TransitionTiming timing = fx.context.model.timing;
-          timing.apex_at = apex;
-          auto tr = Transition::plan(fx.context.rig(), from, lib.clip(clip), 0.0f, timing, scratch);
-          REQUIRE(tr.ok());
-          tr->evaluate(0.0f, scratch, pose);
-          const Vec3 start = pose.root_translation;
-          for (float t = 0.0f; t <= 1.5f; t += 1.0f / 240.0f) {
-            tr->evaluate(t, scratch, pose);
-            worst = std::max(worst, (pose.root_translation - start).norm());
-          }
-        }
-      }
-    }
+    auto from_idle = [&](int) {
+      return std::vector<ClipPlayback>{{&idle, 0.0f, 1.0f, Transform::identity()},
+                                       {&idle, 1.7f, 1.0f, Transform::identity()},
+                                       {&idle, 4.1f, 1.0f, Transform::identity()}};
+    };
+    std::optional<Vec3> start;
+    for_each_transition_step(fx, {-1.0f, 0.25f, 0.9f}, from_idle, [&](const Pose& pose, float t) {
+      if (t == 0.0f) start = pose.root_translation;
+      worst = std::max(worst, (pose.root_translation - *start).norm());
+    });
     MESSAGE("largest pelvis excursion of a what-if motion " << worst << " m, bound "
                                                             << fx.context.pelvis_travel << " m");
     CHECK(worst <= fx.context.pelvis_travel);
+  }
+
+  TEST_CASE("surface_speed bounds how fast every transition moves the body's surface") {
+    // The claim sweep skips synthesising a step while the ball is farther from the body than
+    // surface_speed allows; that is sound only if no point of the capsules moves faster, in a
+    // transition from the idle or in a re-plan from one clip into another (whose blend moves
+    // the body between two poses far apart: the fastest case), sampled at physics steps.
+    const Fixture& fx = fixture();
+    const Library& lib = fx.library;
+    const Clip& idle = lib.clip(lib.idle_index());
+    auto from_idle_and_a_clip = [&](int clip) {
+      const int other = (clip * 7 + 3) % lib.clip_count();
+      return std::vector<ClipPlayback>{{&idle, 1.7f, 1.0f, Transform::identity()},
+                                       {&lib.clip(other), 0.2f, 1.0f, Transform::identity()}};
+    };
+    std::vector<Transform> model(static_cast<size_t>(lib.skeleton().joint_count()));
+    std::optional<PlacedCapsules> last;
+    float fastest = 0.0f;
+    for_each_transition_step(
+        fx, {-1.0f, 0.25f}, from_idle_and_a_clip, [&](const Pose& pose, float t) {
+          local_to_model(lib.skeleton(), pose, model);
+          const PlacedCapsules capsules = place_capsules(fx.body, model);
+          if (t == 0.0f) last.reset();
+          for (size_t i = 0; last && i < kSegmentCount; ++i) {
+            const float moved =
+                std::max((capsules.a[i] - last->a[i]).norm(), (capsules.b[i] - last->b[i]).norm());
+            fastest = std::max(fastest, moved / kTransitionStep);
+          }
+          last = capsules;
+        });
+    MESSAGE("fastest capsule point of a transition " << fastest << " m/s, bound "
+                                                     << fx.context.surface_speed << " m/s");
+    CHECK(fastest <= fx.context.surface_speed);
   }
 
   TEST_CASE("fast path: agrees with full simulation on random scenario x candidate pairs") {
