@@ -4,10 +4,9 @@
 
 #include <array>
 #include <cmath>
-#include <cstdio>
-#include <cstdlib>
 #include <vector>
 
+#include "bench/must.h"
 #include "runtime/anim/clip.h"
 #include "runtime/anim/humanoid.h"
 #include "runtime/anim/pose.h"
@@ -17,14 +16,7 @@
 namespace flinch {
 namespace {
 
-template <typename T>
-T must(Result<T> r) {
-  if (!r.ok()) {
-    std::fprintf(stderr, "anim_bench setup failed: %s\n", r.error().message.c_str());
-    std::abort();
-  }
-  return std::move(r).value();
-}
+using bench::must;
 
 Skeleton bench_skeleton() {
   return must(make_canonical_skeleton(default_canonical_offsets(1.75f)));

@@ -7,10 +7,9 @@
 
 #if FLINCH_HAVE_TOOLS
 
-#include <cstdio>
-#include <cstdlib>
 #include <filesystem>
 
+#include "bench/must.h"
 #include "editor_tools/lib/import/importer.h"
 #include "editor_tools/lib/import/source_scene.h"
 
@@ -21,14 +20,7 @@ std::filesystem::path bench_bvh() {
   return std::filesystem::path(FLINCH_TEST_DATA_DIR) / "mocap/cmu_01_01_forward_jumps.bvh";
 }
 
-template <typename T>
-T must(Result<T> r) {
-  if (!r.ok()) {
-    std::fprintf(stderr, "import_bench setup failed: %s\n", r.error().message.c_str());
-    std::abort();
-  }
-  return std::move(r).value();
-}
+using bench::must;
 
 void BM_ImportBvh_LoadSourceScene(benchmark::State& state) {
   const auto file = bench_bvh();

@@ -11,6 +11,7 @@
 #include <cstring>
 #include <fstream>
 #include <iterator>
+#include <memory>
 #include <numbers>
 #include <vector>
 
@@ -72,12 +73,16 @@ std::vector<Transform> idle_fk(const Setup& s, float t) {
   return model;
 }
 
+// A ragdoll built at rest in the idle's first frame.
+std::unique_ptr<Ragdoll> idle_ragdoll(PhysicsWorld& world, const Setup& s) {
+  const std::vector<Transform> pose = idle_fk(s, 0.0f);
+  return Ragdoll::build(world, s.library.skeleton(), s.body, RagdollDef{}, pose, pose).value();
+}
+
 void BM_RagdollStepPassive(benchmark::State& state) {
   const Setup& s = setup();
   PhysicsWorld world;
-  auto ragdoll = Ragdoll::build(world, s.library.skeleton(), s.body, RagdollDef{}, idle_fk(s, 0.0f),
-                                idle_fk(s, 0.0f))
-                     .value();
+  const std::unique_ptr<Ragdoll> ragdoll = idle_ragdoll(world, s);
   for (auto _ : state) world.step();  // no tracking: the 16 bodies fall and pile up on the floor
 }
 BENCHMARK(BM_RagdollStepPassive)->Unit(benchmark::kMicrosecond);
@@ -85,9 +90,7 @@ BENCHMARK(BM_RagdollStepPassive)->Unit(benchmark::kMicrosecond);
 void BM_RagdollStepTracking(benchmark::State& state) {
   const Setup& s = setup();
   PhysicsWorld world;
-  auto ragdoll = Ragdoll::build(world, s.library.skeleton(), s.body, RagdollDef{}, idle_fk(s, 0.0f),
-                                idle_fk(s, 0.0f))
-                     .value();
+  const std::unique_ptr<Ragdoll> ragdoll = idle_ragdoll(world, s);
   const std::vector<Transform> target = idle_fk(s, 0.5f);
   for (auto _ : state) {
     ragdoll->track(target);
