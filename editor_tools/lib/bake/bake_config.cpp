@@ -5,6 +5,7 @@
 #include <cstdlib>
 #include <nlohmann/json.hpp>
 #include <numbers>
+#include <utility>
 
 #include "editor_tools/lib/common/file_io.h"
 #include "runtime/core/random.h"
@@ -34,6 +35,17 @@ Status read_range(const nlohmann::json& j, const char* key, double min, double m
   return {};
 }
 
+// A share (a number within [0, 1]), left as it is when the key is absent.
+Status read_share(const nlohmann::json& j, const char* key, double& out, const std::string& where) {
+  if (!j.contains(key)) return {};
+  const auto& v = j.at(key);
+  if (!v.is_number() || v.get<double>() < 0.0 || v.get<double>() > 1.0) {
+    return config_error(where, std::string(key) + " must be within [0, 1]");
+  }
+  out = v.get<double>();
+  return {};
+}
+
 double draw(SplitMix64& rng, const Range& r) { return rng.uniform(r.lo, r.hi); }
 
 }  // namespace
@@ -46,10 +58,10 @@ Result<BakeConfig> parse_bake_config(const std::string& text, const std::string&
     return config_error(where, std::string("not JSON: ") + e.what());
   }
   if (!j.is_object()) return config_error(where, "must be a JSON object");
-  static const char* kKeys[] = {"seed",        "count",        "azimuth_deg", "distance_m",
-                                "height_m",    "speed_m_s",    "mass_kg",     "radius_m",
-                                "restitution", "aim_offset_m", "miss_share",  "note",
-                                "brawn",       "vulnerability", "target",     "time_to_impact_s"};
+  static const char* kKeys[] = {"seed",        "count",         "azimuth_deg", "distance_m",
+                                "height_m",    "speed_m_s",     "mass_kg",     "radius_m",
+                                "restitution", "aim_offset_m",  "miss_share",  "note",
+                                "brawn",       "vulnerability", "target",      "time_to_impact_s"};
   for (const auto& [key, value] : j.items()) {
     bool known = false;
     for (const char* k : kKeys) known = known || key == k;
@@ -95,28 +107,17 @@ Result<BakeConfig> parse_bake_config(const std::string& text, const std::string&
       return config_error(where, "target must be a non-empty list of head, trunk, pelvis, legs");
     }
     for (const auto& name : t) {
-      const auto region = name.is_string() ? region_from_string(name.get<std::string>())
-                                           : std::optional<Region>{};
+      const auto region =
+          name.is_string() ? region_from_string(name.get<std::string>()) : std::optional<Region>{};
       if (!region || *region == Region::kNone) {
-        return config_error(where, "target: '" + name.dump() +
-                                       "' is not one of head, trunk, pelvis, legs");
+        return config_error(
+            where, "target: '" + name.dump() + "' is not one of head, trunk, pelvis, legs");
       }
       c.target.push_back(*region);
     }
   }
-  if (j.contains("miss_share")) {
-    if (!j["miss_share"].is_number() || j["miss_share"].get<double>() < 0.0 ||
-        j["miss_share"].get<double>() > 1.0) {
-      return config_error(where, "miss_share must be within [0, 1]");
-    }
-    c.miss_share = j["miss_share"].get<double>();
-  }
-  if (j.contains("brawn")) {
-    if (!j["brawn"].is_number() || j["brawn"].get<double>() < 0.0 ||
-        j["brawn"].get<double>() > 1.0) {
-      return config_error(where, "brawn must be within [0, 1]");
-    }
-    c.brawn = j["brawn"].get<double>();
+  for (auto [key, out] : {std::pair{"miss_share", &c.miss_share}, std::pair{"brawn", &c.brawn}}) {
+    if (Status s = read_share(j, key, *out, where); !s.ok()) return s.error();
   }
   if (j.contains("vulnerability")) {
     const auto& v = j["vulnerability"];
@@ -184,8 +185,8 @@ Scenario sample_scenario(const BakeConfig& c, int64_t index, float idle_duration
     height = draw(rng, bands->region[static_cast<size_t>(region) - 1]);
   }
   // One draw either way, so that a config without the key samples what it always did.
-  const double speed = c.use_time_to_impact ? distance / draw(rng, c.time_to_impact_s)
-                                            : draw(rng, c.speed_m_s);
+  const double speed =
+      c.use_time_to_impact ? distance / draw(rng, c.time_to_impact_s) : draw(rng, c.speed_m_s);
   const bool wide = rng.uniform(0.0, 1.0) < c.miss_share;
   const double offset = wide ? rng.uniform(0.4, 1.2) * (rng.uniform(0.0, 1.0) < 0.5 ? -1 : 1)
                              : draw(rng, c.aim_offset_m) * (rng.uniform(0.0, 1.0) < 0.5 ? -1 : 1);
