@@ -107,11 +107,7 @@ struct Figure {
   explicit Figure(const TakeSkeleton& s) {
     const size_t n = s.names.size();
     const std::vector<std::vector<int>> children = joint_children(s);
-    std::vector<Rigid> rest(n);
-    rest[0] = s.bind_local[0];
-    for (size_t j = 1; j < n; ++j) {
-      rest[j] = compose(rest[static_cast<size_t>(s.parents[j])], s.bind_local[j]);
-    }
+    const std::vector<Rigid> rest = rest_transforms(s);
     for (size_t j = 0; j < n; ++j) {
       const float x = rest[j].translation.x;
       bone_colour.push_back(x > 1e-3f ? kLeft : x < -1e-3f ? kRight : kCentre);

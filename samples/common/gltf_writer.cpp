@@ -301,11 +301,7 @@ std::vector<Node> scene_nodes(const Take& take, int& ball_node) {
   const size_t joints = s.names.size();
   const std::vector<std::vector<int>> children = joint_children(s);
   // Rest positions in the model: which side a bone is on, whether a leaf points up (the head).
-  std::vector<Rigid> rest(joints);
-  rest[0] = s.bind_local[0];
-  for (size_t j = 1; j < joints; ++j) {
-    rest[j] = compose(rest[static_cast<size_t>(s.parents[j])], s.bind_local[j]);
-  }
+  const std::vector<Rigid> rest = rest_transforms(s);
   std::vector<Node> nodes;
   for (size_t j = 0; j < joints; ++j) {
     nodes.push_back({"\"name\":" + quoted(s.names[j]) +

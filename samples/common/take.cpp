@@ -97,6 +97,15 @@ std::vector<Rigid> scene_transforms(const Take& take, size_t frame) {
   return scene;
 }
 
+std::vector<Rigid> rest_transforms(const TakeSkeleton& skeleton) {
+  std::vector<Rigid> rest(skeleton.bind_local.size());
+  rest[0] = skeleton.bind_local[0];
+  for (size_t j = 1; j < rest.size(); ++j) {
+    rest[j] = compose(rest[static_cast<size_t>(skeleton.parents[j])], skeleton.bind_local[j]);
+  }
+  return rest;
+}
+
 std::vector<std::vector<int>> joint_children(const TakeSkeleton& skeleton) {
   std::vector<std::vector<int>> children(skeleton.names.size());
   for (size_t j = 1; j < skeleton.parents.size(); ++j) {

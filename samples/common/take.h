@@ -50,6 +50,9 @@ std::string take_problem(const Take& take);
 /// Model-space (scene-frame) transforms of every joint on one frame.
 std::vector<Rigid> scene_transforms(const Take& take, size_t frame);
 
+/// Model-space transforms of every joint in the bind (rest) pose.
+std::vector<Rigid> rest_transforms(const TakeSkeleton& skeleton);
+
 /// The children of every joint, in joint order.
 std::vector<std::vector<int>> joint_children(const TakeSkeleton& skeleton);
 
