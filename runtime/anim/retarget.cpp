@@ -5,6 +5,8 @@
 #include <cassert>
 #include <initializer_list>
 
+#include "runtime/anim/skeleton.h"
+
 namespace flinch {
 namespace {
 
@@ -57,12 +59,10 @@ std::optional<Vec3> usable_up(const Vec3& left, std::initializer_list<Vec3> cand
 
 Status SourceSkeleton::validate() const {
   const size_t n = names.size();
-  if (n == 0) return make_error(ErrorCode::kInvalidArgument, "source skeleton has no joints");
-  if (parents.size() != n || rest_global.size() != n) {
-    return make_error(ErrorCode::kInvalidArgument,
-                      "source skeleton arrays disagree: " + std::to_string(n) + " names, " +
-                          std::to_string(parents.size()) + " parents, " +
-                          std::to_string(rest_global.size()) + " rest transforms");
+  if (Status arrays =
+          check_joint_arrays(n, parents.size(), rest_global.size(), "source skeleton", "rest");
+      !arrays) {
+    return arrays;
   }
   for (size_t i = 0; i < n; ++i) {
     const std::string where = "source joint " + std::to_string(i) + " '" + names[i] + "'";
@@ -71,13 +71,7 @@ Status SourceSkeleton::validate() const {
           ErrorCode::kInvalidArgument,
           where + ": parent " + std::to_string(parents[i]) + " must be -1 or an earlier joint");
     }
-    const Transform& t = rest_global[i];
-    if (!is_finite(t.translation) || !is_finite(t.rotation)) {
-      return make_error(ErrorCode::kInvalidArgument, where + ": rest transform is not finite");
-    }
-    if (std::abs(t.rotation.norm() - 1.0f) > 1e-3f) {
-      return make_error(ErrorCode::kInvalidArgument, where + ": rest rotation is not unit length");
-    }
+    if (Status rest = check_rest_transform(rest_global[i], where, "rest"); !rest) return rest;
   }
   return Status::success();
 }

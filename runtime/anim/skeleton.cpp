@@ -7,22 +7,45 @@
 
 namespace flinch {
 
+Status check_joint_arrays(size_t names, size_t parents, size_t transforms, std::string_view what,
+                          std::string_view kind) {
+  if (names == 0) {
+    return make_error(ErrorCode::kInvalidArgument, std::string(what) + " has no joints");
+  }
+  if (parents != names || transforms != names) {
+    return make_error(ErrorCode::kInvalidArgument,
+                      std::string(what) + " arrays disagree: " + std::to_string(names) +
+                          " names, " + std::to_string(parents) + " parents, " +
+                          std::to_string(transforms) + " " + std::string(kind) + " transforms");
+  }
+  return Status::success();
+}
+
+Status check_rest_transform(const Transform& t, const std::string& where, std::string_view kind) {
+  if (!is_finite(t.translation) || !is_finite(t.rotation)) {
+    return make_error(ErrorCode::kInvalidArgument,
+                      where + ": " + std::string(kind) + " transform is not finite");
+  }
+  if (std::abs(t.rotation.norm() - 1.0f) > 1e-3f) {
+    return make_error(ErrorCode::kInvalidArgument,
+                      where + ": " + std::string(kind) + " rotation is not unit length");
+  }
+  return Status::success();
+}
+
 Status RawSkeleton::validate() const {
   const size_t n = names.size();
-  if (n == 0) return make_error(ErrorCode::kInvalidArgument, "skeleton has no joints");
-  if (parents.size() != n || bind_local.size() != n) {
-    return make_error(ErrorCode::kInvalidArgument,
-                      "skeleton arrays disagree: " + std::to_string(n) + " names, " +
-                          std::to_string(parents.size()) + " parents, " +
-                          std::to_string(bind_local.size()) + " bind transforms");
+  if (Status arrays = check_joint_arrays(n, parents.size(), bind_local.size(), "skeleton", "bind");
+      !arrays) {
+    return arrays;
   }
   std::set<std::string> seen;
   for (size_t i = 0; i < n; ++i) {
     const std::string where = "joint " + std::to_string(i) + " '" + names[i] + "'";
     if (names[i].empty()) return make_error(ErrorCode::kInvalidArgument, where + ": empty name");
     if (names[i].size() > kMaxNameLength) {
-      return make_error(ErrorCode::kInvalidArgument, where + ": name longer than " +
-                                                         std::to_string(kMaxNameLength) + " bytes");
+      return make_error(ErrorCode::kInvalidArgument,
+                        where + ": name longer than " + std::to_string(kMaxNameLength) + " bytes");
     }
     if (!seen.insert(names[i]).second) {
       return make_error(ErrorCode::kInvalidArgument, where + ": duplicate name");
@@ -31,17 +54,11 @@ Status RawSkeleton::validate() const {
       return make_error(ErrorCode::kInvalidArgument, where + ": the first joint must be the root");
     }
     if (i > 0 && (parents[i] < 0 || parents[i] >= static_cast<int>(i))) {
-      return make_error(ErrorCode::kInvalidArgument,
-                        where + ": parent " + std::to_string(parents[i]) +
-                            " must be an earlier joint");
+      return make_error(
+          ErrorCode::kInvalidArgument,
+          where + ": parent " + std::to_string(parents[i]) + " must be an earlier joint");
     }
-    const Transform& t = bind_local[i];
-    if (!is_finite(t.translation) || !is_finite(t.rotation)) {
-      return make_error(ErrorCode::kInvalidArgument, where + ": bind transform is not finite");
-    }
-    if (std::abs(t.rotation.norm() - 1.0f) > 1e-3f) {
-      return make_error(ErrorCode::kInvalidArgument, where + ": bind rotation is not unit length");
-    }
+    if (Status rest = check_rest_transform(bind_local[i], where, "bind"); !rest) return rest;
   }
   return Status::success();
 }

@@ -14,10 +14,20 @@
 
 namespace flinch {
 
+/// The per-joint arrays of a skeleton description: at least one joint, and as many parents and
+/// transforms as names. The error names the skeleton (`what`: "skeleton", "source skeleton") and
+/// its transforms (`kind`: "bind", "rest").
+Status check_joint_arrays(size_t names, size_t parents, size_t transforms, std::string_view what,
+                          std::string_view kind);
+
+/// A joint's rest transform as a skeleton may hold it: finite, with a unit-length rotation
+/// (within 1e-3). The error names `where` and what the transform is ("bind", "rest").
+Status check_rest_transform(const Transform& t, const std::string& where, std::string_view kind);
+
 struct RawSkeleton {
   std::vector<std::string> names;
-  std::vector<int> parents;          ///< -1 for the root. Parents precede children.
-  std::vector<Transform> bind_local; ///< Bind (rest) transform of each joint in its parent.
+  std::vector<int> parents;           ///< -1 for the root. Parents precede children.
+  std::vector<Transform> bind_local;  ///< Bind (rest) transform of each joint in its parent.
 
   /// Rules: at least one joint; the three arrays have one entry per joint; exactly one root, at
   /// index 0; every parent index is smaller than its child's; names are non-empty and unique;
