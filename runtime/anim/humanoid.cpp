@@ -1,6 +1,8 @@
 // SPDX-License-Identifier: MIT
 #include "runtime/anim/humanoid.h"
 
+#include "runtime/core/enum_values.h"
+
 namespace flinch {
 namespace {
 
@@ -11,13 +13,12 @@ struct RoleInfo {
 };
 
 constexpr std::array<RoleInfo, kRoleCount> kRoles = {{
-    {"pelvis", -1, 0},       {"spine", 0, 1},         {"chest", 1, 2},
-    {"neck", 2, 3},          {"head", 3, 4},          {"clavicle_l", 2, 9},
-    {"upper_arm_l", 5, 10},  {"forearm_l", 6, 11},    {"hand_l", 7, 12},
-    {"clavicle_r", 2, 5},    {"upper_arm_r", 9, 6},   {"forearm_r", 10, 7},
-    {"hand_r", 11, 8},       {"thigh_l", 0, 17},      {"shin_l", 13, 18},
-    {"foot_l", 14, 19},      {"toe_l", 15, 20},       {"thigh_r", 0, 13},
-    {"shin_r", 17, 14},      {"foot_r", 18, 15},      {"toe_r", 19, 16},
+    {"pelvis", -1, 0}, {"spine", 0, 1},      {"chest", 1, 2},        {"neck", 2, 3},
+    {"head", 3, 4},    {"clavicle_l", 2, 9}, {"upper_arm_l", 5, 10}, {"forearm_l", 6, 11},
+    {"hand_l", 7, 12}, {"clavicle_r", 2, 5}, {"upper_arm_r", 9, 6},  {"forearm_r", 10, 7},
+    {"hand_r", 11, 8}, {"thigh_l", 0, 17},   {"shin_l", 13, 18},     {"foot_l", 14, 19},
+    {"toe_l", 15, 20}, {"thigh_r", 0, 13},   {"shin_r", 17, 14},     {"foot_r", 18, 15},
+    {"toe_r", 19, 16},
 }};
 
 }  // namespace
@@ -40,11 +41,7 @@ std::optional<Role> role_parent(Role role) {
 Role mirror_role(Role role) { return role_at(kRoles[static_cast<size_t>(role)].mirror); }
 
 const std::array<Role, kRoleCount>& all_roles() {
-  static const std::array<Role, kRoleCount> roles = [] {
-    std::array<Role, kRoleCount> r{};
-    for (int i = 0; i < kRoleCount; ++i) r[static_cast<size_t>(i)] = role_at(i);
-    return r;
-  }();
+  static constexpr std::array<Role, kRoleCount> roles = enum_values<Role, kRoleCount>();
   return roles;
 }
 

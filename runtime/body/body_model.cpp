@@ -11,6 +11,7 @@
 #include "runtime/anim/clip.h"
 #include "runtime/anim/pose.h"
 #include "runtime/anim/skeleton.h"
+#include "runtime/core/enum_values.h"
 
 namespace flinch {
 namespace {
@@ -369,11 +370,8 @@ std::optional<Segment> segment_from_name(std::string_view name) {
 Segment mirror_segment(Segment segment) { return segment_at(info(segment).mirror); }
 
 const std::array<Segment, kSegmentCount>& all_segments() {
-  static const std::array<Segment, kSegmentCount> segments = [] {
-    std::array<Segment, kSegmentCount> s{};
-    for (int i = 0; i < kSegmentCount; ++i) s[static_cast<size_t>(i)] = segment_at(i);
-    return s;
-  }();
+  static constexpr std::array<Segment, kSegmentCount> segments =
+      enum_values<Segment, kSegmentCount>();
   return segments;
 }
 
