@@ -28,6 +28,21 @@ flinch_result to_flinch_result(ErrorCode code) {
   return FLINCH_ERROR_INTERNAL;
 }
 
+flinch_result check_query_outputs(Call& call, const QueryOutputs& outputs) {
+  if (outputs.array == nullptr && outputs.capacity != 0) {
+    return call.fail(FLINCH_ERROR_NULL_POINTER,
+                     std::string(outputs.array_name) + " is NULL but " + outputs.capacity_name +
+                         " is " + std::to_string(outputs.capacity) + "; pass " +
+                         outputs.capacity_name + " 0 to query the " + outputs.asks_for);
+  }
+  if (outputs.array == nullptr && outputs.size == nullptr) {
+    return call.fail(FLINCH_ERROR_NULL_POINTER,
+                     std::string(outputs.array_name) + " and " + outputs.size_name +
+                         " are both NULL; there is nowhere to return anything");
+  }
+  return FLINCH_OK;
+}
+
 const char* non_finite_name(float value) {
   if (std::isnan(value)) return "NaN";
   if (std::isinf(value)) return value > 0.0f ? "+inf" : "-inf";

@@ -90,6 +90,22 @@ flinch_result with_world(const flinch_world& handle, const char* function, Body&
   });
 }
 
+/// The outputs of a query that fills a host array and reports how large it must be, with their
+/// argument names for messages. A capacity of 0 (with or without an array) asks only for the size.
+struct QueryOutputs {
+  const void* array;
+  const char* array_name;
+  size_t capacity;
+  const char* capacity_name;
+  const void* size;
+  const char* size_name;
+  const char* asks_for;  // What capacity 0 queries: "count", "length".
+};
+
+/// The checks such a query makes first: a NULL array with a non-zero capacity, and neither an
+/// array nor a size to return anything in.
+flinch_result check_query_outputs(Call& call, const QueryOutputs& outputs);
+
 /// "NaN", "+inf" or "-inf" for a value that is not finite, nullptr for a finite one.
 const char* non_finite_name(float value);
 

@@ -33,6 +33,11 @@ std::optional<AxesConversion> AxesConversion::of(uint32_t axes) {
   }
 }
 
+std::string AxesConversion::refusal(std::string_view argument, uint32_t axes) {
+  return std::string(argument) + " is " + std::to_string(axes) +
+         "; it must be FLINCH_AXES_FLINCH (0), FLINCH_AXES_UNITY (1) or FLINCH_AXES_UNREAL (2)";
+}
+
 void AxesConversion::to_host(const Vec3& flinch, float out[3]) const {
   const Vec3 h = to_host(flinch);
   out[0] = h.x();

@@ -11,10 +11,11 @@
 // other frame, a rotation by θ about the pseudo-vector det(M) · M a.
 #pragma once
 
+#include <Eigen/Core>
 #include <cstdint>
 #include <optional>
-
-#include <Eigen/Core>
+#include <string>
+#include <string_view>
 
 #include "flinch/flinch.h"
 #include "runtime/anim/math.h"
@@ -25,6 +26,9 @@ class AxesConversion {
  public:
   /// The conversion of a FLINCH_AXES_* value, or nullopt for a value outside the enum.
   static std::optional<AxesConversion> of(uint32_t axes);
+  /// Why `of` refuses the value an argument holds: "<argument> is 7; it must be ...", listing
+  /// the values it takes.
+  static std::string refusal(std::string_view argument, uint32_t axes);
   static AxesConversion identity() { return AxesConversion(Eigen::Matrix3f::Identity(), 1.0f); }
   /// The transform of host axes from Flinch's (rows: the host's axes in Flinch's frame).
   const Eigen::Matrix3f& matrix() const { return m_; }
@@ -65,9 +69,9 @@ class AxesConversion {
  private:
   AxesConversion(const Eigen::Matrix3f& m, float units_per_metre);
 
-  Eigen::Matrix3f m_;       // host axes = m_ · Flinch axes
-  float det_;               // +1 or -1 (a reflection)
-  float units_per_metre_;   // 1 for metres, 100 for centimetres
+  Eigen::Matrix3f m_;      // host axes = m_ · Flinch axes
+  float det_;              // +1 or -1 (a reflection)
+  float units_per_metre_;  // 1 for metres, 100 for centimetres
 };
 
 }  // namespace flinch::capi

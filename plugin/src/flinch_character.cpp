@@ -180,16 +180,14 @@ flinch_result get_pose(Call& call, World& world, const flinch_character& handle,
                      "space is " + std::to_string(space_value) +
                          "; it must be FLINCH_POSE_LOCAL (0) or FLINCH_POSE_MODEL (1)");
   }
-  if (out_joints == nullptr && joint_capacity != 0) {
-    return call.fail(FLINCH_ERROR_NULL_POINTER, "out_joints is NULL but joint_capacity is " +
-                                                    std::to_string(joint_capacity) +
-                                                    "; pass joint_capacity 0 to query the count");
-  }
-  if (out_joints == nullptr && out_joint_count == nullptr) {
-    return call.fail(FLINCH_ERROR_NULL_POINTER,
-                     "out_joints and out_joint_count are both NULL; there is nowhere to return "
-                     "anything");
-  }
+  const QueryOutputs outputs{.array = out_joints,
+                             .array_name = "out_joints",
+                             .capacity = joint_capacity,
+                             .capacity_name = "joint_capacity",
+                             .size = out_joint_count,
+                             .size_name = "out_joint_count",
+                             .asks_for = "count"};
+  if (const flinch_result r = check_query_outputs(call, outputs); r != FLINCH_OK) return r;
   const auto count = static_cast<uint32_t>(c->local.size());
   if (out_joint_count != nullptr) *out_joint_count = count;
   if (out_joints == nullptr) return FLINCH_OK;

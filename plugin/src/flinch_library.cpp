@@ -51,12 +51,12 @@ flinch_result load(Call& call, const void* bytes, size_t size, flinch_library* o
                      "cannot load the clip library archive: " + library.error().message);
   }
   // The checksum a classifier names its library by; the header passed every check already.
-  const Result<uint64_t> checksum = library_checksum(
-      std::span<const std::byte>(static_cast<const std::byte*>(bytes), size));
+  const Result<uint64_t> checksum =
+      library_checksum(std::span<const std::byte>(static_cast<const std::byte*>(bytes), size));
   if (!checksum.ok()) {
-    return call.fail(to_flinch_result(checksum.error().code),
-                     "cannot read the clip library archive's checksum: " +
-                         checksum.error().message);
+    return call.fail(
+        to_flinch_result(checksum.error().code),
+        "cannot read the clip library archive's checksum: " + checksum.error().message);
   }
   const int clip_count = library->clip_count();
   *out_library = call.context().libraries().emplace(std::move(library).value(), *checksum);
@@ -66,52 +66,56 @@ flinch_result load(Call& call, const void* bytes, size_t size, flinch_library* o
   return FLINCH_OK;
 }
 
-flinch_result clip_name(Call& call, flinch_library handle, uint32_t clip_index, char* buffer,
-                        size_t buffer_size, size_t* out_length) {
+// Where a name query returns its name: the host's buffer and the length output.
+struct NameOutput {
+  char* buffer;
+  size_t buffer_size;
+  size_t* out_length;
+
+  // Checked before the index: buffer_size 0 (with or without a buffer) asks for the length only.
+  flinch_result check(Call& call) const {
+    return check_query_outputs(call, {.array = buffer,
+                                      .array_name = "buffer",
+                                      .capacity = buffer_size,
+                                      .capacity_name = "buffer_size",
+                                      .size = out_length,
+                                      .size_name = "out_length",
+                                      .asks_for = "length"});
+  }
+
+  // The name of `owner` ("clip 3"): its length, and the name and its NUL if the buffer has room.
+  flinch_result write(Call& call, std::string_view name, const std::string& owner) const {
+    if (out_length != nullptr) *out_length = name.size();
+    if (buffer == nullptr) return FLINCH_OK;
+    if (buffer_size <= name.size()) {
+      // An empty string rather than a truncated name, which a host could mistake for the real one.
+      if (buffer_size > 0) buffer[0] = '\0';
+      return call.fail(FLINCH_ERROR_BUFFER_TOO_SMALL,
+                       "buffer_size " + std::to_string(buffer_size) +
+                           " is too small: the name of " + owner + " ('" + std::string(name) +
+                           "') needs " + std::to_string(name.size() + 1) + " bytes with its NUL");
+    }
+    std::memcpy(buffer, name.data(), name.size());
+    buffer[name.size()] = '\0';
+    return FLINCH_OK;
+  }
+};
+
+flinch_result clip_name(Call& call, flinch_library handle, uint32_t clip_index,
+                        const NameOutput& out) {
   const Library* library = find_library(call, handle);
   if (library == nullptr) return FLINCH_ERROR_INVALID_HANDLE;
-  if (buffer == nullptr && buffer_size != 0) {
-    const std::string size_text = std::to_string(buffer_size);
-    return call.fail(FLINCH_ERROR_NULL_POINTER, "buffer is NULL but buffer_size is " + size_text +
-                                                    "; pass buffer_size 0 to query the length");
-  }
-  if (buffer == nullptr && out_length == nullptr) {
-    return call.fail(FLINCH_ERROR_NULL_POINTER,
-                     "buffer and out_length are both NULL; there is nowhere to return anything");
-  }
+  if (const flinch_result r = out.check(call); r != FLINCH_OK) return r;
   const Clip* clip = find_clip(call, *library, clip_index);
   if (clip == nullptr) return FLINCH_ERROR_INVALID_ARGUMENT;
-  const std::string_view name = clip->name();
-  if (out_length != nullptr) *out_length = name.size();
-  if (buffer == nullptr) return FLINCH_OK;
-  if (buffer_size <= name.size()) {
-    // An empty string rather than a truncated name, which a host could mistake for the real one.
-    if (buffer_size > 0) buffer[0] = '\0';
-    const std::string clip_text =
-        "clip " + std::to_string(clip_index) + " ('" + std::string(name) + "')";
-    return call.fail(FLINCH_ERROR_BUFFER_TOO_SMALL,
-                     "buffer_size " + std::to_string(buffer_size) + " is too small: the name of " +
-                         clip_text + " needs " + std::to_string(name.size() + 1) +
-                         " bytes with its NUL");
-  }
-  std::memcpy(buffer, name.data(), name.size());
-  buffer[name.size()] = '\0';
-  return FLINCH_OK;
+  return out.write(call, clip->name(), "clip " + std::to_string(clip_index));
 }
 
-flinch_result joint_name(Call& call, flinch_library handle, uint32_t joint_index, char* buffer,
-                         size_t buffer_size, size_t* out_length) {
+flinch_result joint_name(Call& call, flinch_library handle, uint32_t joint_index,
+                         const NameOutput& out) {
   const Library* library = find_library(call, handle);
   if (library == nullptr) return FLINCH_ERROR_INVALID_HANDLE;
-  if (buffer == nullptr && buffer_size != 0) {
-    return call.fail(FLINCH_ERROR_NULL_POINTER, "buffer is NULL but buffer_size is " +
-                                                    std::to_string(buffer_size) +
-                                                    "; pass buffer_size 0 to query the length");
-  }
-  if (buffer == nullptr && out_length == nullptr) {
-    return call.fail(FLINCH_ERROR_NULL_POINTER,
-                     "buffer and out_length are both NULL; there is nowhere to return anything");
-  }
+  if (const flinch_result r = out.check(call); r != FLINCH_OK) return r;
   const Skeleton& skeleton = library->skeleton();
   const auto count = static_cast<uint32_t>(skeleton.joint_count());
   if (joint_index >= count) {
@@ -120,19 +124,8 @@ flinch_result joint_name(Call& call, flinch_library handle, uint32_t joint_index
                          " is out of range: the library's skeleton has " + std::to_string(count) +
                          " joints");
   }
-  const std::string_view name = skeleton.name(static_cast<int>(joint_index));
-  if (out_length != nullptr) *out_length = name.size();
-  if (buffer == nullptr) return FLINCH_OK;
-  if (buffer_size <= name.size()) {
-    if (buffer_size > 0) buffer[0] = '\0';
-    return call.fail(FLINCH_ERROR_BUFFER_TOO_SMALL,
-                     "buffer_size " + std::to_string(buffer_size) + " is too small: the name of " +
-                         "joint " + std::to_string(joint_index) + " ('" + std::string(name) +
-                         "') needs " + std::to_string(name.size() + 1) + " bytes with its NUL");
-  }
-  std::memcpy(buffer, name.data(), name.size());
-  buffer[name.size()] = '\0';
-  return FLINCH_OK;
+  return out.write(call, skeleton.name(static_cast<int>(joint_index)),
+                   "joint " + std::to_string(joint_index));
 }
 
 // `axes` holds the enum argument's bits (see enum_bits): never copied as an enum.
@@ -143,10 +136,7 @@ flinch_result skeleton(Call& call, flinch_library handle, uint32_t axes, int32_t
   if (library == nullptr) return FLINCH_ERROR_INVALID_HANDLE;
   const std::optional<AxesConversion> conversion = AxesConversion::of(axes);
   if (!conversion) {
-    return call.fail(FLINCH_ERROR_INVALID_ARGUMENT,
-                     "axes is " + std::to_string(axes) +
-                         "; it must be FLINCH_AXES_FLINCH (0), FLINCH_AXES_UNITY (1) or "
-                         "FLINCH_AXES_UNREAL (2)");
+    return call.fail(FLINCH_ERROR_INVALID_ARGUMENT, AxesConversion::refusal("axes", axes));
   }
   if (joint_capacity != 0 && (out_parents == nullptr || out_bind_pose == nullptr)) {
     return call.fail(FLINCH_ERROR_NULL_POINTER,
@@ -220,7 +210,7 @@ flinch_result flinch_library_clip_count(flinch_context ctx, flinch_library lib,
 flinch_result flinch_library_clip_name(flinch_context ctx, flinch_library lib, uint32_t clip_index,
                                        char* buffer, size_t buffer_size, size_t* out_length) {
   return with_context(ctx, "flinch_library_clip_name", [&](Call& call) {
-    return flinch::capi::clip_name(call, lib, clip_index, buffer, buffer_size, out_length);
+    return flinch::capi::clip_name(call, lib, clip_index, {buffer, buffer_size, out_length});
   });
 }
 
@@ -252,7 +242,7 @@ flinch_result flinch_library_joint_name(flinch_context ctx, flinch_library lib,
                                         uint32_t joint_index, char* buffer, size_t buffer_size,
                                         size_t* out_length) {
   return with_context(ctx, "flinch_library_joint_name", [&](Call& call) {
-    return flinch::capi::joint_name(call, lib, joint_index, buffer, buffer_size, out_length);
+    return flinch::capi::joint_name(call, lib, joint_index, {buffer, buffer_size, out_length});
   });
 }
 
@@ -261,7 +251,7 @@ flinch_result flinch_library_skeleton(flinch_context ctx, flinch_library lib, fl
                                       uint32_t joint_capacity, uint32_t* out_joint_count) {
   const uint32_t axes_value = flinch::capi::enum_bits(axes);
   return with_context(ctx, "flinch_library_skeleton", [&](Call& call) {
-    return flinch::capi::skeleton(call, lib, axes_value, out_parents, out_bind_pose,
-                                  joint_capacity, out_joint_count);
+    return flinch::capi::skeleton(call, lib, axes_value, out_parents, out_bind_pose, joint_capacity,
+                                  out_joint_count);
   });
 }

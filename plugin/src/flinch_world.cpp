@@ -28,9 +28,7 @@ flinch_result create(Call& call, const flinch_world_def* def, flinch_world* out)
   const std::optional<AxesConversion> axes = AxesConversion::of(axes_value);
   if (!axes) {
     return call.fail(FLINCH_ERROR_INVALID_ARGUMENT,
-                     "def->axes is " + std::to_string(axes_value) +
-                         "; it must be FLINCH_AXES_FLINCH (0), FLINCH_AXES_UNITY (1) or "
-                         "FLINCH_AXES_UNREAL (2)");
+                     AxesConversion::refusal("def->axes", axes_value));
   }
   if (auto bad = first_non_finite(&def->physics_step, 1, "def->physics_step")) {
     return call.fail(FLINCH_ERROR_INVALID_ARGUMENT, *bad);
