@@ -10,6 +10,7 @@
 #include <limits>
 #include <string>
 #include <string_view>
+#include <utility>
 #include <vector>
 
 #include "runtime/io/archive.h"
@@ -45,6 +46,15 @@ bool contains(const std::string& text, std::string_view part) {
 
 Result<ArchiveReader> open_test(std::span<const std::byte> bytes) {
   return ArchiveReader::open(bytes, kTestMagic, kTestVersions);
+}
+
+// Why the reader refuses `bytes` once they are resealed, so that only the change under test (not
+// the checksum) can be what it refuses. A failed check when it accepts them.
+Error resealed_refusal(Bytes bytes) {
+  reseal_archive(bytes);
+  auto reader = open_test(bytes);
+  REQUIRE_FALSE(reader.ok());
+  return reader.error();
 }
 
 // Two chunks: "ABCD" holding a u32 and a u8 (so it needs 3 padding bytes), "EFGH" holding a
@@ -231,12 +241,10 @@ TEST_SUITE("io") {
   TEST_CASE("wrong magic is refused and named") {
     Bytes b = sample_archive();
     b[3] = std::byte{'X'};
-    reseal_archive(b);
-    auto reader = open_test(b);
-    REQUIRE_FALSE(reader.ok());
-    CHECK(reader.error().code == ErrorCode::kCorruptData);
-    CHECK(contains(reader.error().message, "magic 'TESX' is not 'TEST'"));
-    CHECK(contains(reader.error().message, "byte 0 (header)"));
+    const Error refused = resealed_refusal(b);
+    CHECK(refused.code == ErrorCode::kCorruptData);
+    CHECK(contains(refused.message, "magic 'TESX' is not 'TEST'"));
+    CHECK(contains(refused.message, "byte 0 (header)"));
   }
 
   TEST_CASE("a version outside the accepted list is refused with kWrongVersion") {
@@ -255,11 +263,9 @@ TEST_SUITE("io") {
     for (uint32_t flags : {1u, 0x80000000u}) {
       Bytes b = sample_archive();
       patch_u32(b, kArchiveFlagsOffset, flags);
-      reseal_archive(b);
-      auto reader = open_test(b);
-      REQUIRE_FALSE(reader.ok());
-      CHECK(reader.error().code == ErrorCode::kUnsupported);
-      CHECK(contains(reader.error().message, "unknown flags"));
+      const Error refused = resealed_refusal(b);
+      CHECK(refused.code == ErrorCode::kUnsupported);
+      CHECK(contains(refused.message, "unknown flags"));
     }
   }
 
@@ -312,10 +318,8 @@ TEST_SUITE("io") {
     SUBCASE("chunk size past the end") {
       Bytes b = sample_archive();
       patch_u32(b, 36, 0x7fffffffu);
-      reseal_archive(b);
-      auto r = open_test(b);
-      REQUIRE_FALSE(r.ok());
-      CHECK(contains(r.error().message, "byte 36 (chunk 'ABCD' #0): size 2147483647 runs past"));
+      CHECK(contains(resealed_refusal(b).message,
+                     "byte 36 (chunk 'ABCD' #0): size 2147483647 runs past"));
     }
     SUBCASE("chunk size past the padding") {
       // Two bytes more, so that "EFGH" can claim 9 of the 10 bytes left and its padding overruns.
@@ -323,50 +327,32 @@ TEST_SUITE("io") {
       b.resize(b.size() + 2);
       patch_u64(b, kArchivePayloadSizeOffset, b.size() - kArchiveHeaderSize);
       patch_u32(b, 52, 9);
-      reseal_archive(b);
-      auto r = open_test(b);
-      REQUIRE_FALSE(r.ok());
-      CHECK(contains(r.error().message, "byte 65 (chunk 'EFGH' #1): padding runs past the end"));
+      CHECK(contains(resealed_refusal(b).message,
+                     "byte 65 (chunk 'EFGH' #1): padding runs past the end"));
     }
     SUBCASE("nonzero padding") {
       Bytes b = sample_archive();
       b[46] = std::byte{1};
-      reseal_archive(b);
-      auto r = open_test(b);
-      REQUIRE_FALSE(r.ok());
-      CHECK(contains(r.error().message, "byte 46 (chunk 'ABCD' #0): padding byte is not zero"));
+      CHECK(contains(resealed_refusal(b).message,
+                     "byte 46 (chunk 'ABCD' #0): padding byte is not zero"));
     }
-    SUBCASE("more chunks declared than present") {
-      Bytes b = sample_archive();
-      patch_u32(b, kArchiveChunkCountOffset, 3);
-      reseal_archive(b);
-      auto r = open_test(b);
-      REQUIRE_FALSE(r.ok());
-      CHECK(contains(r.error().message, "chunk header needs 8 bytes"));
-    }
-    SUBCASE("a hostile chunk count") {
-      Bytes b = sample_archive();
-      patch_u32(b, kArchiveChunkCountOffset, 0xffffffffu);
-      reseal_archive(b);
-      auto r = open_test(b);
-      REQUIRE_FALSE(r.ok());
-      CHECK(contains(r.error().message, "chunk count 4294967295 cannot fit"));
-    }
-    SUBCASE("fewer chunks declared than present") {
-      Bytes b = sample_archive();
-      patch_u32(b, kArchiveChunkCountOffset, 1);
-      reseal_archive(b);
-      auto r = open_test(b);
-      REQUIRE_FALSE(r.ok());
-      CHECK(contains(r.error().message, "16 trailing bytes"));
+    SUBCASE("a chunk count other than the chunks present") {
+      // More chunks declared than present, a hostile count, fewer declared than present.
+      const std::pair<uint32_t, std::string_view> counts[] = {
+          {3, "chunk header needs 8 bytes"},
+          {0xffffffffu, "chunk count 4294967295 cannot fit"},
+          {1, "16 trailing bytes"},
+      };
+      for (const auto& [count, refusal] : counts) {
+        Bytes b = sample_archive();
+        patch_u32(b, kArchiveChunkCountOffset, count);
+        CHECK(contains(resealed_refusal(b).message, refusal));
+      }
     }
     SUBCASE("an unprintable tag") {
       Bytes b = sample_archive();
       b[49] = std::byte{0};
-      reseal_archive(b);
-      auto r = open_test(b);
-      REQUIRE_FALSE(r.ok());
-      CHECK(contains(r.error().message, "chunk 'E\\x00GH' #1): tag is not 4 printable"));
+      CHECK(contains(resealed_refusal(b).message, "chunk 'E\\x00GH' #1): tag is not 4 printable"));
     }
   }
 
