@@ -101,6 +101,15 @@ struct CountingAllocator {
     def.free = &CountingAllocator::free;
     def.user_data = this;
   }
+
+  /// A context with the default def whose every allocation goes through this allocator.
+  flinch_context create_context() {
+    flinch_context_def def = flinch_default_context_def();
+    install(def);
+    flinch_context ctx{};
+    REQUIRE_MESSAGE(flinch_context_create(&def, &ctx) == FLINCH_OK, flinch_last_create_error());
+    return ctx;
+  }
 };
 
 inline std::vector<std::byte> two_clip_library_archive() {
@@ -116,12 +125,14 @@ inline std::vector<std::byte> two_clip_library_archive() {
 }
 
 inline const std::vector<std::byte>& default_flib() {
-  static const std::vector<std::byte> bytes = flinch::testing::read_source_file("assets/default.flib");
+  static const std::vector<std::byte> bytes =
+      flinch::testing::read_source_file("assets/default.flib");
   REQUIRE_MESSAGE(!bytes.empty(), "assets/default.flib is missing");
   return bytes;
 }
 inline const std::vector<std::byte>& default_fcls() {
-  static const std::vector<std::byte> bytes = flinch::testing::read_source_file("assets/default.fcls");
+  static const std::vector<std::byte> bytes =
+      flinch::testing::read_source_file("assets/default.fcls");
   REQUIRE_MESSAGE(!bytes.empty(), "assets/default.fcls is missing");
   return bytes;
 }
@@ -130,7 +141,8 @@ inline bool contains(const char* text, const char* part) {
   return text != nullptr && std::string(text).find(part) != std::string::npos;
 }
 
-// ---- host conventions, converted by the test itself ----------------------------------------------
+// ---- host conventions, converted by the test itself
+// ----------------------------------------------
 
 /// A host convention as a matrix (host axes = m · Flinch axes) and units per metre.
 struct HostFrame {
@@ -222,8 +234,7 @@ inline HostSkeleton library_skeleton(flinch_context ctx, flinch_library lib, fli
     size_t length = 0;
     REQUIRE(flinch_library_joint_name(ctx, lib, j, nullptr, 0, &length) == FLINCH_OK);
     std::string name(length + 1, '\0');
-    REQUIRE(flinch_library_joint_name(ctx, lib, j, name.data(), name.size(), nullptr) ==
-            FLINCH_OK);
+    REQUIRE(flinch_library_joint_name(ctx, lib, j, name.data(), name.size(), nullptr) == FLINCH_OK);
     name.resize(length);
     s.names.push_back(name);
   }
@@ -284,13 +295,13 @@ inline std::unique_ptr<Stage> make_stage(const StageOptions& options = {}) {
   REQUIRE_MESSAGE(flinch_context_create(&cdef, &stage->ctx) == FLINCH_OK,
                   flinch_last_create_error());
   const std::vector<std::byte>& flib = default_flib();
-  REQUIRE_MESSAGE(flinch_library_load(stage->ctx, flib.data(), flib.size(), &stage->lib) ==
-                      FLINCH_OK,
-                  stage->error());
+  REQUIRE_MESSAGE(
+      flinch_library_load(stage->ctx, flib.data(), flib.size(), &stage->lib) == FLINCH_OK,
+      stage->error());
   const std::vector<std::byte>& fcls = default_fcls();
-  REQUIRE_MESSAGE(flinch_classifier_load(stage->ctx, fcls.data(), fcls.size(), &stage->cls) ==
-                      FLINCH_OK,
-                  stage->error());
+  REQUIRE_MESSAGE(
+      flinch_classifier_load(stage->ctx, fcls.data(), fcls.size(), &stage->cls) == FLINCH_OK,
+      stage->error());
   flinch_world_def wdef = flinch_default_world_def();
   wdef.axes = options.axes;
   REQUIRE_MESSAGE(flinch_world_create(stage->ctx, &wdef, &stage->world) == FLINCH_OK,
@@ -354,12 +365,12 @@ inline std::vector<EventRecord> poll_all(flinch_world world) {
 
 /// A ball thrown at the character, stated in the character's own frame (Flinch's axes).
 struct ThrowSpec {
-  float height = 1.6f;        ///< Where it crosses the character's vertical axis. [m]
-  float azimuth_deg = 0.0f;   ///< Where it comes from: 0 in front, 90 the character's left.
-  float distance = 4.0f;      ///< Horizontal distance of the launch point. [m]
-  float flight_time = 0.5f;   ///< Until it reaches the character's axis. [s]
-  float mass = 0.45f;         ///< [kg]
-  float radius = 0.11f;       ///< [m]
+  float height = 1.6f;       ///< Where it crosses the character's vertical axis. [m]
+  float azimuth_deg = 0.0f;  ///< Where it comes from: 0 in front, 90 the character's left.
+  float distance = 4.0f;     ///< Horizontal distance of the launch point. [m]
+  float flight_time = 0.5f;  ///< Until it reaches the character's axis. [s]
+  float mass = 0.45f;        ///< [kg]
+  float radius = 0.11f;      ///< [m]
   float restitution = 0.6f;
 };
 

@@ -14,12 +14,12 @@
 #include <thread>
 #include <vector>
 
+#include "capi/capi_fixture.h"
 #include "runtime/anim/humanoid.h"
 #include "runtime/anim/library.h"
 #include "runtime/anim/skeleton.h"
 #include "runtime/io/archive.h"
 #include "runtime/io/library_archive.h"
-#include "capi/capi_fixture.h"
 
 using flinch::capi_testing::CountingAllocator;
 
@@ -444,9 +444,7 @@ TEST_SUITE("c_abi") {
 
   TEST_CASE("destroying a context destroys its libraries") {
     CountingAllocator counter;
-    flinch_context_def def = flinch_default_context_def();
-    counter.install(def);
-    const flinch_context ctx = make_context(def);
+    const flinch_context ctx = counter.create_context();
     const flinch_library lib = load(ctx, archive());
     load(ctx, archive());
     CHECK(flinch_context_destroy(ctx) == FLINCH_OK);
@@ -463,9 +461,7 @@ TEST_SUITE("c_abi") {
 
   TEST_CASE("all memory goes through the allocator hooks and is freed on destroy") {
     CountingAllocator counter;
-    flinch_context_def def = flinch_default_context_def();
-    counter.install(def);
-    const flinch_context ctx = make_context(def);
+    const flinch_context ctx = counter.create_context();
     CHECK(counter.allocations > 0);  // The context object itself.
     const size_t after_create = counter.allocations;
     const size_t bytes_after_create = counter.live_bytes();

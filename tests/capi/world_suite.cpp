@@ -195,8 +195,8 @@ TEST_SUITE("c_abi_world") {
     flinch_character_state state{};
     CHECK(flinch_character_get_state(s.world, s.character, nullptr) == FLINCH_ERROR_NULL_POINTER);
     CHECK(contains(s.error(), "out_state is NULL"));
-    CHECK(flinch_character_get_pose(s.world, s.character, FLINCH_POSE_LOCAL, nullptr, 0,
-                                    nullptr) == FLINCH_ERROR_NULL_POINTER);
+    CHECK(flinch_character_get_pose(s.world, s.character, FLINCH_POSE_LOCAL, nullptr, 0, nullptr) ==
+          FLINCH_ERROR_NULL_POINTER);
     CHECK(flinch_character_get_pose(s.world, s.character, FLINCH_POSE_LOCAL, nullptr, 21,
                                     nullptr) == FLINCH_ERROR_NULL_POINTER);
     CHECK(contains(s.error(), "out_joints is NULL but joint_capacity is 21"));
@@ -226,10 +226,10 @@ TEST_SUITE("c_abi_world") {
     CHECK(flinch_library_joint_count(s.ctx, s.lib, nullptr) == FLINCH_ERROR_NULL_POINTER);
     CHECK(flinch_library_joint_name(s.ctx, s.lib, 0, nullptr, 0, nullptr) ==
           FLINCH_ERROR_NULL_POINTER);
-    CHECK(flinch_library_skeleton(s.ctx, s.lib, FLINCH_AXES_FLINCH, nullptr, nullptr, 0,
-                                  nullptr) == FLINCH_ERROR_NULL_POINTER);
-    CHECK(flinch_library_skeleton(s.ctx, s.lib, FLINCH_AXES_FLINCH, nullptr, nullptr, 21,
-                                  &count) == FLINCH_ERROR_NULL_POINTER);
+    CHECK(flinch_library_skeleton(s.ctx, s.lib, FLINCH_AXES_FLINCH, nullptr, nullptr, 0, nullptr) ==
+          FLINCH_ERROR_NULL_POINTER);
+    CHECK(flinch_library_skeleton(s.ctx, s.lib, FLINCH_AXES_FLINCH, nullptr, nullptr, 21, &count) ==
+          FLINCH_ERROR_NULL_POINTER);
     CHECK(contains(s.error(), "joint_capacity is 21"));
     (void)state;
   }
@@ -246,8 +246,8 @@ TEST_SUITE("c_abi_world") {
     CHECK(contains(s.error(), "is the null handle"));
     CHECK(flinch_library_joint_name(s.ctx, no_lib, 0, nullptr, 0, &length) ==
           FLINCH_ERROR_INVALID_HANDLE);
-    CHECK(flinch_library_skeleton(s.ctx, no_lib, FLINCH_AXES_FLINCH, nullptr, nullptr, 0,
-                                  &count) == FLINCH_ERROR_INVALID_HANDLE);
+    CHECK(flinch_library_skeleton(s.ctx, no_lib, FLINCH_AXES_FLINCH, nullptr, nullptr, 0, &count) ==
+          FLINCH_ERROR_INVALID_HANDLE);
     CHECK(flinch_classifier_destroy(s.ctx, no_cls) == FLINCH_ERROR_INVALID_HANDLE);
     CHECK(contains(s.error(), "flinch_classifier_destroy: classifier handle"));
     CHECK(contains(s.error(), "is the null handle"));
@@ -428,8 +428,7 @@ TEST_SUITE("c_abi_world") {
     CHECK(flinch_threat_destroy(s.world, first) == FLINCH_ERROR_INVALID_HANDLE);
     CHECK(flinch_threat_get_state(s.world, second, &state) == FLINCH_OK);
     CHECK(state.in_flight == 1);
-    CHECK(flinch_threat_get_state(s.world, flinch_threat{}, &state) ==
-          FLINCH_ERROR_INVALID_HANDLE);
+    CHECK(flinch_threat_get_state(s.world, flinch_threat{}, &state) == FLINCH_ERROR_INVALID_HANDLE);
     CHECK(contains(s.error(), "null handle"));
     CHECK(flinch_threat_destroy(s.world, second) == FLINCH_OK);
   }
@@ -482,7 +481,7 @@ TEST_SUITE("c_abi_world") {
     REQUIRE(flinch_world_step(s->world, 0.1f) == FLINCH_OK);
     REQUIRE(flinch_threat_get_state(s->world, threat, &state) == FLINCH_OK);
     CHECK(state.position[0] < 500.0f - 70.0f);  // about 80 cm in 0.1 s
-    CHECK(state.velocity[2] < 0.0f);           // falling (Unreal's up is +Z)
+    CHECK(state.velocity[2] < 0.0f);            // falling (Unreal's up is +Z)
   }
 
   TEST_CASE("a bind pose with NaN, a non-unit rotation or a bad parent is refused, named") {
@@ -494,8 +493,9 @@ TEST_SUITE("c_abi_world") {
     skeleton.fill(def);
     CHECK(flinch_character_create(s.world, &def, &character) == FLINCH_ERROR_INVALID_ARGUMENT);
     CHECK(character.generation == 0);
-    CHECK_MESSAGE(contains(s.error(), "flinch_character_create: def->bind_pose[3].translation[1] "
-                                      "is NaN (joint 'neck')"),
+    CHECK_MESSAGE(contains(s.error(),
+                           "flinch_character_create: def->bind_pose[3].translation[1] "
+                           "is NaN (joint 'neck')"),
                   s.error());
     skeleton = s.skeleton;
     skeleton.bind_pose[5].rotation[3] = kInf;
@@ -563,8 +563,9 @@ TEST_SUITE("c_abi_world") {
     foo.fill(def);
     flinch_character character{};
     CHECK(flinch_character_create(s.world, &def, &character) == FLINCH_ERROR_NOT_FOUND);
-    CHECK_MESSAGE(contains(s.error(), "flinch_character_create: def's skeleton: the skeleton "
-                                      "lacks 21 required role(s)"),
+    CHECK_MESSAGE(contains(s.error(),
+                           "flinch_character_create: def's skeleton: the skeleton "
+                           "lacks 21 required role(s)"),
                   s.error());
     CHECK(contains(s.error(), "pelvis"));
     CHECK(contains(s.error(), "toe_r"));
@@ -663,7 +664,8 @@ TEST_SUITE("c_abi_world") {
     def.library = other;
     flinch_character character{};
     CHECK(flinch_character_create(s.world, &def, &character) == FLINCH_ERROR_INVALID_ARGUMENT);
-    CHECK(contains(s.error(), "flinch_character_create: def->classifier does not fit def->library"));
+    CHECK(
+        contains(s.error(), "flinch_character_create: def->classifier does not fit def->library"));
     CHECK(contains(s.error(), a));
     CHECK(contains(s.error(), b));
     CHECK(flinch_library_destroy(s.ctx, other) == FLINCH_OK);
@@ -728,10 +730,7 @@ TEST_SUITE("c_abi_world") {
 
   TEST_CASE("all host memory is returned when the context is destroyed") {
     CountingAllocator counter;
-    flinch_context_def cdef = flinch_default_context_def();
-    counter.install(cdef);
-    flinch_context ctx{};
-    REQUIRE(flinch_context_create(&cdef, &ctx) == FLINCH_OK);
+    const flinch_context ctx = counter.create_context();
     const std::vector<std::byte>& flib = default_flib();
     const std::vector<std::byte>& fcls = default_fcls();
     flinch_library lib{};
@@ -761,10 +760,7 @@ TEST_SUITE("c_abi_world") {
 
   TEST_CASE("a host allocator that runs out during world or character creation leaks nothing") {
     CountingAllocator counter;
-    flinch_context_def cdef = flinch_default_context_def();
-    counter.install(cdef);
-    flinch_context ctx{};
-    REQUIRE(flinch_context_create(&cdef, &ctx) == FLINCH_OK);
+    const flinch_context ctx = counter.create_context();
     flinch_library lib{};
     flinch_classifier cls{};
     REQUIRE(flinch_library_load(ctx, default_flib().data(), default_flib().size(), &lib) ==
@@ -938,8 +934,8 @@ TEST_SUITE("c_abi_world") {
     flinch_character character{};
     REQUIRE_MESSAGE(flinch_character_create(s->world, &def, &character) == FLINCH_OK, s->error());
     uint32_t count = 0;
-    REQUIRE(flinch_character_get_pose(s->world, character, FLINCH_POSE_LOCAL, nullptr, 0,
-                                      &count) == FLINCH_OK);
+    REQUIRE(flinch_character_get_pose(s->world, character, FLINCH_POSE_LOCAL, nullptr, 0, &count) ==
+            FLINCH_OK);
     CHECK(count == extra.joint_count());
 
     const float point[3] = {0.0f, 1.0f, 0.1f};
@@ -961,9 +957,9 @@ TEST_SUITE("c_abi_world") {
 
     // The prop under the right hand stands for the hand.
     const uint32_t prop = extra.joint_count() - 1;
-    REQUIRE_MESSAGE(flinch_character_report_hit(s->world, character, prop, point, impulse) ==
-                        FLINCH_OK,
-                    s->error());
+    REQUIRE_MESSAGE(
+        flinch_character_report_hit(s->world, character, prop, point, impulse) == FLINCH_OK,
+        s->error());
     const std::vector<EventRecord> events = poll_all(s->world);
     REQUIRE(!events.empty());
     CHECK(events[0].type == FLINCH_EVENT_HOST_HIT);
