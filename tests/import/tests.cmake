@@ -15,13 +15,23 @@ file(MAKE_DIRECTORY ${_import_dir})
 set(_data ${CMAKE_CURRENT_LIST_DIR}/../data)
 set(_run ${CMAKE_COMMAND} -DEXE=$<TARGET_FILE:flinch-import>)
 
-add_test(NAME import_cli_run_excerpt
-  COMMAND ${_run} -DEXPECT=success -DOUTPUT=${_import_dir}/run.flib
-    "-DARGS=-o|${_import_dir}/run.flib|--mirror|${_data}/mocap/cmu_run_excerpt_75f.bvh"
-    -P ${CMAKE_CURRENT_LIST_DIR}/run_import.cmake)
-set_tests_properties(import_cli_run_excerpt PROPERTIES
-  PASS_REGULAR_EXPRESSION "import succeeded.*cmu_run_excerpt_75f.*CMU Motionbuilder BVH.*wrote .*run\\.flib: 2 clips"
-  LABELS "import")
+# One flinch-import run: EXPECT success or failure, ARGS its command line ('|' between the
+# arguments), PASS what its output must match, and OUTPUT the archive a successful run writes.
+function(flinch_import_cli_test name)
+  cmake_parse_arguments(PARSE_ARGV 1 arg "" "EXPECT;OUTPUT;ARGS;PASS" "")
+  set(output)
+  if(arg_OUTPUT)
+    set(output -DOUTPUT=${arg_OUTPUT})
+  endif()
+  add_test(NAME ${name}
+    COMMAND ${_run} -DEXPECT=${arg_EXPECT} ${output} "-DARGS=${arg_ARGS}"
+      -P ${CMAKE_CURRENT_FUNCTION_LIST_DIR}/run_import.cmake)
+  set_tests_properties(${name} PROPERTIES PASS_REGULAR_EXPRESSION "${arg_PASS}" LABELS "import")
+endfunction()
+
+flinch_import_cli_test(import_cli_run_excerpt EXPECT success OUTPUT ${_import_dir}/run.flib
+  ARGS "-o|${_import_dir}/run.flib|--mirror|${_data}/mocap/cmu_run_excerpt_75f.bvh"
+  PASS "import succeeded.*cmu_run_excerpt_75f.*CMU Motionbuilder BVH.*wrote .*run\\.flib: 2 clips")
 
 file(WRITE ${_import_dir}/manifest.json "{
   \"mirror\": true,
@@ -32,34 +42,21 @@ file(WRITE ${_import_dir}/manifest.json "{
   ]
 }
 ")
-add_test(NAME import_cli_manifest
-  COMMAND ${_run} -DEXPECT=success -DOUTPUT=${_import_dir}/manifest.flib
-    "-DARGS=-o|${_import_dir}/manifest.flib|--manifest|${_import_dir}/manifest.json"
-    -P ${CMAKE_CURRENT_LIST_DIR}/run_import.cmake)
-set_tests_properties(import_cli_manifest PROPERTIES
-  PASS_REGULAR_EXPRESSION "import succeeded.*dodge_mirror.*wrote .*manifest\\.flib: 3 clips"
-  LABELS "import")
+flinch_import_cli_test(import_cli_manifest EXPECT success OUTPUT ${_import_dir}/manifest.flib
+  ARGS "-o|${_import_dir}/manifest.flib|--manifest|${_import_dir}/manifest.json"
+  PASS "import succeeded.*dodge_mirror.*wrote .*manifest\\.flib: 3 clips")
 
-add_test(NAME import_cli_help
-  COMMAND ${_run} -DEXPECT=success "-DARGS=--help" -P ${CMAKE_CURRENT_LIST_DIR}/run_import.cmake)
-set_tests_properties(import_cli_help PROPERTIES
-  PASS_REGULAR_EXPRESSION "import succeeded.*--manifest.*--mirror.*--unit" LABELS "import")
+flinch_import_cli_test(import_cli_help EXPECT success ARGS "--help"
+  PASS "import succeeded.*--manifest.*--mirror.*--unit")
 
-add_test(NAME import_cli_missing_file
-  COMMAND ${_run} -DEXPECT=failure
-    "-DARGS=-o|${_import_dir}/missing.flib|${_import_dir}/no_such_take.bvh"
-    -P ${CMAKE_CURRENT_LIST_DIR}/run_import.cmake)
-set_tests_properties(import_cli_missing_file PROPERTIES
-  PASS_REGULAR_EXPRESSION "failed as expected.*flinch-import: [^\n]*no_such_take\\.bvh: file not found"
-  LABELS "import")
+flinch_import_cli_test(import_cli_missing_file EXPECT failure
+  ARGS "-o|${_import_dir}/missing.flib|${_import_dir}/no_such_take.bvh"
+  PASS "failed as expected.*flinch-import: [^\n]*no_such_take\\.bvh: file not found")
 
 file(WRITE ${_import_dir}/notes.txt "not a motion file\n")
-add_test(NAME import_cli_unsupported
-  COMMAND ${_run} -DEXPECT=failure "-DARGS=-o|${_import_dir}/notes.flib|${_import_dir}/notes.txt"
-    -P ${CMAKE_CURRENT_LIST_DIR}/run_import.cmake)
-set_tests_properties(import_cli_unsupported PROPERTIES
-  PASS_REGULAR_EXPRESSION "failed as expected.*flinch-import: [^\n]*notes\\.txt: unsupported extension"
-  LABELS "import")
+flinch_import_cli_test(import_cli_unsupported EXPECT failure
+  ARGS "-o|${_import_dir}/notes.flib|${_import_dir}/notes.txt"
+  PASS "failed as expected.*flinch-import: [^\n]*notes\\.txt: unsupported extension")
 
 unset(_import_dir)
 unset(_data)
