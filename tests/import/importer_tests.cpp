@@ -22,6 +22,7 @@
 #include "runtime/anim/humanoid.h"
 #include "runtime/anim/pose.h"
 #include "runtime/anim/skeleton.h"
+#include "tests/support/bvh_edits.h"
 #include "tests/support/require_ok.h"
 #include "tests/support/temp_dir.h"
 
@@ -477,20 +478,8 @@ TEST_SUITE("import") {
 
   TEST_CASE("import error: NaN in the motion data") {
     const TempDir dir;
-    std::string text = run_excerpt();
-    // The 4th number of the third MOTION line (Hips Zrotation of frame 2) becomes "nan".
-    size_t start = text.find("Frame Time:");
-    for (int line = 0; line < 3; ++line) start = text.find('\n', start) + 1;
-    const size_t end = text.find('\n', start);
-    std::istringstream in(text.substr(start, end - start));
-    std::vector<std::string> numbers{std::istream_iterator<std::string>(in),
-                                     std::istream_iterator<std::string>()};
-    REQUIRE(numbers.size() == 96);
-    numbers[3] = "nan";
-    std::string line;
-    for (const std::string& n : numbers) line += n + " ";
-    text.replace(start, end - start, line);
-    const fs::path file = dir.write("nan.bvh", text);
+    const fs::path file =
+        dir.write("nan.bvh", flinch::testing::run_excerpt_with_nan(run_excerpt()));
     auto r = import_file(file);
     REQUIRE(!r.ok());
     check_starts_with_path(r.error(), file);

@@ -22,6 +22,7 @@
 #include <vector>
 
 #include "editor_tools/lib/import/source_scene.h"
+#include "tests/support/bvh_edits.h"
 
 namespace {
 
@@ -590,20 +591,7 @@ TEST_SUITE("source_scene") {
   }
 
   TEST_CASE("error: NaN in BVH motion data names the node and key") {
-    // The third MOTION line is frame 2; its 4th number is Hips' Zrotation.
-    std::string text = run_excerpt();
-    size_t at = text.find("Frame Time:");
-    for (int line = 0; line < 3; ++line) at = text.find('\n', at) + 1;
-    const size_t end = text.find('\n', at);
-    std::istringstream in(text.substr(at, end - at));
-    std::vector<std::string> numbers{std::istream_iterator<std::string>(in),
-                                     std::istream_iterator<std::string>()};
-    REQUIRE(numbers.size() == 96);
-    numbers[3] = "nan";
-    std::string line;
-    for (const std::string& number : numbers) line += number + " ";
-    text.replace(at, end - at, line);
-    const TempFile file(".bvh", text);
+    const TempFile file(".bvh", flinch::testing::run_excerpt_with_nan(run_excerpt()));
     const flinch::Error error = load_error(file.path());
     CHECK(error.code == ErrorCode::kCorruptData);
     CHECK(error.message.find("NaN") != std::string::npos);
