@@ -13,11 +13,8 @@ if(NOT EXISTS "${LIBRARY}")
   message(FATAL_ERROR "abi_exports_only_flinch: ${LIBRARY} does not exist")
 endif()
 
-execute_process(COMMAND "${NM}" -D --defined-only "${LIBRARY}"
-  RESULT_VARIABLE rc OUTPUT_VARIABLE out ERROR_VARIABLE err)
-if(NOT rc STREQUAL "0")
-  message(FATAL_ERROR "abi_exports_only_flinch: ${NM} -D --defined-only ${LIBRARY} failed (${rc}):\n${err}")
-endif()
+include(${CMAKE_CURRENT_LIST_DIR}/../support/run_checked.cmake)
+run_checked(abi_exports_only_flinch out "${NM}" -D --defined-only "${LIBRARY}")
 
 set(exported "")
 set(offending "")
