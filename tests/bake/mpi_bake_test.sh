@@ -6,11 +6,8 @@ set -eu
 bake=$1
 mpiexec=$2
 library=$3
-dir=$(mktemp -d)
-trap 'rm -rf "$dir"' EXIT
-printf '{"seed": 5, "count": 12}\n' > "$dir/bake.json"
-"$bake" --config "$dir/bake.json" --library "$library" -o "$dir/straight.fobs" \
-  --classifier "$dir/straight.fcls"
+. "$(dirname "$0")/reference_bake.sh"
+reference_bake "$bake" "$library" '{"seed": 5, "count": 12}'
 # Containers and CI runners are often root, which OpenMPI refuses unless told it is deliberate.
 OMPI_ALLOW_RUN_AS_ROOT=1 OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1 \
   "$mpiexec" -np 2 --oversubscribe "$bake" --mpi --config "$dir/bake.json" \

@@ -6,11 +6,8 @@
 set -eu
 bake=$1
 library=$2
-dir=$(mktemp -d)
-trap 'rm -rf "$dir"' EXIT
-printf '{"seed": 11, "count": 24}\n' > "$dir/bake.json"
-"$bake" --config "$dir/bake.json" --library "$library" -o "$dir/straight.fobs" \
-  --classifier "$dir/straight.fcls" > /dev/null
+. "$(dirname "$0")/reference_bake.sh"
+reference_bake "$bake" "$library" '{"seed": 11, "count": 24}' > /dev/null
 
 "$bake" --config "$dir/bake.json" --library "$library" -o "$dir/killed.fobs" \
   --classifier "$dir/killed.fcls" --threads 2 > /dev/null &
