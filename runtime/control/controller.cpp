@@ -315,6 +315,7 @@ void CharacterController::recognise(int64_t now_step, const ThreatMap& threats,
     return threats.find(t.threat) == nullptr || now > t.impact_at + 1.0f;
   });
   std::erase_if(ignored_, [&](const Ignored& i) { return threats.find(i.threat) == nullptr; });
+  if (candidates.empty()) return;
   const Vec3 pelvis_scene = placement_.apply(pose_.root_translation);
   for (const SlotId id : candidates) {
     const SceneThreat* found = threats.find(id);

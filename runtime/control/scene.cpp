@@ -230,7 +230,7 @@ Status Scene::step(float dt) {
   characters_.for_each([&](SlotId id, const std::unique_ptr<CharacterController>& c) {
     c->update(step0, steps, threats_, broadphase_.candidates(index++), scratch_for(c->classifier()),
               handovers_, events_);
-    apply_handovers(id);
+    if (!handovers_.empty()) apply_handovers(id);
   });
   expire_threats();
   return {};
