@@ -12,7 +12,6 @@
 #include <vector>
 
 #include "runtime/control/scene.h"
-#include "runtime/core/random.h"
 #include "runtime/response/what_if.h"
 #include "tests/support/default_character.h"
 #include "tests/support/require_ok.h"
@@ -55,16 +54,6 @@ GameOutcome play(const ThreatDef& ball, float idle_phase) {
   return out;
 }
 
-ThreatDef seeded_throw(uint64_t seed) {
-  SplitMix64 rng = SplitMix64::for_item(seed, 0);
-  const float azimuth = rng.uniform(0.0f, 360.0f);
-  const float distance = rng.uniform(4.0f, 8.0f);
-  const float height = rng.uniform(0.2f, 1.8f);
-  const float flight = rng.uniform(0.5f, 1.0f);
-  const float side = rng.uniform(-0.25f, 0.25f);
-  return throw_at(Vec3::Zero(), azimuth, distance, height, flight, side);
-}
-
 Vec3 total(const ImpulseLedger& ledger) {
   Vec3 sum = Vec3::Zero();
   for (const Vec3& j : ledger.impulse) sum += j;
@@ -78,7 +67,7 @@ TEST_SUITE("response parity") {
     int contacts = 0, anticipated = 0, came_back = 0;
     for (int k = 0; k < throws; ++k) {
       CAPTURE(k);
-      const ThreatDef ball = seeded_throw(static_cast<uint64_t>(k) + 1);
+      const ThreatDef ball = testing::seeded_throw(static_cast<uint64_t>(k) + 1);
       const GameOutcome game = play(ball, 0.1f * static_cast<float>(k % 10));
       REQUIRE(game.decision.has_value());
       const Decision& d = *game.decision;
@@ -125,7 +114,7 @@ TEST_SUITE("response parity") {
     REQUIRE_OK(other);
     int differ = 0;
     for (int k = 0; k < 12; ++k) {
-      const GameOutcome game = play(seeded_throw(static_cast<uint64_t>(k) + 1), 0.0f);
+      const GameOutcome game = play(testing::seeded_throw(static_cast<uint64_t>(k) + 1), 0.0f);
       if (!game.decision || !game.contact) continue;
       auto what_if = simulate(*other, game.decision->scenario, game.decision->candidate);
       REQUIRE_OK(what_if);

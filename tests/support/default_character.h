@@ -11,6 +11,7 @@
 #include <memory>
 
 #include "runtime/control/scene.h"
+#include "runtime/core/random.h"
 #include "runtime/io/classifier_archive.h"
 #include "tests/support/default_library.h"
 
@@ -65,6 +66,18 @@ inline ThreatDef throw_at(const Vec3& character, float azimuth_deg, float distan
   ball.position = from;
   ball.velocity = (target - from) / flight + Vec3(0.0f, 0.5f * 9.81f * flight, 0.0f);
   return ball;
+}
+
+/// A throw at a character at the origin for parity tests, seeded: from 4 to 8 m at any azimuth,
+/// 0.2 to 1.8 m high, arriving in 0.5 to 1 s, up to 25 cm to either side.
+inline ThreatDef seeded_throw(uint64_t seed) {
+  SplitMix64 rng = SplitMix64::for_item(seed, 0);
+  const float azimuth = rng.uniform(0.0f, 360.0f);
+  const float distance = rng.uniform(4.0f, 8.0f);
+  const float height = rng.uniform(0.2f, 1.8f);
+  const float flight = rng.uniform(0.5f, 1.0f);
+  const float side = rng.uniform(-0.25f, 0.25f);
+  return throw_at(Vec3::Zero(), azimuth, distance, height, flight, side);
 }
 
 }  // namespace flinch::testing
