@@ -1,8 +1,9 @@
 // SPDX-License-Identifier: MIT
-// What a game sees through the C ABI alone, on the committed default library and classifier: a
-// ball at the head makes a head clip play and hurts less than idling would have; a ball that
-// misses triggers nothing; two balls in quick succession are both dealt with; a hit the host
-// reports plays a physical response. (The axes round trips are in world_suite.cpp.)
+// What the C ABI adds to the character's behaviour, on the committed default library and
+// classifier: events that name threats by handle and segments and clips by name, the state and
+// pose queries, and hits the host reports on its own joints. The behaviour itself is tested once,
+// at the controller (tests/control/controller_tests.cpp); the axes round trips are in
+// world_suite.cpp, the parity with the bake's what-if in response_parity_suite.cpp.
 #include <doctest/doctest.h>
 #include <flinch/flinch.h>
 
@@ -14,18 +15,6 @@
 
 namespace flinch::capi_testing {
 namespace {
-
-std::unique_ptr<Stage> idling_stage() {
-  StageOptions o;
-  o.tweak = [](flinch_character_def& def) { def.anticipate = 0; };
-  return make_stage(o);
-}
-
-float total_damage(const std::vector<EventRecord>& events) {
-  float d = 0.0f;
-  for (const EventRecord& e : events) d += e.type == FLINCH_EVENT_CONTACT ? e.damage : 0.0f;
-  return d;
-}
 
 int count(const std::vector<EventRecord>& events, flinch_event_type type) {
   int n = 0;
@@ -59,60 +48,11 @@ bool pose_finite(Stage& s) {
 }
 
 TEST_SUITE("capi behaviour") {
-  TEST_CASE("a ball at the head from the front: a head clip plays and the damage is lower") {
-    // 3 m in front, at the middle of the head, arriving after 0.5 s.
-    ThrowSpec t;
-    t.height = 1.62f;
-    t.distance = 3.0f;
-    t.flight_time = 0.5f;
-    auto game = make_stage();
-    throw_ball(*game, t);
-    const std::vector<EventRecord> events = step_for(*game, 4.0f);
-    auto idle = idling_stage();
-    throw_ball(*idle, t);
-    const std::vector<EventRecord> idle_events = step_for(*idle, 4.0f);
-
-    const EventRecord* recognised = first(events, FLINCH_EVENT_THREAT_RECOGNISED);
-    const EventRecord* started = first(events, FLINCH_EVENT_ANTICIPATION_STARTED);
-    REQUIRE(recognised != nullptr);
-    CHECK(recognised->segment_name == "head");
-    REQUIRE(started != nullptr);
-    INFO("clip " << started->clip_name << ", damage " << total_damage(events) << " against "
-                 << total_damage(idle_events) << " idling");
-    CHECK(started->clip_name.find("_head_") != std::string::npos);  // a head-region clip
-    CHECK(count(idle_events, FLINCH_EVENT_CONTACT) == 1);  // idling, the ball hits the head
-    CHECK(total_damage(events) < 0.5f * total_damage(idle_events));
-    CHECK(count(events, FLINCH_EVENT_RECOVERED) == 1);
-    CHECK(state_of(*game) == FLINCH_CHARACTER_IDLE);
-    CHECK(pose_finite(*game));
-  }
-
-  TEST_CASE("a ball that will miss triggers no protective action and no contact") {
-    auto game = make_stage();
-    // Chest high, passing 1.2 m to the character's left.
-    flinch_threat_def def = flinch_default_threat_def();
-    const float flight = 0.5f;
-    def.position[0] = 1.2f;
-    def.position[1] = 1.3f;
-    def.position[2] = 5.0f;
-    def.velocity[0] = 0.0f;
-    def.velocity[1] = 0.5f * 9.81f * flight;
-    def.velocity[2] = -5.0f / flight;
-    flinch_threat threat{};
-    REQUIRE(flinch_threat_spawn(game->world, &def, &threat) == FLINCH_OK);
-    bool always_idle = true;
-    std::vector<EventRecord> events;
-    for (int f = 0; f < 150; ++f) {
-      REQUIRE(flinch_world_step(game->world, 1.0f / 60.0f) == FLINCH_OK);
-      for (EventRecord& e : poll_all(game->world)) events.push_back(e);
-      always_idle = always_idle && state_of(*game) == FLINCH_CHARACTER_IDLE;
-    }
-    CHECK(count(events, FLINCH_EVENT_ANTICIPATION_STARTED) == 0);
-    CHECK(count(events, FLINCH_EVENT_CONTACT) == 0);
-    CHECK(always_idle);
-  }
-
-  TEST_CASE("two balls in quick succession are both recognised and dealt with") {
+  // The behaviour itself (which clip, how much damage, misses, re-plans) is the controller's and
+  // is tested there (tests/control/controller_tests.cpp); here, what the ABI adds to it: events
+  // that name their threat by the host's handle and their segment and clip by name, the states
+  // and poses the host queries, and a hit the host reports on one of its own joints.
+  TEST_CASE("two balls: each event names its threat by handle, its segment and clip by name") {
     auto game = make_stage();
     ThrowSpec head;
     head.height = 1.62f;
@@ -127,21 +67,37 @@ TEST_SUITE("capi behaviour") {
     std::vector<EventRecord> events = step_for(*game, 0.2f);
     const flinch_threat b = throw_ball(*game, chest);
     for (EventRecord& e : step_for(*game, 4.0f)) events.push_back(e);
-    bool saw_a = false, saw_b = false;
+    auto is = [](const flinch_threat& x, const flinch_threat& y) {
+      return x.index == y.index && x.generation == y.generation;
+    };
+    const EventRecord* recognised_a = nullptr;
+    const EventRecord* recognised_b = nullptr;
     for (const EventRecord& e : events) {
       if (e.type != FLINCH_EVENT_THREAT_RECOGNISED) continue;
-      saw_a |= e.threat.index == a.index && e.threat.generation == a.generation;
-      saw_b |= e.threat.index == b.index && e.threat.generation == b.generation;
+      if (is(e.threat, a) && recognised_a == nullptr) recognised_a = &e;
+      if (is(e.threat, b) && recognised_b == nullptr) recognised_b = &e;
     }
-    CHECK(saw_a);
-    CHECK(saw_b);
-    CHECK(count(events, FLINCH_EVENT_ANTICIPATION_STARTED) >= 1);
+    REQUIRE(recognised_a != nullptr);
+    REQUIRE(recognised_b != nullptr);
+    CHECK(recognised_a->segment_name == "head");
+    CHECK(recognised_a->time < recognised_b->time);
+    const EventRecord* started = first(events, FLINCH_EVENT_ANTICIPATION_STARTED);
+    REQUIRE(started != nullptr);
+    CHECK(is(started->threat, a));
+    CHECK(started->clip_index == recognised_a->clip_index);
+    // The event's name is the library's name of its clip index.
+    char name[128] = {};
+    REQUIRE(flinch_library_clip_name(game->ctx, game->lib,
+                                     static_cast<uint32_t>(started->clip_index), name, sizeof name,
+                                     nullptr) == FLINCH_OK);
+    CHECK(started->clip_name == name);
+    CHECK_FALSE(started->clip_name.empty());
     CHECK(count(events, FLINCH_EVENT_RECOVERED) >= 1);
     CHECK(state_of(*game) == FLINCH_CHARACTER_IDLE);
     CHECK(pose_finite(*game));
   }
 
-  TEST_CASE("a hit reported by the host plays a physical response, then the idle") {
+  TEST_CASE("a hit reported on a host joint is a contact on its segment, with the host's impulse") {
     auto game = make_stage();
     step_for(*game, 0.5f);
     uint32_t chest = 0;
@@ -155,21 +111,14 @@ TEST_SUITE("capi behaviour") {
                     game->error());
     std::vector<EventRecord> events = step_for(*game, 1.0f / 60.0f);
     CHECK(state_of(*game) == FLINCH_CHARACTER_RESPONDING);
-    // The body gives: the pelvis moves back from where the animation holds it.
-    float pushed = 0.0f;
-    const float rest_z = pose_of(*game, FLINCH_POSE_MODEL)[0].translation[2];
-    for (int f = 0; f < 30; ++f) {
-      for (EventRecord& e : step_for(*game, 1.0f / 60.0f)) events.push_back(e);
-      pushed = std::max(pushed, rest_z - pose_of(*game, FLINCH_POSE_MODEL)[0].translation[2]);
-    }
-    for (EventRecord& e : step_for(*game, 3.0f)) events.push_back(e);
+    for (EventRecord& e : step_for(*game, 3.5f)) events.push_back(e);
     CHECK(count(events, FLINCH_EVENT_HOST_HIT) == 1);
     const EventRecord* contact = first(events, FLINCH_EVENT_CONTACT);
     REQUIRE(contact != nullptr);
     CHECK(contact->segment_name == "chest");
     CHECK(contact->impulse.norm() == doctest::Approx(30.0f).epsilon(0.01));
+    CHECK(contact->impulse.z() < 0.0f);  // in the host's axes, as reported
     CHECK(contact->damage > 0.0f);
-    CHECK(pushed > 0.005f);
     CHECK(count(events, FLINCH_EVENT_RECOVERED) == 1);
     CHECK(state_of(*game) == FLINCH_CHARACTER_IDLE);
     CHECK(pose_finite(*game));
