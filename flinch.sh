@@ -20,7 +20,7 @@ REQUIRED_PACKAGES=(
   build-essential cmake ninja-build pkgconf
   libbullet-dev libsvm-dev libsvm-tools libeigen3-dev libassimp-dev doctest-dev
   liblbfgspp-dev nlohmann-json3-dev libcxxopts-dev libcairo2-dev libbenchmark-dev libtbb-dev
-  libopenmpi-dev openmpi-bin binutils file ccache
+  libopenmpi-dev openmpi-bin binutils file ccache clang-format
 )
 
 say() { printf 'flinch: %s\n' "$*"; }
@@ -49,6 +49,8 @@ usage: ./flinch.sh <command> [args]
           config assets/bake/default.json (the same bytes on every run; about 10 minutes on
           2 cores), bake the held-out set and write the evaluation, with the noise-floor study
           (about 9 minutes more), to out/bake/
+  format  format every C and C++ file git tracks with .clang-format (Debian 12's clang-format);
+          with --check, change nothing and fail, naming the files, if any is not formatted
   clean   remove build/, build-asan/, build-runtime/ and out/
   help    show this text
 EOF
@@ -243,6 +245,25 @@ cmd_bake_default() {
     --noise-floor assets/bake/heldout.json --noise-scenarios 400 --threads "$JOBS"
 }
 
+# --- format -----------------------------------------------------------------------------------------
+
+cmd_format() {
+  cmd_setup
+  local files=()
+  mapfile -t files < <(git ls-files '*.c' '*.h' '*.cpp' '*.hpp')
+  ((${#files[@]} > 0)) || die "no C or C++ file tracked by git (is this a git checkout?)"
+  if [[ "${1:-}" != "--check" ]]; then
+    clang-format -i "${files[@]}"
+    say "formatted ${#files[@]} files"
+    return 0
+  fi
+  local off
+  off="$(clang-format --dry-run "${files[@]}" 2>&1 | grep -oE '^[^:]+:[0-9]+:[0-9]+: (warning|error)' |
+    cut -d: -f1 | sort -u || true)"
+  [[ -z "$off" ]] || die "not formatted as .clang-format says (./flinch.sh format fixes them):"$'\n'"$off"
+  say "all ${#files[@]} C and C++ files follow .clang-format"
+}
+
 # --- clean ------------------------------------------------------------------------------------------
 
 cmd_clean() {
@@ -258,6 +279,7 @@ main() {
   case "$command" in
     setup) cmd_setup ;;
     build) cmd_build ;;
+    format) cmd_format "$@" ;;
     test) cmd_test "$@" ;;
     demo) cmd_demo "$@" ;;
     bench) cmd_bench "$@" ;;
