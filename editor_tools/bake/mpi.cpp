@@ -38,8 +38,8 @@ std::vector<std::vector<std::byte>> MpiSession::gather(std::span<const std::byte
     total += counts[r];
   }
   std::vector<std::byte> all(rank_ == 0 ? static_cast<size_t>(total) : 0);
-  MPI_Gatherv(mine.data(), count, MPI_BYTE, all.data(), counts.data(), offsets.data(), MPI_BYTE,
-              0, MPI_COMM_WORLD);
+  MPI_Gatherv(mine.data(), count, MPI_BYTE, all.data(), counts.data(), offsets.data(), MPI_BYTE, 0,
+              MPI_COMM_WORLD);
   std::vector<std::vector<std::byte>> out;
   if (rank_ != 0) return out;
   for (size_t r = 0; r < counts.size(); ++r) {

@@ -2,8 +2,8 @@
 // flinch-inspect: prints what a clip library archive (.flib) holds: the skeleton, every clip with
 // its tags and duration, and the mechanical work each clip costs each body segment. On request it
 // also draws the clips as PNG contact sheets (--filmstrip DIR, --overview FILE.png).
-#include <cxxopts.hpp>
 #include <cstdio>
+#include <cxxopts.hpp>
 #include <filesystem>
 #include <iostream>
 #include <set>
@@ -25,8 +25,8 @@ void print_skeleton(const flinch::Skeleton& s) {
     const flinch::Vec3& o = s.bind_local(j).translation;
     const int p = s.parent(j);
     std::printf("  %2d %-12s parent %-12s offset (%7.3f %7.3f %7.3f) m\n", j,
-                std::string(s.name(j)).c_str(),
-                p < 0 ? "-" : std::string(s.name(p)).c_str(), o.x(), o.y(), o.z());
+                std::string(s.name(j)).c_str(), p < 0 ? "-" : std::string(s.name(p)).c_str(), o.x(),
+                o.y(), o.z());
   }
 }
 
@@ -120,12 +120,12 @@ int write_sheets(const Library& lib, const cxxopts::ParseResult& args) {
 
 int main(int argc, char** argv) {
   cxxopts::Options options("flinch-inspect", "Print a Flinch clip library (.flib)");
-  options.add_options()("library", "the .flib file", cxxopts::value<std::string>())("no-work", "skip the per-segment work table")(
-      "h,help", "show this help");
-  options.add_options("Contact sheets")(
-      "filmstrip", "write a PNG filmstrip of each clip into DIR", cxxopts::value<std::string>(),
-      "DIR")("overview", "write a PNG sheet of all clips to FILE", cxxopts::value<std::string>(),
-             "FILE.png");
+  options.add_options()("library", "the .flib file", cxxopts::value<std::string>())(
+      "no-work", "skip the per-segment work table")("h,help", "show this help");
+  options.add_options("Contact sheets")("filmstrip", "write a PNG filmstrip of each clip into DIR",
+                                        cxxopts::value<std::string>(),
+                                        "DIR")("overview", "write a PNG sheet of all clips to FILE",
+                                               cxxopts::value<std::string>(), "FILE.png");
   options.parse_positional({"library"});
   options.positional_help("library.flib");
   try {

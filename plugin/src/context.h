@@ -6,12 +6,12 @@
 #include <cstdint>
 #include <string_view>
 
-#include "flinch/flinch.h"
 #include "classifier_table.h"
+#include "flinch/flinch.h"
 #include "host_memory.h"
 #include "library_table.h"
-#include "world.h"
 #include "runtime/core/containers.h"
+#include "world.h"
 
 namespace flinch::capi {
 

@@ -33,9 +33,9 @@ flinch_result read_skeleton(Call& call, const flinch_character_def& def, const A
                             SourceSkeleton& out) {
   const uint32_t n = def.joint_count;
   if (n == 0 || n > kMaxHostJoints) {
-    return call.fail(FLINCH_ERROR_INVALID_ARGUMENT,
-                     "def->joint_count is " + std::to_string(n) + "; it must be within [1, " +
-                         std::to_string(kMaxHostJoints) + "]");
+    return call.fail(FLINCH_ERROR_INVALID_ARGUMENT, "def->joint_count is " + std::to_string(n) +
+                                                        "; it must be within [1, " +
+                                                        std::to_string(kMaxHostJoints) + "]");
   }
   if (def.joint_names == nullptr) {
     return call.fail(FLINCH_ERROR_NULL_POINTER, "def->joint_names is NULL");
@@ -43,7 +43,8 @@ flinch_result read_skeleton(Call& call, const flinch_character_def& def, const A
   if (def.joint_parents == nullptr) {
     return call.fail(FLINCH_ERROR_NULL_POINTER, "def->joint_parents is NULL");
   }
-  if (def.bind_pose == nullptr) return call.fail(FLINCH_ERROR_NULL_POINTER, "def->bind_pose is NULL");
+  if (def.bind_pose == nullptr)
+    return call.fail(FLINCH_ERROR_NULL_POINTER, "def->bind_pose is NULL");
   out.names.reserve(n);
   out.parents.reserve(n);
   out.rest_global.reserve(n);
@@ -77,10 +78,9 @@ flinch_result read_skeleton(Call& call, const flinch_character_def& def, const A
     if (auto bad = first_non_finite(bind.rotation, 4, field + ".rotation")) {
       return call.fail(FLINCH_ERROR_INVALID_ARGUMENT, *bad + " (joint '" + out.names.back() + "')");
     }
-    const float norm = std::sqrt(bind.rotation[0] * bind.rotation[0] +
-                                 bind.rotation[1] * bind.rotation[1] +
-                                 bind.rotation[2] * bind.rotation[2] +
-                                 bind.rotation[3] * bind.rotation[3]);
+    const float norm =
+        std::sqrt(bind.rotation[0] * bind.rotation[0] + bind.rotation[1] * bind.rotation[1] +
+                  bind.rotation[2] * bind.rotation[2] + bind.rotation[3] * bind.rotation[3]);
     if (!(std::abs(norm - 1.0f) <= 1e-3f)) {
       return call.fail(FLINCH_ERROR_INVALID_ARGUMENT,
                        field + ".rotation (joint '" + out.names.back() + "') has length " +
@@ -96,8 +96,8 @@ flinch_result read_skeleton(Call& call, const flinch_character_def& def, const A
   return FLINCH_OK;
 }
 
-flinch_result map_roles(Call& call, const flinch_character_def& def,
-                        const SourceSkeleton& skeleton, RoleMap& out) {
+flinch_result map_roles(Call& call, const flinch_character_def& def, const SourceSkeleton& skeleton,
+                        RoleMap& out) {
   const int n = skeleton.joint_count();
   bool all_explicit = def.role_map != nullptr;
   bool any_explicit = false;

@@ -12,9 +12,9 @@ Status RawClip::validate(int joint_count) const {
   const std::string where = "clip '" + name + "'";
   if (name.empty()) return make_error(ErrorCode::kInvalidArgument, "clip has an empty name");
   if (!std::isfinite(frame_rate) || frame_rate <= 0.0f || frame_rate > 1000.0f) {
-    return make_error(ErrorCode::kInvalidArgument,
-                      where + ": frame rate " + std::to_string(frame_rate) +
-                          " is not in (0, 1000] Hz");
+    return make_error(
+        ErrorCode::kInvalidArgument,
+        where + ": frame rate " + std::to_string(frame_rate) + " is not in (0, 1000] Hz");
   }
   if (frame_count() < 2) {
     return make_error(ErrorCode::kInvalidArgument, where + ": needs at least 2 frames");
@@ -22,37 +22,38 @@ Status RawClip::validate(int joint_count) const {
   const size_t expected = static_cast<size_t>(frame_count()) * static_cast<size_t>(joint_count);
   if (rotations.size() != expected) {
     return make_error(ErrorCode::kInvalidArgument,
-                      where + ": has " + std::to_string(rotations.size()) + " rotations, expected " +
-                          std::to_string(expected) + " (frames × joints)");
+                      where + ": has " + std::to_string(rotations.size()) +
+                          " rotations, expected " + std::to_string(expected) +
+                          " (frames × joints)");
   }
   for (size_t f = 0; f < root_translations.size(); ++f) {
     if (!is_finite(root_translations[f])) {
-      return make_error(ErrorCode::kInvalidArgument,
-                        where + ": root translation of frame " + std::to_string(f) +
-                            " is not finite (NaN or Inf)");
+      return make_error(ErrorCode::kInvalidArgument, where + ": root translation of frame " +
+                                                         std::to_string(f) +
+                                                         " is not finite (NaN or Inf)");
     }
   }
   for (size_t i = 0; i < rotations.size(); ++i) {
     const Quat& q = rotations[i];
-    const std::string at = where + ": frame " + std::to_string(i / static_cast<size_t>(joint_count)) +
-                           " joint " + std::to_string(i % static_cast<size_t>(joint_count));
+    const std::string at = where + ": frame " +
+                           std::to_string(i / static_cast<size_t>(joint_count)) + " joint " +
+                           std::to_string(i % static_cast<size_t>(joint_count));
     if (!is_finite(q)) return make_error(ErrorCode::kInvalidArgument, at + ": rotation is NaN/Inf");
     if (std::abs(q.norm() - 1.0f) > 1e-3f) {
       return make_error(ErrorCode::kInvalidArgument, at + ": rotation is not unit length");
     }
   }
   if (name.size() > kMaxNameLength || tags.action.size() > kMaxNameLength) {
-    return make_error(ErrorCode::kInvalidArgument,
-                      where + ": name or action longer than " + std::to_string(kMaxNameLength) +
-                          " bytes");
+    return make_error(ErrorCode::kInvalidArgument, where + ": name or action longer than " +
+                                                       std::to_string(kMaxNameLength) + " bytes");
   }
   if (!std::isfinite(tags.apex_time)) {
     return make_error(ErrorCode::kInvalidArgument, where + ": apex time is NaN/Inf");
   }
   if (tags.apex_time >= 0.0f && tags.apex_time > duration() + 1e-4f) {
-    return make_error(ErrorCode::kInvalidArgument,
-                      where + ": apex time " + std::to_string(tags.apex_time) +
-                          " s is past the clip's duration");
+    return make_error(
+        ErrorCode::kInvalidArgument,
+        where + ": apex time " + std::to_string(tags.apex_time) + " s is past the clip's duration");
   }
   return Status::success();
 }
@@ -97,7 +98,8 @@ void Clip::sample(float time, Pose& out) const {
   const auto a = frame_rotations(f0);
   const auto b = frame_rotations(f1);
   for (size_t j = 0; j < a.size(); ++j) out.rotations[j] = slerp_shortest(a[j], b[j], alpha);
-  out.root_translation = root_translation(f0) + alpha * (root_translation(f1) - root_translation(f0));
+  out.root_translation =
+      root_translation(f0) + alpha * (root_translation(f1) - root_translation(f0));
 }
 
 RawClip Clip::to_raw() const {
@@ -135,8 +137,8 @@ void mirror_pose(const Pose& in, Pose& out) {
     out.rotations[static_cast<size_t>(index_of(mirror_role(role)))] =
         mirror_rotation(in.rotations[static_cast<size_t>(index_of(role))]);
   }
-  out.root_translation = Vec3(-in.root_translation.x(), in.root_translation.y(),
-                              in.root_translation.z());
+  out.root_translation =
+      Vec3(-in.root_translation.x(), in.root_translation.y(), in.root_translation.z());
 }
 
 RawClip mirror_clip(const RawClip& clip) {

@@ -19,8 +19,8 @@ class Skeleton;
 
 struct RawClip {
   std::string name;
-  float frame_rate = 30.0f;          ///< Samples per second. [Units: Hz] [Limit: > 0, <= 1000]
-  bool looping = false;              ///< A loop's last frame equals its first.
+  float frame_rate = 30.0f;  ///< Samples per second. [Units: Hz] [Limit: > 0, <= 1000]
+  bool looping = false;      ///< A loop's last frame equals its first.
   ClipTags tags;
   std::vector<Vec3> root_translations;  ///< One per frame. [Units: m]
   std::vector<Quat> rotations;          ///< frame_count × joint_count, frame-major.
@@ -58,9 +58,9 @@ class Clip {
     return root_translations_[static_cast<size_t>(frame)];
   }
   std::span<const Quat> frame_rotations(int frame) const {
-    return std::span<const Quat>(rotations_).subspan(
-        static_cast<size_t>(frame) * static_cast<size_t>(joint_count_),
-        static_cast<size_t>(joint_count_));
+    return std::span<const Quat>(rotations_)
+        .subspan(static_cast<size_t>(frame) * static_cast<size_t>(joint_count_),
+                 static_cast<size_t>(joint_count_));
   }
   /// The pose at `frame` into `out` (sized to joint_count()).
   void frame_pose(int frame, Pose& out) const;

@@ -7,12 +7,12 @@ namespace flinch {
 namespace {
 
 constexpr std::array<std::string_view, kRegionCount> kRegionNames = {"none", "head", "trunk",
-                                                                      "pelvis", "legs"};
+                                                                     "pelvis", "legs"};
 constexpr std::array<std::string_view, kDirectionCount> kDirectionNames = {
-    "none", "front", "front_left", "left", "back_left", "back", "back_right", "right",
-    "front_right"};
+    "none", "front",      "front_left", "left",       "back_left",
+    "back", "back_right", "right",      "front_right"};
 constexpr std::array<std::string_view, kIntensityCount> kIntensityNames = {"none", "mild",
-                                                                            "exaggerated"};
+                                                                           "exaggerated"};
 
 template <typename E, size_t N>
 std::optional<E> lookup(const std::array<std::string_view, N>& names, std::string_view s) {
@@ -39,13 +39,20 @@ std::optional<Intensity> intensity_from_string(std::string_view s) {
 
 Direction mirror_direction(Direction d) {
   switch (d) {
-    case Direction::kFrontLeft: return Direction::kFrontRight;
-    case Direction::kFrontRight: return Direction::kFrontLeft;
-    case Direction::kLeft: return Direction::kRight;
-    case Direction::kRight: return Direction::kLeft;
-    case Direction::kBackLeft: return Direction::kBackRight;
-    case Direction::kBackRight: return Direction::kBackLeft;
-    default: return d;
+    case Direction::kFrontLeft:
+      return Direction::kFrontRight;
+    case Direction::kFrontRight:
+      return Direction::kFrontLeft;
+    case Direction::kLeft:
+      return Direction::kRight;
+    case Direction::kRight:
+      return Direction::kLeft;
+    case Direction::kBackLeft:
+      return Direction::kBackRight;
+    case Direction::kBackRight:
+      return Direction::kBackLeft;
+    default:
+      return d;
   }
 }
 

@@ -76,7 +76,8 @@ float solve_two_bone_ik(const Skeleton& skeleton, const TwoBoneChain& chain, con
   const Vec3 bent_end = b + bend * to_end;
   const Quat swing = rotation_between(bent_end - a, target - a);
   const Quat parent_global =
-      chain.upper == 0 ? Quat::Identity() : model[static_cast<size_t>(skeleton.parent(chain.upper))].rotation;
+      chain.upper == 0 ? Quat::Identity()
+                       : model[static_cast<size_t>(skeleton.parent(chain.upper))].rotation;
   pose.rotations[ui] = (parent_global.conjugate() * swing * upper_global).normalized();
 
   update_model_from(skeleton, pose, chain.upper, model);

@@ -93,8 +93,9 @@ int main(int argc, char** argv) {
   char names[kMaxJoints][32];
   const char* name_pointers[kMaxJoints];
   uint32_t joint_count = 0, j;
-  if (failed(ctx, flinch_library_skeleton(ctx, library, world_def.axes, parents, bind_pose,
-                                          kMaxJoints, &joint_count),
+  if (failed(ctx,
+             flinch_library_skeleton(ctx, library, world_def.axes, parents, bind_pose, kMaxJoints,
+                                     &joint_count),
              "skeleton")) {
     goto done;
   }
@@ -146,8 +147,8 @@ int main(int argc, char** argv) {
   }
   /* The pose a renderer would use: every host joint in its parent's frame. */
   flinch_transform pose[kMaxJoints];
-  if (failed(ctx, flinch_character_get_pose(world, character, FLINCH_POSE_LOCAL, pose, kMaxJoints,
-                                            NULL),
+  if (failed(ctx,
+             flinch_character_get_pose(world, character, FLINCH_POSE_LOCAL, pose, kMaxJoints, NULL),
              "pose")) {
     goto done;
   }

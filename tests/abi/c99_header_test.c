@@ -5,7 +5,6 @@
  * library must not accept (another major version, a newer minor version), and a world with a
  * thrown ball, stepped and polled, with the errors of a NaN threat and an empty event queue. */
 #include <flinch/flinch.h>
-
 #include <math.h>
 #include <stdio.h>
 #include <string.h>
@@ -46,7 +45,8 @@ static void check_refused_version(uint32_t api_version, const char* what) {
   }
 }
 
-/* A world in Unreal's convention: a ball flies, a NaN one is refused, the empty queue is no error. */
+/* A world in Unreal's convention: a ball flies, a NaN one is refused, the empty queue is no error.
+ */
 static void check_world(void) {
   flinch_context_def def = flinch_default_context_def();
   flinch_world_def world_def = flinch_default_world_def();
@@ -98,7 +98,8 @@ int main(void) {
 
   /* Versions. */
   check(api == FLINCH_API_VERSION, "flinch_get_version() == FLINCH_API_VERSION");
-  check(version != NULL && strlen(version) >= 5, "flinch_get_version_string() is major.minor.patch");
+  check(version != NULL && strlen(version) >= 5,
+        "flinch_get_version_string() is major.minor.patch");
   printf("flinch %s (API %u.%u)\n", version != NULL ? version : "(null)", (unsigned)(api >> 16),
          (unsigned)(api & 0xFFFFu));
   check(strcmp(flinch_result_string(FLINCH_ERROR_WRONG_VERSION), "FLINCH_ERROR_WRONG_VERSION") == 0,

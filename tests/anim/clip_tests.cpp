@@ -24,8 +24,11 @@ RawClip wavy_clip(int frames, float rate) {
     const float t = static_cast<float>(f) / rate;
     c.root_translations.emplace_back(0.1f * std::sin(t), 0.95f + 0.02f * t, 0.3f * t);
     for (int j = 0; j < kRoleCount; ++j) {
-      const Vec3 axis = Vec3(std::sin(1.0f + static_cast<float>(j)), 0.5f, std::cos(2.0f * static_cast<float>(j))).normalized();
-      c.rotations.emplace_back(Eigen::AngleAxisf(0.3f * std::sin(2.0f * t + static_cast<float>(j)), axis));
+      const Vec3 axis =
+          Vec3(std::sin(1.0f + static_cast<float>(j)), 0.5f, std::cos(2.0f * static_cast<float>(j)))
+              .normalized();
+      c.rotations.emplace_back(
+          Eigen::AngleAxisf(0.3f * std::sin(2.0f * t + static_cast<float>(j)), axis));
     }
   }
   return c;
@@ -83,7 +86,8 @@ TEST_SUITE("anim") {
     clip.sample(10.0f / 30.0f, pose);
     clip.frame_pose(10, frame);
     for (int j = 0; j < s.joint_count(); ++j) {
-      CHECK(angle_between(pose.rotations[static_cast<size_t>(j)], frame.rotations[static_cast<size_t>(j)]) < 1e-4f);
+      CHECK(angle_between(pose.rotations[static_cast<size_t>(j)],
+                          frame.rotations[static_cast<size_t>(j)]) < 1e-4f);
     }
     // Halfway between frames 10 and 11 the rotation is equidistant from both.
     clip.sample(10.5f / 30.0f, pose);
@@ -135,7 +139,8 @@ TEST_SUITE("anim") {
     CHECK(twice.name == "wavy");
     CHECK(twice.tags.direction == Direction::kFrontLeft);
     for (size_t i = 0; i < raw.rotations.size(); ++i) {
-      CHECK((twice.rotations[i].coeffs() - raw.rotations[i].coeffs()).cwiseAbs().maxCoeff() < 1e-5f);
+      CHECK((twice.rotations[i].coeffs() - raw.rotations[i].coeffs()).cwiseAbs().maxCoeff() <
+            1e-5f);
     }
     for (size_t f = 0; f < raw.root_translations.size(); ++f) {
       CHECK((twice.root_translations[f] - raw.root_translations[f]).norm() < 1e-5f);

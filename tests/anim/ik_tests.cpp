@@ -26,8 +26,8 @@ TEST_SUITE("anim") {
     Leg leg;
     const Vec3 hip = leg.at(Role::kThighL);
     const Vec3 target = leg.at(Role::kFootL) + Vec3(0.05f, 0.15f, 0.02f);  // a crouch
-    const float left = solve_two_bone_ik(leg.skeleton, leg.chain, target, kForward, leg.pose,
-                                         leg.model);
+    const float left =
+        solve_two_bone_ik(leg.skeleton, leg.chain, target, kForward, leg.pose, leg.model);
     CHECK(left < 1e-4f);
     CHECK((leg.at(Role::kThighL) - hip).norm() < 1e-6f);  // the hip does not move
     // Knee in front of the hip-ankle line: knees bend forward.
@@ -56,8 +56,8 @@ TEST_SUITE("anim") {
     Leg leg;
     const Vec3 hip = leg.at(Role::kThighL);
     const Vec3 target = hip + Vec3(0.0f, -2.0f, 0.5f);
-    const float left = solve_two_bone_ik(leg.skeleton, leg.chain, target, kForward, leg.pose,
-                                         leg.model);
+    const float left =
+        solve_two_bone_ik(leg.skeleton, leg.chain, target, kForward, leg.pose, leg.model);
     CHECK(left > 1.0f);
     const Vec3 dir = (leg.at(Role::kFootL) - hip).normalized();
     CHECK(dir.dot((target - hip).normalized()) > 0.999f);

@@ -79,7 +79,8 @@ TEST_SUITE("author") {
     CHECK(raw.clips.size() >= 121);  // 60 sources, 60 mirrors and the idle
   }
 
-  TEST_CASE("coverage: every direction x region cell, both intensities per region, the vocabulary") {
+  TEST_CASE(
+      "coverage: every direction x region cell, both intensities per region, the vocabulary") {
     std::set<std::pair<Region, Direction>> cells;
     std::set<std::pair<Region, Intensity>> intensities;
     std::set<std::pair<std::string, Region>> actions;
@@ -116,8 +117,8 @@ TEST_SUITE("author") {
       }
       return false;
     };
-    for (const char* action : {"duck", "lean", "twist", "side_step", "back_step", "hip_shift",
-                               "leg_lift", "hop"}) {
+    for (const char* action :
+         {"duck", "lean", "twist", "side_step", "back_step", "hip_shift", "leg_lift", "hop"}) {
       CHECK_MESSAGE(has(action), "no clip of action " << action);
     }
     CHECK_MESSAGE(has("arm_block", Region::kHead), "no arm block for the face");

@@ -7,8 +7,8 @@
 #include <vector>
 
 #include "editor_tools/lib/author/curve.h"
-#include "runtime/anim/joint_angles.h"
 #include "runtime/anim/clip.h"
+#include "runtime/anim/joint_angles.h"
 #include "runtime/anim/pose.h"
 #include "runtime/anim/skeleton.h"
 

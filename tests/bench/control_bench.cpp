@@ -103,11 +103,10 @@ void run_frames(benchmark::State& state, Mode mode, int idle_extra = 0) {
   state.counters["characters"] = static_cast<double>(n);
   // How many frames one prepared state lasts: the frame that leaves it (a response beginning,
   // for anticipating characters) weighs more in a shorter window.
-  state.counters["frames_per_window"] =
-      static_cast<double>(frames) / static_cast<double>(windows);
-  state.counters["us_per_character"] = benchmark::Counter(
-      static_cast<double>(frames) * n * 1e-6, benchmark::Counter::kIsRate |
-                                                  benchmark::Counter::kInvert);
+  state.counters["frames_per_window"] = static_cast<double>(frames) / static_cast<double>(windows);
+  state.counters["us_per_character"] =
+      benchmark::Counter(static_cast<double>(frames) * n * 1e-6,
+                         benchmark::Counter::kIsRate | benchmark::Counter::kInvert);
 }
 
 void BM_FrameIdle(benchmark::State& state) { run_frames(state, Mode::kIdle); }

@@ -35,8 +35,8 @@ const Setup& setup() {
     }
     auto evaluator = Classifier::build(archive->def).value();
     auto libsvm = tools::SvmModel::from_def(archive->def).value();
-    auto* out = new Setup{std::move(archive).value(), std::move(evaluator), std::move(libsvm), {},
-                          {}};
+    auto* out =
+        new Setup{std::move(archive).value(), std::move(evaluator), std::move(libsvm), {}, {}};
     out->queries = testing::threat_queries(testing::load_default_library(), 2, 512);
     for (const auto& f : out->queries) {
       std::vector<double> row(kFeatureCount);

@@ -77,10 +77,10 @@ TEST_SUITE("c_abi_axes") {
     const AxesConversion unity = conversion(FLINCH_AXES_UNITY);
     const AxesConversion unreal = conversion(FLINCH_AXES_UNREAL);
     // Flinch: the character faces +Z, its left is +X, up is +Y.
-    check_near(unity.to_host(flinch::kForward), Vec3(0, 0, 1), 0.0f);   // +Z forward
+    check_near(unity.to_host(flinch::kForward), Vec3(0, 0, 1), 0.0f);    // +Z forward
     check_near(unity.to_host(flinch::kAxisLeft), Vec3(-1, 0, 0), 0.0f);  // +X right
     check_near(unity.to_host(flinch::kUp), Vec3(0, 1, 0), 0.0f);
-    check_near(unreal.to_host(flinch::kForward), Vec3(100, 0, 0), 0.0f);  // +X forward, cm
+    check_near(unreal.to_host(flinch::kForward), Vec3(100, 0, 0), 0.0f);    // +X forward, cm
     check_near(unreal.to_host(flinch::kAxisLeft), Vec3(0, -100, 0), 0.0f);  // +Y right
     check_near(unreal.to_host(flinch::kUp), Vec3(0, 0, 100), 0.0f);         // +Z up
     check_near(unity.host_up(), Vec3(0, 1, 0), 0.0f);
@@ -156,8 +156,7 @@ TEST_SUITE("c_abi_axes") {
     const AxesConversion unreal = conversion(FLINCH_AXES_UNREAL);
     const Quat unreal_yaw(Eigen::AngleAxisf(std::numbers::pi_v<float> / 2.0f, unreal.host_up()));
     check_near(unreal_yaw * Vec3(1, 0, 0), Vec3(0, 1, 0), 1e-6f);
-    check_near(unreal.rotation_to_flinch(unreal_yaw) * flinch::kForward, -flinch::kAxisLeft,
-               1e-6f);
+    check_near(unreal.rotation_to_flinch(unreal_yaw) * flinch::kForward, -flinch::kAxisLeft, 1e-6f);
   }
 
   TEST_CASE("flinch_transform is read and written as translation[3] and x, y, z, w") {

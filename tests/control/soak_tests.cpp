@@ -1,8 +1,9 @@
 // SPDX-License-Identifier: MIT
 // Soak: 10 minutes of simulated time at 60 Hz, 20 characters, random throws at 15 of them (the
 // other 5 stand far away and are never aimed at). Nothing may turn NaN, the feet of idling
-// characters may not slide, those never thrown at may not move at all, and the heap may not grow. The sanitizer build runs the first minute only
-// (FLINCH_SANITIZED_TESTS; it is ~20x slower); the release build runs all ten.
+// characters may not slide, those never thrown at may not move at all, and the heap may not grow.
+// The sanitizer build runs the first minute only (FLINCH_SANITIZED_TESTS; it is ~20x slower); the
+// release build runs all ten.
 #include <doctest/doctest.h>
 #include <malloc.h>
 
@@ -50,7 +51,7 @@ ThreatDef random_throw(SplitMix64& rng, const Vec3& at) {
   const float height = static_cast<float>(rng.uniform(0.05, 1.95));
   const float speed = static_cast<float>(rng.uniform(5.0, 20.0));
   const float offset = rng.uniform(0.0, 1.0) < 0.15 ? static_cast<float>(rng.uniform(0.5, 1.2))
-                                                     : static_cast<float>(rng.uniform(-0.3, 0.3));
+                                                    : static_cast<float>(rng.uniform(-0.3, 0.3));
   ThreatDef ball = testing::throw_at(at, azimuth, distance, height, distance / speed, offset);
   ball.mass = static_cast<float>(rng.uniform(0.2, 0.6));
   ball.radius = static_cast<float>(rng.uniform(0.06, 0.12));
@@ -66,8 +67,8 @@ TEST_CASE("soak: 20 characters, random throws: no NaN, feet stay put, memory fla
   for (int i = 0; i < kCharacters; ++i) {
     Transform placement = Transform::identity();
     placement.translation = home(i);
-    placement.rotation = Quat(Eigen::AngleAxisf(static_cast<float>(rng.uniform(0.0, 6.28)),
-                                                Vec3::UnitY()));
+    placement.rotation =
+        Quat(Eigen::AngleAxisf(static_cast<float>(rng.uniform(0.0, 6.28)), Vec3::UnitY()));
     ControllerDef def;
     def.seed = static_cast<uint64_t>(i + 1);
     def.selection_noise = 0.1f;
@@ -95,7 +96,8 @@ TEST_CASE("soak: 20 characters, random throws: no NaN, feet stay put, memory fla
     for (int i = kSpared; i < kCharacters; ++i) {
       if (now < next_throw[static_cast<size_t>(i)]) continue;
       const Transform placement = *scene.character_placement(ids[static_cast<size_t>(i)]);
-      const Vec3 at = placement.apply((**scene.character_pose(ids[static_cast<size_t>(i)])).root_translation);
+      const Vec3 at =
+          placement.apply((**scene.character_pose(ids[static_cast<size_t>(i)])).root_translation);
       REQUIRE(scene.spawn_threat(random_throw(rng, Vec3(at.x(), 0.0f, at.z()))).ok());
       next_throw[static_cast<size_t>(i)] = now + static_cast<float>(rng.uniform(1.5, 3.5));
     }
@@ -116,18 +118,18 @@ TEST_CASE("soak: 20 characters, random throws: no NaN, feet stay put, memory fla
       const Feet& before = previous[static_cast<size_t>(i)];
       if (state == ControllerState::kIdle &&
           previous_state[static_cast<size_t>(i)] == ControllerState::kIdle) {
-        const float slide = std::max((feet.left - before.left).norm(),
-                                     (feet.right - before.right).norm()) / kFrame;
+        const float slide =
+            std::max((feet.left - before.left).norm(), (feet.right - before.right).norm()) / kFrame;
         idle_foot_slide = std::max(idle_foot_slide, slide);
       }
       if (i < kSpared) {
         const Feet& s = start[static_cast<size_t>(i)];
-        spared_foot_wander = std::max({spared_foot_wander, (feet.left - s.left).norm(),
-                                       (feet.right - s.right).norm()});
+        spared_foot_wander = std::max(
+            {spared_foot_wander, (feet.left - s.left).norm(), (feet.right - s.right).norm()});
       } else if (state == ControllerState::kIdle) {
         const Vec3 stance = 0.5f * (feet.left + feet.right);
-        const Vec3 stance0 = 0.5f * (start[static_cast<size_t>(i)].left +
-                                     start[static_cast<size_t>(i)].right);
+        const Vec3 stance0 =
+            0.5f * (start[static_cast<size_t>(i)].left + start[static_cast<size_t>(i)].right);
         thrown_stance_wander = std::max(thrown_stance_wander, (stance - stance0).norm());
       }
       previous[static_cast<size_t>(i)] = feet;
@@ -137,8 +139,8 @@ TEST_CASE("soak: 20 characters, random throws: no NaN, feet stay put, memory fla
   }
   const size_t first_half = *std::max_element(heap.begin() + 1, heap.begin() + 5);
   const size_t second_half = *std::max_element(heap.begin() + 5, heap.end());
-  MESSAGE(kSoakSeconds << " s: " << anticipations << " anticipations, " << contacts
-                       << " contacts, " << recoveries << " recoveries; spared feet moved "
+  MESSAGE(kSoakSeconds << " s: " << anticipations << " anticipations, " << contacts << " contacts, "
+                       << recoveries << " recoveries; spared feet moved "
                        << spared_foot_wander * 1000.0f << " mm; fastest idle foot "
                        << idle_foot_slide * 1000.0f << " mm/s; thrown-at stances moved up to "
                        << thrown_stance_wander << " m; heap peak " << first_half

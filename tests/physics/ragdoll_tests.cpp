@@ -13,8 +13,8 @@
 
 #include "runtime/core/random.h"
 #include "runtime/io/library_archive.h"
-#include "runtime/response/threat_sweep.h"
 #include "runtime/physics/ragdoll.h"
+#include "runtime/response/threat_sweep.h"
 #include "support/default_library.h"
 #include "tests/support/require_ok.h"
 

@@ -14,9 +14,9 @@
 #include <string_view>
 #include <vector>
 
-#include "runtime/anim/joint_angles.h"
 #include "runtime/anim/clip_tags.h"
 #include "runtime/anim/humanoid.h"
+#include "runtime/anim/joint_angles.h"
 #include "runtime/core/result.h"
 
 namespace flinch::tools {

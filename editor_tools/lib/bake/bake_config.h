@@ -48,9 +48,9 @@ struct BakeConfig {
   /// "vulnerability": {"threat_type": "ball", "head": 1.0, "hand_l": 0.2, ...}: segments by their
   /// body-model names; the ones not named keep DESIGN.md's defaults.
   VulnerabilityTable vulnerability = VulnerabilityTable::default_ball();
-  double brawn = 0.1;  ///< "brawn": h of the damage metric, [0, 1].
-  std::vector<Region> target;  ///< "target": aim at these regions; empty: at height_m.
-  bool use_time_to_impact = false;     ///< "time_to_impact_s" given: draw it instead of the speed.
+  double brawn = 0.1;               ///< "brawn": h of the damage metric, [0, 1].
+  std::vector<Region> target;       ///< "target": aim at these regions; empty: at height_m.
+  bool use_time_to_impact = false;  ///< "time_to_impact_s" given: draw it instead of the speed.
   Range time_to_impact_s{0.2, 1.0};
 };
 
@@ -70,6 +70,7 @@ Result<BakeConfig> load_bake_config(const std::filesystem::path& file);
 Scenario sample_scenario(const BakeConfig& config, int64_t index, float idle_duration,
                          const TargetBands* bands = nullptr);
 
-// The paper's mask, masked_candidates(), is in runtime/selection/candidates.h: the game uses it too.
+// The paper's mask, masked_candidates(), is in runtime/selection/candidates.h: the game uses it
+// too.
 
 }  // namespace flinch::tools

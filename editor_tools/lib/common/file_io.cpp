@@ -34,11 +34,13 @@ Status write_file_bytes(const std::filesystem::path& path, std::span<const std::
   {
     std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
     if (!out) return make_error(ErrorCode::kInvalidArgument, tmp.string() + ": cannot be created");
-    out.write(reinterpret_cast<const char*>(bytes.data()), static_cast<std::streamsize>(bytes.size()));
+    out.write(reinterpret_cast<const char*>(bytes.data()),
+              static_cast<std::streamsize>(bytes.size()));
     if (!out) return make_error(ErrorCode::kInternal, tmp.string() + ": write failed");
   }
   std::filesystem::rename(tmp, path, ec);
-  if (ec) return make_error(ErrorCode::kInternal, path.string() + ": rename failed: " + ec.message());
+  if (ec)
+    return make_error(ErrorCode::kInternal, path.string() + ": rename failed: " + ec.message());
   return Status::success();
 }
 

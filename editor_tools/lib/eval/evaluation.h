@@ -28,11 +28,11 @@ struct RegionScore {
 struct SelectorScore {
   std::string name;
   double mean_damage = 0.0;
-  double regret = 0.0;                 ///< Mean damage above the oracle's.
-  double regret_share = 0.0;           ///< regret / the oracle's mean damage.
-  double top1 = 0.0;                   ///< Share of choices equal to the oracle's.
-  double reduction_vs_idle = 0.0;      ///< 1 - mean damage / keep idling's mean damage.
-  double predict_ns = 0.0;             ///< Median time of one choice. [Units: ns]
+  double regret = 0.0;             ///< Mean damage above the oracle's.
+  double regret_share = 0.0;       ///< regret / the oracle's mean damage.
+  double top1 = 0.0;               ///< Share of choices equal to the oracle's.
+  double reduction_vs_idle = 0.0;  ///< 1 - mean damage / keep idling's mean damage.
+  double predict_ns = 0.0;         ///< Median time of one choice. [Units: ns]
   std::array<RegionScore, kEvalRegionCount> regions{};
   std::vector<float> damages;  ///< Per held-out scenario, in order (for the plot).
 };

@@ -306,7 +306,7 @@ Result<ImportedClips> import_scene(const fs::path& file, const SourceScene& scen
 }
 
 ImportedClipReport make_report(const RawClip& clip, const std::string& take, const FileReport& file,
-                       bool mirrored) {
+                               bool mirrored) {
   return {clip.name, take, file, clip.frame_count(), clip.frame_rate, clip.duration(), mirrored};
 }
 
@@ -618,8 +618,8 @@ Result<RawLibrary> import_files(std::span<const fs::path> files, const ImportOpt
   return std::move(builder.library());
 }
 
-Result<RawLibrary> import_manifest(const fs::path& manifest, std::vector<ImportedClipReport>* reports,
-                                   bool mirror_override) {
+Result<RawLibrary> import_manifest(const fs::path& manifest,
+                                   std::vector<ImportedClipReport>* reports, bool mirror_override) {
   auto root = read_json(manifest);
   if (!root.ok()) return root.error();
   const ManifestReader reader(manifest);

@@ -86,8 +86,8 @@ Status render_damage_plot(std::span<const DamageSeries> series, const std::strin
                           const std::filesystem::path& png) {
   if (series.empty()) return make_error(ErrorCode::kInvalidArgument, "damage plot: no series");
   for (const DamageSeries& s : series) {
-    if (s.damages.empty() ||
-        !std::all_of(s.damages.begin(), s.damages.end(), [](float v) { return std::isfinite(v); })) {
+    if (s.damages.empty() || !std::all_of(s.damages.begin(), s.damages.end(),
+                                          [](float v) { return std::isfinite(v); })) {
       return make_error(ErrorCode::kInvalidArgument,
                         "damage plot: series '" + s.name + "' is empty or not finite");
     }

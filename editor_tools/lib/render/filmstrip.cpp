@@ -375,8 +375,6 @@ std::string seconds(float s) {
   return buf;
 }
 
-
-
 // A 2 px ground line from the row `ground_px` down, over a faint floor.
 void draw_ground(cairo_t* cr, const FilmstripStyle& style, const Rect& cell, double ground_px) {
   set_colour(cr, style.ground, 0.10);

@@ -139,8 +139,8 @@ Result<SvmModel> SvmModel::from_def(const ClassifierDef& def) {
   for (size_t i = 0; i < l; ++i) model->SV[i] = &data.nodes[i * (d + 1)];
   model->sv_coef = static_cast<double**>(std::calloc(static_cast<size_t>(k - 1), sizeof(double*)));
   for (int c = 0; c < k - 1; ++c) {
-    model->sv_coef[c] = malloc_copy(std::span<const double>(def.coefficients).subspan(
-        static_cast<size_t>(c) * l, l));
+    model->sv_coef[c] = malloc_copy(
+        std::span<const double>(def.coefficients).subspan(static_cast<size_t>(c) * l, l));
   }
   model->rho = malloc_copy(std::span<const double>(def.rho));
   std::vector<int> labels(def.labels.begin(), def.labels.end());

@@ -2,7 +2,6 @@
 /* The smallest program that uses an installed Flinch: print the version, create and destroy a
  * context. The package_consumer test checks that it exits 0 and prints the release version. */
 #include <flinch/flinch.h>
-
 #include <stdio.h>
 
 int main(void) {
