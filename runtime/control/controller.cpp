@@ -580,13 +580,10 @@ void CharacterController::plan_claims(int64_t now_step, int window, const Threat
   // The nearest step ahead already synthesised (by this sweep or the last host step's), else
   // the body now: the sweep's surface bound counts the steps from there.
   auto known_near = [&](int k) -> KnownSurface {
-    for (int d = 0; !response_ && d < k; ++d) {
-      if (const AheadFrame* f = synthesised(now_step + k - d); f != nullptr && d < k) {
-        return {&f->capsules, k - d};
-      }
-      if (const AheadFrame* f = synthesised(now_step + k + d); f != nullptr && d > 0) {
-        return {&f->capsules, k + d};
-      }
+    if (response_) return {&capsules_at(0), 0};
+    for (int d = 0; d < k; ++d) {
+      if (const AheadFrame* f = synthesised(now_step + k - d)) return {&f->capsules, k - d};
+      if (const AheadFrame* f = synthesised(now_step + k + d)) return {&f->capsules, k + d};
     }
     return {&capsules_at(0), 0};
   };
