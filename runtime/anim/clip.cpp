@@ -97,7 +97,7 @@ void Clip::sample(float time, Pose& out) const {
   const float alpha = std::clamp(x - static_cast<float>(f0), 0.0f, 1.0f);
   const auto a = frame_rotations(f0);
   const auto b = frame_rotations(f1);
-  for (size_t j = 0; j < a.size(); ++j) out.rotations[j] = slerp_shortest(a[j], b[j], alpha);
+  for (size_t j = 0; j < a.size(); ++j) out.rotations[j] = nlerp_shortest(a[j], b[j], alpha);
   out.root_translation =
       root_translation(f0) + alpha * (root_translation(f1) - root_translation(f0));
 }

@@ -65,9 +65,9 @@ class Clip {
   /// The pose at `frame` into `out` (sized to joint_count()).
   void frame_pose(int frame, Pose& out) const;
 
-  /// The pose at `time` seconds: slerp between the two nearest frames. Non-looping clips clamp
-  /// to [0, duration]; looping clips wrap. `out` must hold joint_count() rotations; allocates
-  /// nothing.
+  /// The pose at `time` seconds: the two nearest frames interpolated (nlerp_shortest). Non-looping
+  /// clips clamp to [0, duration]; looping clips wrap. `out` must hold joint_count() rotations;
+  /// allocates nothing.
   void sample(float time, Pose& out) const;
 
   RawClip to_raw() const;

@@ -44,6 +44,16 @@ inline Quat slerp_shortest(const Quat& a, const Quat& b, float t) {
   return a.slerp(t, same_hemisphere(b, a)).normalized();
 }
 
+/// Normalised lerp on the short way: for the small angles between a clip's neighbouring frames it
+/// is slerp to within 1e-4 rad (the default library's worst is 8.6e-5 rad over key steps of up to
+/// 0.28 rad, clip_tests) at a fraction of the cost: no acos, no sines. ozz-animation samples its
+/// keys the same way. Wide blends (a transition, a pose blend) keep slerp, whose even angular speed
+/// they need.
+inline Quat nlerp_shortest(const Quat& a, const Quat& b, float t) {
+  const Quat near_b = same_hemisphere(b, a);
+  return Quat(a.coeffs() + t * (near_b.coeffs() - a.coeffs())).normalized();
+}
+
 inline bool is_finite(const Vec3& v) { return v.allFinite(); }
 inline bool is_finite(const Quat& q) { return q.coeffs().allFinite(); }
 

@@ -34,6 +34,36 @@ void ThreatBroadphase::build(const ThreatMap& threats, std::span<const Vec3> pel
   for (size_t k = 0; k < pair_char_.size(); ++k) pairs_[next[pair_char_[k]]++] = pair_threat_[k];
 }
 
+namespace {
+size_t cell_hash(uint64_t cell) {
+  return static_cast<size_t>((cell * 0x9E3779B97F4A7C15ull) >> 32);
+}
+}  // namespace
+
+void ThreatBroadphase::index_cells() {
+  size_t capacity = 16;
+  while (capacity < 2 * binned_.size()) capacity *= 2;  // at most half full: short probes
+  cells_.assign(capacity, CellRun{});
+  const size_t mask = capacity - 1;
+  for (size_t begin = 0; begin < binned_.size();) {
+    size_t end = begin + 1;
+    while (end < binned_.size() && binned_[end].cell == binned_[begin].cell) ++end;
+    size_t slot = cell_hash(binned_[begin].cell) & mask;
+    while (cells_[slot].begin != cells_[slot].end) slot = (slot + 1) & mask;
+    cells_[slot] = {binned_[begin].cell, static_cast<uint32_t>(begin), static_cast<uint32_t>(end)};
+    begin = end;
+  }
+}
+
+std::span<const ThreatBroadphase::Binned> ThreatBroadphase::characters_in(uint64_t cell) const {
+  const size_t mask = cells_.size() - 1;
+  for (size_t slot = cell_hash(cell) & mask;; slot = (slot + 1) & mask) {
+    const CellRun& run = cells_[slot];
+    if (run.begin == run.end) return {};
+    if (run.cell == cell) return {binned_.data() + run.begin, run.end - run.begin};
+  }
+}
+
 ThreatBroadphase::Path ThreatBroadphase::path_of(const SceneThreat& t, float horizon, float reach) {
   Path p;
   // A millimetre more than asked: a pair at the very edge must not fall to rounding.
@@ -80,6 +110,7 @@ void ThreatBroadphase::walk_grid(const ThreatMap& threats, std::span<const Vec3>
         {cell_key(cell_of(pelvis[i].x()), cell_of(pelvis[i].z())), static_cast<uint32_t>(i)});
   }
   std::sort(binned_.begin(), binned_.end());
+  index_cells();
   seen_by_.assign(n, 0);
 
   uint32_t ordinal = 0;
@@ -100,10 +131,8 @@ void ThreatBroadphase::walk_grid(const ThreatMap& threats, std::span<const Vec3>
       const int64_t cz0 = cell_of(std::min(az, bz) - r), cz1 = cell_of(std::max(az, bz) + r);
       for (int64_t cx = cx0; cx <= cx1; ++cx) {
         for (int64_t cz = cz0; cz <= cz1; ++cz) {
-          const uint64_t key = cell_key(cx, cz);
-          auto it = std::lower_bound(binned_.begin(), binned_.end(), Binned{key, 0});
-          for (; it != binned_.end() && it->cell == key; ++it) {
-            const uint32_t c = it->character;
+          for (const Binned& binned : characters_in(cell_key(cx, cz))) {
+            const uint32_t c = binned.character;
             if (seen_by_[c] == ordinal || !path.passes_near(pelvis[c])) continue;
             seen_by_[c] = ordinal;
             pair_char_.push_back(c);

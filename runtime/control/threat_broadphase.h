@@ -48,6 +48,16 @@ class ThreatBroadphase {
     }
   };
   static uint64_t cell_key(int64_t x, int64_t z);
+  // An occupied cell's characters: binned_[begin, end). A slot with begin == end is empty.
+  struct CellRun {
+    uint64_t cell = 0;
+    uint32_t begin = 0, end = 0;
+  };
+  // The occupied cells in an open-addressed hash table: a threat's walk looks up a dozen cells
+  // or more, most of them empty, and a binary search over 1,000 characters per lookup was a
+  // quarter of the frame at 1,000 characters (BM_FrameAnticipating/1000).
+  void index_cells();
+  std::span<const Binned> characters_in(uint64_t cell) const;
 
   /// Up to this many character-threat pairs are tested directly, without the grid.
   static constexpr size_t kDirectPairs = 64;
@@ -63,6 +73,7 @@ class ThreatBroadphase {
                  float reach);
 
   std::vector<Binned> binned_;       // characters by cell, sorted
+  std::vector<CellRun> cells_;       // hash table of binned_'s runs, a power of two in size
   std::vector<uint32_t> seen_by_;    // per character: the last threat ordinal that met it, + 1
   std::vector<uint32_t> pair_char_;  // pairs as found: character ...
   std::vector<SlotId> pair_threat_;  // ... and threat, in threat slot order
