@@ -206,10 +206,21 @@ flinch_result get_pose(Call& call, World& world, const flinch_character& handle,
   return FLINCH_OK;
 }
 
+// `threat` null: a body of the host's own, not a threat of the world.
 flinch_result report_hit(Call& call, World& world, const flinch_character& handle,
-                         uint32_t host_joint_index, const float point[3], const float impulse[3]) {
+                         const flinch_threat* threat, uint32_t host_joint_index,
+                         const float point[3], const float impulse[3]) {
   CharacterEntry* c = find_character(call, world, handle);
   if (c == nullptr) return FLINCH_ERROR_INVALID_HANDLE;
+  SlotId threat_id = 0;
+  if (threat != nullptr) {
+    const ThreatEntry* t = world.threats().find(*threat);
+    if (t == nullptr) {
+      return call.fail(FLINCH_ERROR_INVALID_HANDLE, world.threats().describe_invalid(*threat));
+    }
+    // A ball the scene has retired (at rest, or too old) hit all the same, but no longer flies.
+    if (t->in_flight) threat_id = t->scene_id;
+  }
   if (point == nullptr) return call.fail(FLINCH_ERROR_NULL_POINTER, "point is NULL");
   if (impulse == nullptr) return call.fail(FLINCH_ERROR_NULL_POINTER, "impulse is NULL");
   const auto count = static_cast<uint32_t>(c->rig.joint_role.size());
@@ -245,7 +256,7 @@ flinch_result report_hit(Call& call, World& world, const flinch_character& handl
                          " N s");
   }
   const Status s =
-      world.scene().report_hit(c->scene_id, role_at(role), point_flinch, impulse_flinch);
+      world.scene().report_hit(c->scene_id, role_at(role), point_flinch, impulse_flinch, threat_id);
   if (!s.ok()) return call.fail(to_flinch_result(s.error().code), s.error().message);
   world.collect_events();
   return FLINCH_OK;
@@ -364,6 +375,14 @@ flinch_result flinch_character_report_hit(flinch_world world, flinch_character c
                                           uint32_t host_joint_index, const float point[3],
                                           const float impulse[3]) {
   return with_world(world, "flinch_character_report_hit", [&](Call& call, World& w) {
-    return flinch::capi::report_hit(call, w, character, host_joint_index, point, impulse);
+    return flinch::capi::report_hit(call, w, character, nullptr, host_joint_index, point, impulse);
+  });
+}
+
+flinch_result flinch_character_report_threat_hit(flinch_world world, flinch_character character,
+                                                 flinch_threat threat, uint32_t host_joint_index,
+                                                 const float point[3], const float impulse[3]) {
+  return with_world(world, "flinch_character_report_threat_hit", [&](Call& call, World& w) {
+    return flinch::capi::report_hit(call, w, character, &threat, host_joint_index, point, impulse);
   });
 }

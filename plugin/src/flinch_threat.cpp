@@ -1,5 +1,5 @@
 // SPDX-License-Identifier: MIT
-// The C ABI's threat functions: balls that Flinch flies in a world.
+// The C ABI's threat functions: balls that Flinch flies in a world, and those the host flies.
 #include <optional>
 #include <string>
 
@@ -21,7 +21,8 @@ ThreatEntry* find_threat(Call& call, World& world, const flinch_threat& handle) 
   return entry;
 }
 
-flinch_result spawn(Call& call, World& world, const flinch_threat_def* def, flinch_threat* out) {
+flinch_result spawn(Call& call, World& world, const flinch_threat_def* def,
+                    const ThreatFlight& flight, flinch_threat* out) {
   if (out == nullptr) return call.fail(FLINCH_ERROR_NULL_POINTER, "out_threat is NULL");
   *out = flinch_threat{0, 0};
   if (def == nullptr) return call.fail(FLINCH_ERROR_NULL_POINTER, "def is NULL");
@@ -74,7 +75,7 @@ flinch_result spawn(Call& call, World& world, const flinch_threat_def* def, flin
     return call.fail(FLINCH_ERROR_INVALID_ARGUMENT,
                      "def->position or def->velocity overflows when converted to metres");
   }
-  const Result<SlotId> id = world.scene().spawn_threat(ball);
+  const Result<SlotId> id = world.scene().spawn_threat(ball, flight);
   if (!id.ok()) {
     return call.fail(to_flinch_result(id.error().code),
                      "cannot spawn the threat: " + id.error().message);
@@ -88,6 +89,27 @@ flinch_result spawn(Call& call, World& world, const flinch_threat_def* def, flin
     (void)world.scene().remove_threat(*id);
     (void)world.scene().release_threat_id(*id);
     throw;
+  }
+  return FLINCH_OK;
+}
+
+flinch_result update(Call& call, World& world, const flinch_threat& handle, const float position[3],
+                     const float velocity[3]) {
+  ThreatEntry* t = find_threat(call, world, handle);
+  if (t == nullptr) return FLINCH_ERROR_INVALID_HANDLE;
+  if (position == nullptr) return call.fail(FLINCH_ERROR_NULL_POINTER, "position is NULL");
+  if (velocity == nullptr) return call.fail(FLINCH_ERROR_NULL_POINTER, "velocity is NULL");
+  if (auto bad = first_non_finite(position, 3, "position")) {
+    return call.fail(FLINCH_ERROR_INVALID_ARGUMENT, *bad);
+  }
+  if (auto bad = first_non_finite(velocity, 3, "velocity")) {
+    return call.fail(FLINCH_ERROR_INVALID_ARGUMENT, *bad);
+  }
+  const Vec3 p = world.axes().to_flinch(position), v = world.axes().to_flinch(velocity);
+  const Status s = world.scene().update_threat(t->scene_id, p, v);
+  if (!s.ok()) return call.fail(to_flinch_result(s.error().code), s.error().message);
+  if (Result<ThreatDef> state = world.scene().threat_state(t->scene_id); state.ok()) {
+    t->last = *state;
   }
   return FLINCH_OK;
 }
@@ -117,7 +139,29 @@ flinch_threat_def flinch_default_threat_def(void) {
 flinch_result flinch_threat_spawn(flinch_world world, const flinch_threat_def* def,
                                   flinch_threat* out_threat) {
   return with_world(world, "flinch_threat_spawn", [&](Call& call, World& w) {
-    return flinch::capi::spawn(call, w, def, out_threat);
+    return flinch::capi::spawn(call, w, def, flinch::ThreatFlight{}, out_threat);
+  });
+}
+
+flinch_result flinch_threat_spawn_hosted(flinch_world world, const flinch_threat_def* def,
+                                         flinch_threat_contact contact, flinch_threat* out_threat) {
+  return with_world(world, "flinch_threat_spawn_hosted", [&](Call& call, World& w) {
+    if (contact != FLINCH_CONTACT_BY_FLINCH && contact != FLINCH_CONTACT_BY_HOST) {
+      if (out_threat != nullptr) *out_threat = flinch_threat{0, 0};
+      return call.fail(
+          FLINCH_ERROR_INVALID_ARGUMENT,
+          "contact is " + std::to_string(static_cast<int>(contact)) +
+              "; it must be FLINCH_CONTACT_BY_FLINCH (0) or FLINCH_CONTACT_BY_HOST (1)");
+    }
+    const flinch::ThreatFlight flight{true, contact == FLINCH_CONTACT_BY_HOST};
+    return flinch::capi::spawn(call, w, def, flight, out_threat);
+  });
+}
+
+flinch_result flinch_threat_update(flinch_world world, flinch_threat threat,
+                                   const float position[3], const float velocity[3]) {
+  return with_world(world, "flinch_threat_update", [&](Call& call, World& w) {
+    return flinch::capi::update(call, w, threat, position, velocity);
   });
 }
 

@@ -97,7 +97,7 @@ void World::collect_events() {
     // still leaving the scene) has none, and its event carries the null handle.
     const CharacterEntry* character = characters_.find_id(e.character);
     if (character != nullptr) out.character = characters_.handle_of(e.character);
-    if (e.type != SceneEvent::Type::kHostHit && threats_.find_id(e.threat) != nullptr) {
+    if (e.threat != 0 && threats_.find_id(e.threat) != nullptr) {
       out.threat = threats_.handle_of(e.threat);
     }
     out.time = e.time;

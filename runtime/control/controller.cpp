@@ -310,11 +310,18 @@ CharacterController::FramedPrediction CharacterController::predict_in_playback_f
 void CharacterController::recognise(int64_t now_step, const ThreatMap& threats,
                                     std::span<const SlotId> candidates) {
   const float now = time_of(now_step);
-  // Forget what no longer exists or is long over.
+  // Forget what no longer exists or is long over, and what the host has put on a new path (a
+  // deflected ball is recognised again, and an anticipation of its old path is over).
   std::erase_if(tracked_, [&](const Tracked& t) {
-    return threats.find(t.threat) == nullptr || now > t.impact_at + 1.0f;
+    const SceneThreat* threat = threats.find(t.threat);
+    const bool new_path = threat != nullptr && threat->path != t.path;
+    if (new_path && t.threat == active_threat_) active_threat_ = 0;
+    return threat == nullptr || new_path || now > t.impact_at + 1.0f;
   });
-  std::erase_if(ignored_, [&](const Ignored& i) { return threats.find(i.threat) == nullptr; });
+  std::erase_if(ignored_, [&](const Ignored& i) {
+    const SceneThreat* threat = threats.find(i.threat);
+    return threat == nullptr || threat->path != i.path;
+  });
   if (candidates.empty()) return;
   const Vec3 pelvis_scene = placement_.apply(pose_.root_translation);
   for (const SlotId id : candidates) {
@@ -337,11 +344,12 @@ void CharacterController::recognise(int64_t now_step, const ThreatMap& threats,
     const ThreatPrediction p = predict_in_playback_frame(now_step, threat).prediction;
     if (p.will_hit || p.miss_distance <= def_.miss_tolerance_m) {
       if (ignored != ignored_.end()) ignored_.erase(ignored);
-      tracked_.push_back({id, now + def_.reaction_delay_s, now + p.time});
+      tracked_.push_back(
+          {id, now + def_.reaction_delay_s, now + p.time, threat.path, Tracked::Status::kPending});
     } else if (ignored != ignored_.end()) {
       ignored->retry_at = now + kIgnoreRetry;
     } else {
-      ignored_.push_back({id, now + kIgnoreRetry});
+      ignored_.push_back({id, now + kIgnoreRetry, threat.path});
     }
   }
 }
@@ -589,7 +597,8 @@ void CharacterController::plan_claims(int64_t now_step, int window, const Threat
   };
   for (const SlotId id : candidates) {
     const SceneThreat* found = threats.find(id);
-    if (found == nullptr || found->holder != 0) continue;
+    // A ball whose contacts the host reports never joins the character's physics.
+    if (found == nullptr || found->holder != 0 || found->flight.host_contact) continue;
     const SceneThreat& threat = *found;
     const float reach = kBodyReach + threat.ball.radius + model_def_->sweep_margin;
     const float horizon = static_cast<float>(last) * step_;
@@ -693,7 +702,7 @@ void CharacterController::end_response(int64_t now_step, std::vector<ThreatHando
     SceneEvent e;
     e.type = SceneEvent::Type::kContact;
     e.character = id_;
-    e.threat = response_->ledger().contact ? first_threat_ : 0;
+    e.threat = response_->ledger().contact ? first_threat_ : host_threat_;
     e.time = time_of(response_start_) + report.first_time;
     e.segment = report.first_segment;
     e.point = placement_.apply(report.first_point);
@@ -710,7 +719,9 @@ void CharacterController::end_response(int64_t now_step, std::vector<ThreatHando
   fade_from_ = pose_;
   fade_start_ = time_of(now_step);
   fade_length_ = def_.return_blend_s;
+  if (host_threat_ != 0 && host_threat_ == active_threat_) active_threat_ = 0;
   response_.reset();
+  host_threat_ = 0;
   motion_changed();
   state_ = ControllerState::kRecover;
 }
@@ -725,7 +736,8 @@ void CharacterController::give_back_threats(std::vector<ThreatHandover>& handove
 }
 
 void CharacterController::host_hit(int64_t step, Segment segment, const Vec3& point_scene,
-                                   const Vec3& impulse_scene, std::vector<SceneEvent>& out) {
+                                   const Vec3& impulse_scene, SlotId threat,
+                                   std::vector<SceneEvent>& out) {
   if (!response_) {
     model_valid_ = false;
     if (!begin_response(step)) return;
@@ -735,9 +747,15 @@ void CharacterController::host_hit(int64_t step, Segment segment, const Vec3& po
   response_->apply_host_impulse(segment, point, impulse);
   last_contact_ = time_of(step);
   settling_ = false;
+  if (threat != 0 && host_threat_ == 0) host_threat_ = threat;
+  // The ball has arrived: the anticipation of it is over, as for a ball Flinch's physics took.
+  for (Tracked& t : tracked_) {
+    if (t.threat == threat) t.status = Tracked::Status::kDone;
+  }
   SceneEvent e;
   e.type = SceneEvent::Type::kHostHit;
   e.character = id_;
+  e.threat = threat;
   e.time = time_of(step);
   e.segment = index_of(segment);
   e.point = point_scene;

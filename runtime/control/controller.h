@@ -142,9 +142,10 @@ class CharacterController {
               std::span<const SlotId> candidates, ClassifierScratch& scratch,
               std::vector<ThreatHandover>& handovers, std::vector<SceneEvent>& out);
 
-  /// The host's own physics hit the body at scene step `step`. Starts a response if none runs.
+  /// The host's own physics hit the body at scene step `step`, with the scene's ball `threat`
+  /// (0: a body of the host's own). Starts a response if none runs.
   void host_hit(int64_t step, Segment segment, const Vec3& point_scene, const Vec3& impulse_scene,
-                std::vector<SceneEvent>& out);
+                SlotId threat, std::vector<SceneEvent>& out);
 
   /// Gives every held threat back (the character is going away).
   void give_back_threats(std::vector<ThreatHandover>& handovers);
@@ -179,11 +180,13 @@ class CharacterController {
     SlotId threat = 0;
     float decide_at = 0.0f;  ///< Scene time of the choice (recognition + reaction delay).
     float impact_at = 0.0f;  ///< Predicted scene time of the contact.
+    uint32_t path = 0;       ///< SceneThreat::path it was recognised on.
     enum class Status : uint8_t { kPending, kActing, kDone } status = Status::kPending;
   };
   struct Ignored {
     SlotId threat = 0;
     float retry_at = 0.0f;
+    uint32_t path = 0;
   };
   struct Held {
     SlotId threat = 0;
@@ -290,6 +293,7 @@ class CharacterController {
   float ledger_total_ = 0.0f;
   bool settling_ = false;  ///< See settling(); decided at the end of each update.
   SlotId first_threat_ = 0;
+  SlotId host_threat_ = 0;  ///< The first scene ball the host reported a hit of, this response.
 
   // Output and working poses.
   Pose pose_;

@@ -69,10 +69,15 @@ Status Scene::remove_character(SlotId id) {
 
 bool Scene::has_character(SlotId id) const { return find_character(id) != nullptr; }
 
-Result<SlotId> Scene::spawn_threat(const ThreatDef& ball) {
+Result<SlotId> Scene::spawn_threat(const ThreatDef& ball, const ThreatFlight& flight) {
   if (Status s = ball.validate(); !s.ok()) return s.error();
+  if (flight.host_contact && !flight.host_flown) {
+    return Error{ErrorCode::kInvalidArgument,
+                 "scene: a threat whose contacts the host reports must be flown by the host"};
+  }
   SceneThreat t;
   t.ball = ball;
+  t.flight = flight;
   const std::optional<SlotId> id = threats_.insert(t);
   if (!id) return Error{ErrorCode::kOutOfMemory, "scene: too many threats"};
   return *id;
@@ -98,6 +103,27 @@ Status Scene::remove_threat_when_free(SlotId id) {
   return {};
 }
 
+Status Scene::update_threat(SlotId id, const Vec3& position, const Vec3& velocity) {
+  SceneThreat* t = threats_.find(id);
+  if (t == nullptr) return no_such("threat", id);
+  if (!t->flight.host_flown) {
+    return Error{ErrorCode::kInvalidArgument,
+                 "scene: threat " + std::to_string(id) +
+                     " is flown by Flinch; only a host-flown threat takes updates"};
+  }
+  if (!is_finite(position) || !is_finite(velocity)) {
+    return Error{ErrorCode::kInvalidArgument,
+                 "scene: threat " + std::to_string(id) + "'s position and velocity must be finite"};
+  }
+  if (t->holder != 0) return {};  // Flinch's contact physics flies it until it is free again
+  const bool off_path = (position - t->ball.position).norm() > kPathChangePosition ||
+                        (velocity - t->ball.velocity).norm() > kPathChangeVelocity;
+  if (off_path) ++t->path;
+  t->ball.position = position;
+  t->ball.velocity = velocity;
+  return {};
+}
+
 bool Scene::has_threat(SlotId id) const { return threats_.find(id) != nullptr; }
 
 Result<ThreatDef> Scene::threat_state(SlotId id) const {
@@ -118,9 +144,11 @@ Status Scene::release_threat_id(SlotId id) {
   return {};
 }
 
-Status Scene::report_hit(SlotId character, Role joint, const Vec3& point, const Vec3& impulse) {
+Status Scene::report_hit(SlotId character, Role joint, const Vec3& point, const Vec3& impulse,
+                         SlotId threat) {
   CharacterController* c = find_character(character);
   if (c == nullptr) return no_such("character", character);
+  if (threat != 0 && threats_.find(threat) == nullptr) return no_such("threat", threat);
   if (!is_finite(point) || !is_finite(impulse)) {
     return Error{ErrorCode::kInvalidArgument,
                  "scene: a reported hit's point and impulse must be "
@@ -135,7 +163,7 @@ Status Scene::report_hit(SlotId character, Role joint, const Vec3& point, const 
   while (role) {
     for (Segment s : all_segments()) {
       if (body->segment(s).joint == *role) {
-        c->host_hit(step_count_, s, point, impulse, events_);
+        c->host_hit(step_count_, s, point, impulse, threat, events_);
         return {};
       }
     }
@@ -184,7 +212,10 @@ void Scene::expire_threats() {
   threats_.for_each([&](SlotId id, const SceneThreat& t) {
     const bool resting =
         t.ball.position.y() <= t.ball.radius + 1e-3f && t.ball.velocity.norm() < kRestSpeed;
-    if (t.holder == 0 && (t.leaving || t.age > kThreatLifetime || resting)) expired_.push_back(id);
+    // A host-flown ball lives as long as the host's body does: only the host removes it.
+    const bool over =
+        t.flight.host_flown ? t.leaving : t.leaving || t.age > kThreatLifetime || resting;
+    if (t.holder == 0 && over) expired_.push_back(id);
   });
   for (SlotId id : expired_) threats_.erase(id);
 }

@@ -57,8 +57,20 @@ class Scene {
   Status remove_character(SlotId id);
   bool has_character(SlotId id) const;
 
-  /// Throws a ball into the scene; Flinch flies it. Fails on an invalid def (NaN, out of range).
-  Result<SlotId> spawn_threat(const ThreatDef& ball);
+  /// Throws a ball into the scene; Flinch flies it, or, with flight.host_flown, the host does
+  /// (update_threat). Fails on an invalid def (NaN, out of range) or host_contact without
+  /// host_flown.
+  Result<SlotId> spawn_threat(const ThreatDef& ball, const ThreatFlight& flight = {});
+
+  /// A host update puts the ball on a new path when it lands this far from where Flinch flew it
+  /// since the last one (a host integrator at 60 Hz parts from Flinch's by millimetres a frame).
+  static constexpr float kPathChangePosition = 0.02f;  ///< [Units: m]
+  static constexpr float kPathChangeVelocity = 0.1f;   ///< [Units: m/s]
+  /// The host's state of a ball it flies, now (scene frame). While a character's physics holds
+  /// the ball (it touches the body, Flinch's contact) the update is not applied: the ball's state
+  /// then comes from that physics (threat_state). Fails for an unknown ball, one that Flinch
+  /// flies, or a non-finite state.
+  Status update_threat(SlotId id, const Vec3& position, const Vec3& velocity);
   /// Fails while a character's physics world holds the ball (see remove_threat_when_free).
   Status remove_threat(SlotId id);
   /// Removes the ball now, or, while a character holds it, as soon as it flies free.
@@ -79,7 +91,10 @@ class Scene {
   /// The host's own physics hit the character: `impulse` at `point` (scene frame) on the body
   /// segment of canonical joint `joint`. The character responds physically. [Limit: finite; the
   /// impulse's magnitude kReportedImpulseLimit]
-  Status report_hit(SlotId character, Role joint, const Vec3& point, const Vec3& impulse);
+  /// `threat`, when not 0, names the scene's ball that hit (a host-flown one with host_contact):
+  /// the events then name it, and the character stops anticipating it.
+  Status report_hit(SlotId character, Role joint, const Vec3& point, const Vec3& impulse,
+                    SlotId threat = 0);
 
   static constexpr FieldLimit kStepDtLimit{"dt", {0.0f}, {0.25f}, "s", true};
   /// Advances the scene by `dt` (any positive value; the physics runs at the fixed step and

@@ -12,12 +12,27 @@
 
 namespace flinch {
 
+/// Who flies a threat, and who says when it touches a body.
+struct ThreatFlight {
+  /// The host's physics flies the ball and hands the scene its state every frame
+  /// (Scene::update_threat); Flinch flies it only from one update to the next, to predict and
+  /// sweep it. False: Flinch flies it alone.
+  bool host_flown = false;
+  /// The host reports the ball's contacts (Scene::report_hit naming it), and Flinch's physics
+  /// never takes it. False: Flinch's sweep finds the contact and its physics plays it.
+  bool host_contact = false;
+};
+
 /// A ball as the scene keeps it: its state now (scene frame) and who holds it.
 struct SceneThreat {
   ThreatDef ball;
   SlotId holder = 0;     ///< The character whose physics flies it now; 0: the scene flies it.
   float age = 0.0f;      ///< [Units: s]
   bool leaving = false;  ///< Removed while held: it leaves once it flies free.
+  ThreatFlight flight;
+  /// Grows each time a host update puts the ball off the path Flinch flew it on (a deflection):
+  /// a character that recognised the ball on an older path recognises it again.
+  uint32_t path = 0;
 };
 
 /// The scene's threats, by id. Characters read them; only the scene writes.
@@ -46,7 +61,7 @@ struct SceneEvent {
   };
   Type type = Type::kAnticipationStarted;
   SlotId character = 0;  ///< Scene character id.
-  SlotId threat = 0;     ///< Scene threat id (0 for host hits).
+  SlotId threat = 0;     ///< Scene threat id (0 for a host hit by a body the scene does not know).
   /// Scene time of the event; for kContact, of the first contact (the event itself comes when
   /// the response ends, with the whole impulse). [Units: s]
   float time = 0.0f;

@@ -388,7 +388,8 @@ inline void throw_state(const Stage& stage, const ThrowSpec& t, Vec3f& position,
 }
 
 /// Spawns the throw in the stage's host convention (converted here, not by the plugin).
-inline flinch_threat throw_ball(Stage& stage, const ThrowSpec& t) {
+/// A throw's def (see throw_state), in the host's axes and units.
+inline flinch_threat_def throw_def(const Stage& stage, const ThrowSpec& t) {
   Vec3f p, v;
   throw_state(stage, t, p, v);
   const Vec3f hp = stage.frame.point_to_host(p);
@@ -401,6 +402,11 @@ inline flinch_threat throw_ball(Stage& stage, const ThrowSpec& t) {
   def.mass = t.mass;
   def.radius = t.radius * stage.frame.units_per_metre;
   def.restitution = t.restitution;
+  return def;
+}
+
+inline flinch_threat throw_ball(Stage& stage, const ThrowSpec& t) {
+  const flinch_threat_def def = throw_def(stage, t);
   flinch_threat threat{};
   REQUIRE_MESSAGE(flinch_threat_spawn(stage.world, &def, &threat) == FLINCH_OK, stage.error());
   return threat;

@@ -83,7 +83,7 @@ extern "C" {
 /** Major API version: a change here breaks source or binary compatibility. */
 #define FLINCH_API_VERSION_MAJOR 0
 /** Minor API version: grows when functions or def fields are added at the end. */
-#define FLINCH_API_VERSION_MINOR 2
+#define FLINCH_API_VERSION_MINOR 3
 /**
  * The API version this header describes, (major << 16) | minor. Pass it in
  * flinch_context_def.api_version (flinch_default_context_def does). A library accepts a caller
@@ -98,7 +98,7 @@ extern "C" {
 FLINCH_API uint32_t flinch_get_version(void);
 
 /**
- * The library's release version as "major.minor.patch", for instance "0.2.0".
+ * The library's release version as "major.minor.patch", for instance "0.3.0".
  * @return A static string; never NULL.
  */
 FLINCH_API const char* flinch_get_version_string(void);
@@ -642,8 +642,9 @@ typedef struct flinch_event {
   flinch_event_type type;
   /** The character it happened to. It may have been destroyed since (the handle is then stale). */
   flinch_character character;
-  /** The threat involved; the null handle when the event concerns no threat (always for
-   *  FLINCH_EVENT_HOST_HIT) or when the host had destroyed the threat when the event happened. */
+  /** The threat involved; the null handle when the event concerns no threat (a
+   *  FLINCH_EVENT_HOST_HIT from flinch_character_report_hit, which names none) or when the host
+   *  had destroyed the threat when the event happened. */
   flinch_threat threat;
   /** World time of the event; for FLINCH_EVENT_CONTACT, of the first contact (the event itself
    *  is queued when the response ends, with the whole impulse). [Units: s] */
@@ -932,6 +933,68 @@ typedef struct flinch_threat_state {
  */
 FLINCH_API flinch_result flinch_threat_get_state(flinch_world world, flinch_threat threat,
                                                  flinch_threat_state* out_state);
+
+/* ---------------------------------------------------------------------------------------------
+ * Threats the host flies (API 0.3)
+ *
+ * A projectile of the host's own physics (a Unity Rigidbody, a Godot RigidBody, a PhysX, Jolt,
+ * Havok or Bullet body): spawn it with flinch_threat_spawn_hosted and hand Flinch its state every
+ * frame with flinch_threat_update, before flinch_world_step. Flinch predicts its path from the
+ * latest state (with Flinch's gravity, 9.81 m/s² down, and its floor at height 0), recognises and
+ * anticipates it as one of its own balls, and re-plans when an update puts it on a new path (a
+ * deflection: more than 2 cm or 0.1 m/s from where Flinch flew it since the last update). It stays
+ * in the world until the host destroys it.
+ *
+ *   flinch_threat_update(world, rock, body_position, body_velocity);   // every frame
+ *   flinch_world_step(world, dt);
+ * ------------------------------------------------------------------------------------------- */
+
+/** Who decides that a host-flown threat touched a body. */
+typedef enum flinch_threat_contact {
+  /** Flinch's sweep finds the contact and its physics plays it: from the contact until the ball
+   *  flies free of the body, Flinch flies the ball, updates are not applied, and
+   *  flinch_threat_get_state gives the state to move the host's body to. */
+  FLINCH_CONTACT_BY_FLINCH = 0,
+  /** The host's physics finds the contact and reports it with
+   *  flinch_character_report_threat_hit; Flinch's physics never takes the ball. */
+  FLINCH_CONTACT_BY_HOST = 1
+} flinch_threat_contact;
+
+/**
+ * Adds a threat that the host flies. The def is a flinch_threat_spawn def (its position and
+ * velocity are the state now).
+ * @param contact FLINCH_CONTACT_BY_FLINCH or FLINCH_CONTACT_BY_HOST.
+ * @return As flinch_threat_spawn, and FLINCH_ERROR_INVALID_ARGUMENT for another contact value.
+ */
+FLINCH_API flinch_result flinch_threat_spawn_hosted(flinch_world world,
+                                                    const flinch_threat_def* def,
+                                                    flinch_threat_contact contact,
+                                                    flinch_threat* out_threat);
+
+/**
+ * The host's state of a threat it flies, now, in the world's axes and units. Call it every frame
+ * before flinch_world_step. While Flinch's physics holds the ball (FLINCH_CONTACT_BY_FLINCH, from
+ * a contact until the ball flies free) the state is not applied and the call succeeds.
+ * @return FLINCH_OK;
+ *         FLINCH_ERROR_INVALID_HANDLE for an invalid world or threat (destroyed, or of another
+ *         world);
+ *         FLINCH_ERROR_NULL_POINTER when position or velocity is NULL;
+ *         FLINCH_ERROR_INVALID_ARGUMENT for a NaN or infinite component (named), or a threat that
+ *         Flinch flies (flinch_threat_spawn): nothing changes.
+ */
+FLINCH_API flinch_result flinch_threat_update(flinch_world world, flinch_threat threat,
+                                              const float position[3], const float velocity[3]);
+
+/**
+ * As flinch_character_report_hit, naming the threat that hit: the events of the response
+ * (FLINCH_EVENT_HOST_HIT, FLINCH_EVENT_CONTACT) name it, and the character no longer anticipates
+ * it. Any threat of the world may be named; for one with FLINCH_CONTACT_BY_HOST this is the only
+ * way its contacts reach the character.
+ * @return As flinch_character_report_hit, and FLINCH_ERROR_INVALID_HANDLE for an invalid threat.
+ */
+FLINCH_API flinch_result flinch_character_report_threat_hit(
+    flinch_world world, flinch_character character, flinch_threat threat, uint32_t host_joint_index,
+    const float point[3], const float impulse[3]);
 
 #ifdef __cplusplus
 } /* extern "C" */
