@@ -141,7 +141,7 @@ TEST_SUITE("c_abi") {
     CHECK(ctx.generation == 0);
     const char* message = flinch_last_create_error();
     CHECK_MESSAGE(contains(message, "(1.0)"), message);
-    CHECK_MESSAGE(contains(message, "(0.2)"), message);
+    CHECK_MESSAGE(contains(message, "(0.3)"), message);
     CHECK(log.has(FLINCH_LOG_ERROR, "(1.0)"));
   }
 
@@ -150,10 +150,10 @@ TEST_SUITE("c_abi") {
     def.api_version = static_cast<uint32_t>(FLINCH_API_VERSION) + 1u;
     flinch_context ctx{};
     CHECK(flinch_context_create(&def, &ctx) == FLINCH_ERROR_WRONG_VERSION);
+    CHECK(contains(flinch_last_create_error(), "(0.4)"));
     CHECK(contains(flinch_last_create_error(), "(0.3)"));
-    CHECK(contains(flinch_last_create_error(), "(0.2)"));
 
-    // Hosts compiled against 0.0 and 0.1 (the previous release) still load this library.
+    // Hosts compiled against 0.0, 0.1 and 0.2 (the previous release) still load this library.
     for (const uint32_t minor : {0u, 1u, 2u}) {
       def.api_version = (static_cast<uint32_t>(FLINCH_API_VERSION_MAJOR) << 16) | minor;
       REQUIRE(flinch_context_create(&def, &ctx) == FLINCH_OK);
