@@ -146,14 +146,15 @@ flinch_result flinch_threat_spawn(flinch_world world, const flinch_threat_def* d
 flinch_result flinch_threat_spawn_hosted(flinch_world world, const flinch_threat_def* def,
                                          flinch_threat_contact contact, flinch_threat* out_threat) {
   return with_world(world, "flinch_threat_spawn_hosted", [&](Call& call, World& w) {
-    if (contact != FLINCH_CONTACT_BY_FLINCH && contact != FLINCH_CONTACT_BY_HOST) {
+    const uint32_t bits = flinch::capi::enum_bits(contact);
+    if (bits != FLINCH_CONTACT_BY_FLINCH && bits != FLINCH_CONTACT_BY_HOST) {
       if (out_threat != nullptr) *out_threat = flinch_threat{0, 0};
       return call.fail(
           FLINCH_ERROR_INVALID_ARGUMENT,
-          "contact is " + std::to_string(static_cast<int>(contact)) +
+          "contact is " + std::to_string(bits) +
               "; it must be FLINCH_CONTACT_BY_FLINCH (0) or FLINCH_CONTACT_BY_HOST (1)");
     }
-    const flinch::ThreatFlight flight{true, contact == FLINCH_CONTACT_BY_HOST};
+    const flinch::ThreatFlight flight{true, bits == FLINCH_CONTACT_BY_HOST};
     return flinch::capi::spawn(call, w, def, flight, out_threat);
   });
 }
