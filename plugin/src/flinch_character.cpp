@@ -1,6 +1,7 @@
 // SPDX-License-Identifier: MIT
 // The C ABI's character functions: create (host skeleton → retargeter, library and classifier
 // checks, the scene's controller), destroy, state, pose, placement and host hits.
+#include <algorithm>
 #include <cmath>
 #include <optional>
 #include <string>
@@ -197,9 +198,17 @@ flinch_result get_pose(Call& call, World& world, const flinch_character& handle,
                          " is too small: the character's skeleton has " + std::to_string(count) +
                          " joints");
   }
+  const bool model = space_value == FLINCH_POSE_MODEL;
+  const CharacterController* controller = world.scene().character(c->scene_id);
+  if (c->follows_host && controller != nullptr && controller->passing_through()) {
+    // Nothing of Flinch's plays: the host's own pose goes back as it came, bit for bit.
+    if (model) c->base_model_in_host_axes();
+    const Vector<flinch_transform>& given = model ? c->base_host_model : c->base_host;
+    std::copy(given.begin(), given.end(), out_joints);
+    return FLINCH_OK;
+  }
   const Result<const Pose*> pose = world.scene().character_pose(c->scene_id);
   if (!pose.ok()) return call.fail(to_flinch_result(pose.error().code), pose.error().message);
-  const bool model = space_value == FLINCH_POSE_MODEL;
   c->host_pose(**pose, model);
   const Vector<Transform>& joints = model ? c->model : c->local;
   for (uint32_t j = 0; j < count; ++j) world.axes().to_host(joints[j], out_joints[j]);
@@ -259,6 +268,114 @@ flinch_result report_hit(Call& call, World& world, const flinch_character& handl
       world.scene().report_hit(c->scene_id, role_at(role), point_flinch, impulse_flinch, threat_id);
   if (!s.ok()) return call.fail(to_flinch_result(s.error().code), s.error().message);
   world.collect_events();
+  return FLINCH_OK;
+}
+
+// A placement from the host: a rotation about its up axis and a point on the ground.
+flinch_result set_placement(Call& call, World& world, const flinch_character& handle,
+                            const flinch_transform* placement) {
+  CharacterEntry* c = find_character(call, world, handle);
+  if (c == nullptr) return FLINCH_ERROR_INVALID_HANDLE;
+  if (placement == nullptr) return call.fail(FLINCH_ERROR_NULL_POINTER, "placement is NULL");
+  if (auto bad = first_non_finite(placement->translation, 3, "placement->translation")) {
+    return call.fail(FLINCH_ERROR_INVALID_ARGUMENT, *bad);
+  }
+  if (auto bad = first_non_finite(placement->rotation, 4, "placement->rotation")) {
+    return call.fail(FLINCH_ERROR_INVALID_ARGUMENT, *bad);
+  }
+  const Transform flinch_placement = world.axes().to_flinch(*placement);
+  if (std::abs(flinch_placement.translation.y()) > kGroundTolerance) {
+    return call.fail(
+        FLINCH_ERROR_INVALID_ARGUMENT,
+        "placement->translation is " +
+            number_text(world.axes().length_to_host(flinch_placement.translation.y())) +
+            " (host units) off the ground along the host's up axis; a character "
+            "stands on the ground (up component 0)");
+  }
+  const Status s = world.scene().set_character_placement(c->scene_id, flinch_placement);
+  if (!s.ok()) {
+    return call.fail(to_flinch_result(s.error().code), "placement: " + s.error().message);
+  }
+  world.collect_events();
+  return FLINCH_OK;
+}
+
+flinch_result set_base_pose(Call& call, World& world, const flinch_character& handle,
+                            const flinch_transform* joints, uint32_t joint_count) {
+  CharacterEntry* c = find_character(call, world, handle);
+  if (c == nullptr) return FLINCH_ERROR_INVALID_HANDLE;
+  if (joints == nullptr) return call.fail(FLINCH_ERROR_NULL_POINTER, "joints is NULL");
+  const auto count = static_cast<uint32_t>(c->rig.parents.size());
+  if (joint_count != count) {
+    return call.fail(FLINCH_ERROR_INVALID_ARGUMENT,
+                     "joint_count is " + std::to_string(joint_count) +
+                         "; the character's skeleton has " + std::to_string(count) + " joints");
+  }
+  // Checked whole before anything is kept: a bad joint changes nothing. A quick pass first; the
+  // one that names the bad value runs only when it finds one.
+  bool all_good = true;
+  for (uint32_t j = 0; j < count && all_good; ++j) {
+    const flinch_transform& t = joints[j];
+    const float n2 = t.rotation[0] * t.rotation[0] + t.rotation[1] * t.rotation[1] +
+                     t.rotation[2] * t.rotation[2] + t.rotation[3] * t.rotation[3];
+    // |n - 1| <= 1e-3 as a squared norm: (1 ± 1e-3)^2. NaN and infinities fail the comparison.
+    all_good = std::isfinite(t.translation[0]) && std::isfinite(t.translation[1]) &&
+               std::isfinite(t.translation[2]) && n2 >= 0.998001f && n2 <= 1.002001f;
+  }
+  for (uint32_t j = 0; j < count && !all_good; ++j) {
+    const flinch_transform& t = joints[j];
+    auto named = [&](const std::string& what) {
+      return "joints[" + std::to_string(j) + "] (joint '" + std::string(c->rig.names[j]) + "') " +
+             what;
+    };
+    if (auto bad = first_non_finite(t.translation, 3, "translation")) {
+      return call.fail(FLINCH_ERROR_INVALID_ARGUMENT, named(*bad));
+    }
+    if (auto bad = first_non_finite(t.rotation, 4, "rotation")) {
+      return call.fail(FLINCH_ERROR_INVALID_ARGUMENT, named(*bad));
+    }
+    const float norm = std::sqrt(t.rotation[0] * t.rotation[0] + t.rotation[1] * t.rotation[1] +
+                                 t.rotation[2] * t.rotation[2] + t.rotation[3] * t.rotation[3]);
+    if (!(std::abs(norm - 1.0f) <= 1e-3f)) {
+      return call.fail(FLINCH_ERROR_INVALID_ARGUMENT,
+                       named("has a rotation of length " + number_text(norm) +
+                             "; it must be a unit quaternion (x, y, z, w) within 1e-3"));
+    }
+  }
+  const CharacterController* controller = world.scene().character(c->scene_id);
+  Status s;
+  if (controller != nullptr && !controller->needs_host_rotations()) {
+    // Passing through with nothing near: Flinch looks at the pelvis only (the broadphase).
+    s = world.scene().set_character_host_root(c->scene_id, c->canonical_root(joints, world.axes()));
+  } else {
+    for (uint32_t j = 0; j < count; ++j) c->base_flinch[j] = world.axes().to_flinch(joints[j]);
+    c->canonical_base_pose();
+    s = world.scene().set_character_host_pose(c->scene_id, c->scaled);
+  }
+  if (!s.ok()) return call.fail(to_flinch_result(s.error().code), s.error().message);
+  c->base_host.assign(joints, joints + count);
+  return FLINCH_OK;
+}
+
+flinch_result set_animation_source(Call& call, World& world, const flinch_character& handle,
+                                   uint32_t source_value) {
+  CharacterEntry* c = find_character(call, world, handle);
+  if (c == nullptr) return FLINCH_ERROR_INVALID_HANDLE;
+  if (source_value != FLINCH_ANIMATION_FLINCH_IDLE && source_value != FLINCH_ANIMATION_HOST_POSE) {
+    return call.fail(FLINCH_ERROR_INVALID_ARGUMENT,
+                     "source is " + std::to_string(source_value) +
+                         "; it must be FLINCH_ANIMATION_FLINCH_IDLE (0) or "
+                         "FLINCH_ANIMATION_HOST_POSE (1)");
+  }
+  const bool follow = source_value == FLINCH_ANIMATION_HOST_POSE;
+  if (follow && c->base_host.empty()) {
+    return call.fail(FLINCH_ERROR_INVALID_ARGUMENT,
+                     "source is FLINCH_ANIMATION_HOST_POSE but the character has no base pose "
+                     "yet; call flinch_character_set_base_pose first");
+  }
+  const Status s = world.scene().set_character_follows_host(c->scene_id, follow);
+  if (!s.ok()) return call.fail(to_flinch_result(s.error().code), s.error().message);
+  c->follows_host = follow;
   return FLINCH_OK;
 }
 
@@ -368,6 +485,28 @@ flinch_result flinch_character_get_placement(flinch_world world, flinch_characte
     }
     w.axes().to_host(*placement, *out_placement);
     return FLINCH_OK;
+  });
+}
+
+flinch_result flinch_character_set_placement(flinch_world world, flinch_character character,
+                                             const flinch_transform* placement) {
+  return with_world(world, "flinch_character_set_placement", [&](Call& call, World& w) {
+    return flinch::capi::set_placement(call, w, character, placement);
+  });
+}
+
+flinch_result flinch_character_set_base_pose(flinch_world world, flinch_character character,
+                                             const flinch_transform* joints, uint32_t joint_count) {
+  return with_world(world, "flinch_character_set_base_pose", [&](Call& call, World& w) {
+    return flinch::capi::set_base_pose(call, w, character, joints, joint_count);
+  });
+}
+
+flinch_result flinch_character_set_animation_source(flinch_world world, flinch_character character,
+                                                    flinch_animation_source source) {
+  const uint32_t source_value = flinch::capi::enum_bits(source);
+  return with_world(world, "flinch_character_set_animation_source", [&](Call& call, World& w) {
+    return flinch::capi::set_animation_source(call, w, character, source_value);
   });
 }
 

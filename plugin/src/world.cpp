@@ -35,7 +35,10 @@ CharacterEntry::CharacterEntry(std::pmr::memory_resource* memory, SlotId id, Cha
       classifier(&cls),
       scaled(kRoleCount, memory),
       local(static_cast<size_t>(rig.retargeter.source_joint_count()), memory),
-      model(static_cast<size_t>(rig.retargeter.source_joint_count()), memory) {
+      model(static_cast<size_t>(rig.retargeter.source_joint_count()), memory),
+      base_host(memory),
+      base_host_model(static_cast<size_t>(rig.retargeter.source_joint_count()), memory),
+      base_flinch(static_cast<size_t>(rig.retargeter.source_joint_count()), memory) {
   ++library->users;
   ++classifier->users;
 }
@@ -48,11 +51,60 @@ CharacterEntry::~CharacterEntry() {
 void CharacterEntry::host_pose(const Pose& canonical, bool model_space) {
   scaled.root_translation = canonical.root_translation * rig.root_scale;
   for (size_t i = 0; i < scaled.rotations.size(); ++i) scaled.rotations[i] = canonical.rotations[i];
-  rig.retargeter.to_source(scaled, local);
+  // Joints no role maps keep the host's own animation when it animates the character.
+  rig.retargeter.to_source(
+      scaled, local,
+      follows_host ? std::span<const Transform>(base_flinch) : std::span<const Transform>());
   if (!model_space) return;
   for (size_t j = 0; j < local.size(); ++j) {
     const int p = rig.parents[j];
     model[j] = p < 0 ? local[j] : model[static_cast<size_t>(p)] * local[j];
+  }
+}
+
+void CharacterEntry::canonical_base_pose() {
+  for (size_t j = 0; j < base_flinch.size(); ++j) {
+    const int p = rig.parents[j];
+    model[j] = p < 0 ? base_flinch[j] : model[static_cast<size_t>(p)] * base_flinch[j];
+  }
+  rig.retargeter.retarget(model, scaled);
+  scaled.root_translation /= rig.root_scale;
+}
+
+Vec3 CharacterEntry::canonical_root(const flinch_transform* joints,
+                                    const AxesConversion& axes) const {
+  // The pelvis joint's model position: its chain composed, walking up to the root.
+  int j = rig.retargeter.role_map().joint(Role::kPelvis);
+  Transform pelvis = axes.to_flinch(joints[static_cast<size_t>(j)]);
+  for (j = rig.parents[static_cast<size_t>(j)]; j >= 0; j = rig.parents[static_cast<size_t>(j)]) {
+    pelvis = axes.to_flinch(joints[static_cast<size_t>(j)]) * pelvis;
+  }
+  return pelvis.translation / rig.root_scale;
+}
+
+void CharacterEntry::base_model_in_host_axes() {
+  // Composed in the host's own axes and units: a rigid composition means the same in any basis.
+  for (size_t j = 0; j < base_host.size(); ++j) {
+    const flinch_transform& local_t = base_host[j];
+    const int p = rig.parents[j];
+    if (p < 0) {
+      base_host_model[j] = local_t;
+      continue;
+    }
+    const flinch_transform& parent = base_host_model[static_cast<size_t>(p)];
+    const Quat pr(parent.rotation[3], parent.rotation[0], parent.rotation[1], parent.rotation[2]);
+    const Quat lr(local_t.rotation[3], local_t.rotation[0], local_t.rotation[1],
+                  local_t.rotation[2]);
+    const Vec3 t =
+        Vec3(parent.translation[0], parent.translation[1], parent.translation[2]) +
+        pr * Vec3(local_t.translation[0], local_t.translation[1], local_t.translation[2]);
+    const Quat r = (pr * lr).normalized();
+    flinch_transform& out = base_host_model[j];
+    for (int k = 0; k < 3; ++k) out.translation[k] = t[k];
+    out.rotation[0] = r.x();
+    out.rotation[1] = r.y();
+    out.rotation[2] = r.z();
+    out.rotation[3] = r.w();
   }
 }
 

@@ -45,6 +45,17 @@ struct CharacterEntry {
   /// are sized to the host's joint count. Allocates nothing.
   void host_pose(const Pose& canonical, bool model_space);
 
+  /// The host's base pose (flinch_character_set_base_pose) into `scaled`, a canonical pose in the
+  /// character's frame (Flinch units and axes): FK of `base_flinch` into `model`, retargeted, the
+  /// root translation unscaled. Allocates nothing.
+  void canonical_base_pose();
+  /// The root translation canonical_base_pose() would give for the host's local pose `joints`
+  /// (host axes), from the pelvis joint's chain alone. Allocates nothing.
+  Vec3 canonical_root(const flinch_transform* joints, const AxesConversion& axes) const;
+  /// The host's base pose as given (host axes), composed parents first into `base_host_model`:
+  /// the pass-through's FLINCH_POSE_MODEL. Allocates nothing.
+  void base_model_in_host_axes();
+
   SlotId scene_id;
   CharacterRig rig;
   LibraryEntry* library;  ///< Its users count holds it alive (see LibraryEntry::users).
@@ -52,6 +63,12 @@ struct CharacterEntry {
   Pose scaled;              ///< Scratch: the canonical pose with its root translation scaled.
   Vector<Transform> local;  ///< Scratch: host local transforms.
   Vector<Transform> model;  ///< Scratch: host model transforms.
+  /// The host's base pose exactly as it gave it (host axes and units): what the pass-through
+  /// hands back, bit for bit. Empty until the first flinch_character_set_base_pose.
+  Vector<flinch_transform> base_host;
+  Vector<flinch_transform> base_host_model;  ///< Scratch of base_model_in_host_axes().
+  Vector<Transform> base_flinch;             ///< The base pose in Flinch's axes (local).
+  bool follows_host = false;                 ///< flinch_character_set_animation_source.
 };
 
 /// What the plugin keeps about a threat, at its scene slot, from spawn until the host destroys

@@ -234,8 +234,10 @@ void Retargeter::retarget(std::span<const Transform> source, Pose& out) const {
   out.root_translation = source[static_cast<size_t>(map_.joint(Role::kPelvis))].translation;
 }
 
-void Retargeter::to_source(const Pose& canonical, std::span<Transform> out) const {
+void Retargeter::to_source(const Pose& canonical, std::span<Transform> out,
+                           std::span<const Transform> unmapped_local) const {
   assert(canonical.joint_count() == kRoleCount && out.size() == parents_.size());
+  assert(unmapped_local.empty() || unmapped_local.size() == parents_.size());
   std::array<Quat, kRoleCount> global;
   global[0] = canonical.rotations[0];
   for (int i = 1; i < kRoleCount; ++i) {
@@ -248,11 +250,13 @@ void Retargeter::to_source(const Pose& canonical, std::span<Transform> out) cons
     const int p = parents_[j];
     const int role = joint_role_[j];
     Transform& g = out[j];
+    const Quat& local_rotation =
+        role < 0 && !unmapped_local.empty() ? unmapped_local[j].rotation : rest_local_[j].rotation;
     if (p < 0) {
-      g = rest_local_[j];
+      g = Transform{local_rotation, rest_local_[j].translation};
     } else {
       const Transform& gp = out[static_cast<size_t>(p)];
-      g.rotation = gp.rotation * rest_local_[j].rotation;
+      g.rotation = gp.rotation * local_rotation;
       g.translation = gp.apply(rest_local_[j].translation);
     }
     if (role >= 0) {

@@ -86,7 +86,11 @@ class Retargeter {
   /// rest ones, except that the root above the pelvis moves so the pelvis lands on the pose's
   /// root translation. `out_source_local` must hold source_joint_count() transforms. Allocates
   /// nothing.
-  void to_source(const Pose& canonical, std::span<Transform> out_source_local) const;
+  /// `unmapped_local`, when not empty (one per source joint): the local transforms that unmapped
+  /// joints take their rotation from instead of the rest's (the host's own animation of a finger
+  /// or a twist bone, which the canonical pose does not carry).
+  void to_source(const Pose& canonical, std::span<Transform> out_source_local,
+                 std::span<const Transform> unmapped_local = {}) const;
 
  private:
   Retargeter() = default;

@@ -6,6 +6,7 @@
 #include <limits>
 #include <string>
 
+#include "runtime/anim/leg_ik.h"
 #include "runtime/body/capsule_distance.h"
 #include "runtime/response/threat_sweep.h"
 #include "runtime/selection/candidates.h"
@@ -29,6 +30,37 @@ constexpr float kReplanMargin = 0.1f;
 constexpr float kIgnoreRetry = 0.25f;
 // What a decision's scenario simulates: the what-if's default duration.
 const float kDecisionDuration = Scenario{}.duration;
+// From the host's live pose, a choice waits this long past the reaction delay for a foot to be
+// on the floor (a run's flight phase, a jump): nobody ducks in mid-air. With none by then, the
+// character keeps the host's motion and only responds to a hit.
+constexpr float kPlantedFootWait = 0.2f;
+// A foot is planted when its middle is no higher than this above the other foot's and moves
+// slower than kPlantedFootSpeed. A walk's stance foot rolls at a few cm/s, its swing foot moves
+// at 2 to 5 m/s.
+constexpr float kPlantedFootHeight = 0.04f;  // [Units: m]
+constexpr float kPlantedFootSpeed = 0.3f;    // [Units: m/s]
+// planted_foot_side(): both feet down, or neither.
+constexpr int kBothFeetPlanted = -1;
+constexpr int kNoFootPlanted = -2;
+// An anticipation starting from the host's live pose does not freeze it: the pose coasts on at
+// its own joint velocities, easing to rest over this time, as the transition's balance phase
+// begins (the transition holds the feet where they stand). [Units: s]
+constexpr float kCoastTime = 0.2f;
+constexpr float kCoastFrameRate = 60.0f;
+
+// The middle of a foot (between ankle and toe joints), model frame.
+Vec3 foot_middle(std::span<const Transform> model, int side) {
+  const Role foot = side == kLeftLeg ? Role::kFootL : Role::kFootR;
+  const Role toe = side == kLeftLeg ? Role::kToeL : Role::kToeR;
+  return 0.5f * (model[static_cast<size_t>(index_of(foot))].translation +
+                 model[static_cast<size_t>(index_of(toe))].translation);
+}
+
+// A pose expressed in a frame `to_new` maps into: its root moved, the rest local.
+void reframe(const Transform& to_new, Pose& pose) {
+  pose.root_translation = to_new.apply(pose.root_translation);
+  pose.rotations[0] = (to_new.rotation * pose.rotations[0]).normalized();
+}
 
 }  // namespace
 
@@ -134,6 +166,8 @@ CharacterController::CharacterController(SlotId id, const CharacterAssets& asset
       rig_{&assets.library->skeleton(), assets.body},
       scratch_(assets.library->skeleton().joint_count()),
       fade_from_(assets.library->skeleton().joint_count()),
+      host_pose_(assets.library->skeleton().joint_count()),
+      host_pose_before_(assets.library->skeleton().joint_count()),
       pose_(assets.library->skeleton().joint_count()),
       work_pose_(assets.library->skeleton().joint_count()),
       model_(static_cast<size_t>(assets.library->skeleton().joint_count())),
@@ -160,6 +194,10 @@ void CharacterController::base_motion(int64_t s, Pose& out) {
     transition_->evaluate(static_cast<float>(s - transition_start_) * step_, scratch_, out);
     return;
   }
+  if (follow_host_) {
+    out = host_pose_;
+    return;
+  }
   sample_playback(idle_, static_cast<float>(s - base_start_) * step_, out);
 }
 
@@ -183,6 +221,11 @@ const std::vector<Transform>& CharacterController::model_now() {
 ClipPlayback CharacterController::source_at(int64_t s) const {
   if (transition_) {
     return transition_->example_playback_at(static_cast<float>(s - transition_start_) * step_);
+  }
+  if (follow_host_) {
+    // The host's pose as capture_stance() froze it last, in the character's frame.
+    const std::optional<Clip>& stance = stances_[static_cast<size_t>(std::max(stance_in_use_, 0))];
+    return ClipPlayback{stance ? &*stance : nullptr, 0.0f, 1.0f, Transform::identity()};
   }
   ClipPlayback p = idle_;
   p.start_time = idle_.clip_time(static_cast<float>(s - base_start_) * step_);
@@ -215,7 +258,10 @@ void CharacterController::update(int64_t step0, int steps, const ThreatMap& thre
                                  std::vector<ThreatHandover>& handovers,
                                  std::vector<SceneEvent>& out) {
   classifier_scratch_ = &scratch;
+  threats_near_ = !candidates.empty();
   const int64_t now_step = step0 + steps;
+  now_step_ = now_step;
+  stepped_ = true;
   const float now = time_of(now_step);
   run_steps(step0, steps, threats, handovers);
   model_valid_ = false;
@@ -231,6 +277,7 @@ void CharacterController::update(int64_t step0, int steps, const ThreatMap& thre
   // Threats are recognised and chosen for during a response too: the ragdoll then tracks the new
   // anticipation (a second ball while the first one's hit plays out).
   if (def_.anticipate) {
+    if (follow_host_ && (!candidates.empty() || !tracked_.empty())) track_feet();
     recognise(now_step, threats, candidates);
     decide(now_step, threats, out);
   }
@@ -295,13 +342,13 @@ void CharacterController::run_steps(int64_t step0, int steps, const ThreatMap& t
 // The sweep in the frame of the playback the character follows: the idle's placement is the
 // frame the bake saw (its identity), so the features there are the ones it trained on.
 CharacterController::FramedPrediction CharacterController::predict_in_playback_frame(
-    int64_t now, const SceneThreat& threat) {
+    int64_t now, const SceneThreat& threat, bool moving) {
   FramedPrediction out;
   out.frame = source_at(now).placement;
   const Transform inv = out.frame.inverse();
   const std::vector<Transform>& model = model_now();
   for (size_t j = 0; j < model.size(); ++j) work_model_[j] = inv * model[j];
-  out.ball = to_frame(to_model(threat.ball), out.frame);
+  out.ball = to_frame(to_model(moving ? relative_to_frame(threat.ball) : threat.ball), out.frame);
   out.prediction = predict_threat(*assets_.body, work_model_, out.ball, def_.recognition_horizon_s,
                                   model_def_->step);
   return out;
@@ -329,10 +376,11 @@ void CharacterController::recognise(int64_t now_step, const ThreatMap& threats,
     if (found == nullptr || found->holder != 0) continue;
     const SceneThreat& threat = *found;
     // Cheap cull before anything else: can it come near the body within the horizon at all?
-    // (In the scene frame: the placement is a yaw and a shift, which keep horizontal distances.)
+    // (In the scene frame: the placement is a yaw and a shift, which keep horizontal distances.
+    // Relative to the character, which walks on until it acts.)
     const float reach = kBodyReach + threat.ball.radius + def_.miss_tolerance_m;
-    if (!std::isfinite(
-            horizontal_entry_time(threat.ball, pelvis_scene, reach, def_.recognition_horizon_s))) {
+    if (!std::isfinite(horizontal_entry_time(relative_to_frame(threat.ball), pelvis_scene, reach,
+                                             def_.recognition_horizon_s))) {
       continue;
     }
     const bool known = std::any_of(tracked_.begin(), tracked_.end(),
@@ -341,11 +389,13 @@ void CharacterController::recognise(int64_t now_step, const ThreatMap& threats,
     auto ignored = std::find_if(ignored_.begin(), ignored_.end(),
                                 [&](const Ignored& i) { return i.threat == id; });
     if (ignored != ignored_.end() && now < ignored->retry_at) continue;
-    const ThreatPrediction p = predict_in_playback_frame(now_step, threat).prediction;
+    const ThreatPrediction p =
+        predict_in_playback_frame(now_step, threat, /*moving=*/true).prediction;
     if (p.will_hit || p.miss_distance <= def_.miss_tolerance_m) {
       if (ignored != ignored_.end()) ignored_.erase(ignored);
-      tracked_.push_back(
-          {id, now + def_.reaction_delay_s, now + p.time, threat.path, Tracked::Status::kPending});
+      const float decide_at = now + def_.reaction_delay_s;
+      tracked_.push_back({id, decide_at, decide_at + kPlantedFootWait, now + p.time, threat.path,
+                          Tracked::Status::kPending});
     } else if (ignored != ignored_.end()) {
       ignored->retry_at = now + kIgnoreRetry;
     } else {
@@ -378,17 +428,26 @@ void CharacterController::decide(int64_t now_step, const ThreatMap& threats,
 bool CharacterController::act_on(int64_t now_step, Tracked& tracked, const SceneThreat& threat,
                                  std::vector<SceneEvent>& out) {
   const float now = time_of(now_step);
+  // From the host's live pose the anticipation stands on a planted foot: wait for one.
+  const bool from_host_pose = follow_host_ && !transition_;
+  const int planted = from_host_pose ? planted_foot_side() : kBothFeetPlanted;
+  if (planted == kNoFootPlanted && now < tracked.plant_deadline) {
+    tracked.decide_at = now + step_;
+    return false;
+  }
   tracked.status = Tracked::Status::kDone;
   // Three draws per decision, always, so that the stream does not depend on the outcome.
   const bool fail = rng_.uniform(0.0, 1.0) < def_.failure_rate;
   const bool noisy = rng_.uniform(0.0, 1.0) < def_.selection_noise;
   const uint64_t pick = rng_.next();
-  // Predict again from where the ball is now: the choice sees what the bake's features saw.
-  const FramedPrediction framed = predict_in_playback_frame(now_step, threat);
+  // Predict again from where the ball is now: the choice sees what the bake's features saw,
+  // relative to the character as it moves now (an anticipation then stops a walk, which only
+  // takes it out of a throw aimed at where it was going).
+  const FramedPrediction framed = predict_in_playback_frame(now_step, threat, /*moving=*/true);
   const ThreatPrediction& p = framed.prediction;
   if (!p.will_hit && p.miss_distance > def_.miss_tolerance_m) return false;
   int clip = Candidate::kKeepIdling;
-  if (!fail) {
+  if (!fail && planted != kNoFootPlanted) {
     const std::array<double, kFeatureCount> features = threat_features(framed.ball, p);
     clip = assets_.classifier->predict(features, *classifier_scratch_);
     if (noisy) {
@@ -415,16 +474,18 @@ bool CharacterController::act_on(int64_t now_step, Tracked& tracked, const Scene
   decision.step = now_step;
   decision.frame = framed.frame;
   decision.threat = threat_id;
-  if (!transition_ && fade_length_ == 0.0f) {
+  if (!transition_ && fade_length_ == 0.0f && !follow_host_) {
     // From the idle: restart its playback here, so that the motion from now on is the what-if's
     // (whose idle starts at the scenario's phase), step for step.
     idle_.start_time = source_at(now_step).start_time;
     base_start_ = now_step;
     motion_changed();
   }
-  decision.scenario.start_phase = source_at(now_step).start_time;
+  decision.scenario.start_phase = from_host_pose ? 0.0f : source_at(now_step).start_time;
   last_decision_ = decision;
-  if (clip == Candidate::kKeepIdling || !plan_into(now_step, clip, p.time)) return false;
+  if (clip == Candidate::kKeepIdling) return false;
+  if (from_host_pose) capture_stance(/*coasting=*/true);
+  if (!plan_into(now_step, clip, p.time, planted)) return false;
   // A threat this re-plan turns away from is looked at again once this one is over.
   for (Tracked& t : tracked_) {
     if (t.threat == active_threat_ && t.threat != threat_id) t.status = Tracked::Status::kPending;
@@ -437,12 +498,13 @@ bool CharacterController::act_on(int64_t now_step, Tracked& tracked, const Scene
   return true;
 }
 
-bool CharacterController::plan_into(int64_t now_step, int clip, float time_to_impact) {
+bool CharacterController::plan_into(int64_t now_step, int clip, float time_to_impact,
+                                    int planted_side) {
   const ClipPlayback source = source_at(now_step);
   TransitionTiming timing = model_def_->timing;
   timing.apex_at = time_to_impact;
-  auto planned =
-      Transition::plan(rig_, source, assets_.library->clip(clip), 0.0f, timing, scratch_);
+  auto planned = Transition::plan(rig_, source, assets_.library->clip(clip), 0.0f, timing, scratch_,
+                                  planted_side);
   // The bake planned every clip from the idle; should one fail from elsewhere, keep the motion.
   if (!planned.ok()) return false;
   // Mid-motion (a re-plan, a fade from the ragdoll): crossfade from what is shown now.
@@ -465,19 +527,25 @@ void CharacterController::return_to_idle(int64_t now_step) {
   const ClipPlayback source = source_at(now_step);
   TransitionTiming timing = model_def_->timing;
   timing.apex_at = -1.0f;
-  auto planned = Transition::plan(rig_, source, lib.clip(lib.idle_index()), 0.0f, timing, scratch_);
+  // Back into the idle clip, or into the host's pose as it is now (frozen for the blend).
+  const int stance = follow_host_ ? capture_stance(/*coasting=*/false) : -1;
+  const Clip& target =
+      stance >= 0 ? *stances_[static_cast<size_t>(stance)] : lib.clip(lib.idle_index());
+  auto planned = Transition::plan(rig_, source, target, 0.0f, timing, scratch_);
   if (!planned.ok()) {
-    // Crossfade onto the idle where the character stands instead.
+    // Crossfade onto the idle (or the host's pose) where the character stands instead.
     fade_from_ = pose_;
     fade_start_ = time_of(now_step);
     fade_length_ = def_.return_blend_s;
     idle_ = ClipPlayback{&lib.clip(lib.idle_index()), 0.0f, 1.0f, source.placement};
     base_start_ = now_step;
     transition_.reset();
+    stance_in_use_ = -1;
     returning_ = false;
     motion_changed();
     return;
   }
+  stance_in_use_ = stance;
   transition_.emplace(std::move(planned).value());
   transition_start_ = now_step;
   returning_ = true;
@@ -500,14 +568,20 @@ void CharacterController::settle(int64_t now_step, std::vector<SceneEvent>& out)
     if (over && past_apex) return_to_idle(now_step);
   }
   if (transition_ && returning_ && local_time() >= transition_->blend_end()) {
-    idle_ = transition_->example_playback_at(local_time());
-    base_start_ = now_step;
+    if (follow_host_) {
+      adopt_return_alignment(now_step);
+    } else {
+      idle_ = transition_->example_playback_at(local_time());
+      base_start_ = now_step;
+    }
     transition_.reset();
+    stance_in_use_ = -1;
     returning_ = false;
     motion_changed();
   }
   if (!response_ && !transition_ && fade_length_ == 0.0f && state_ != ControllerState::kIdle) {
     state_ = ControllerState::kIdle;
+    velocity_step_ = -1;  // the host's placements are followed again from the next one
     active_clip_ = -1;
     active_threat_ = 0;
     SceneEvent e;
@@ -602,7 +676,10 @@ void CharacterController::plan_claims(int64_t now_step, int window, const Threat
     const SceneThreat& threat = *found;
     const float reach = kBodyReach + threat.ball.radius + model_def_->sweep_margin;
     const float horizon = static_cast<float>(last) * step_;
-    if (!std::isfinite(horizontal_entry_time(threat.ball, pelvis_scene, reach, horizon))) continue;
+    // Swept relative to the character, which walks on until the response stops it; the response
+    // takes the ball as it really flies.
+    const ThreatDef relative = relative_to_frame(threat.ball);
+    if (!std::isfinite(horizontal_entry_time(relative, pelvis_scene, reach, horizon))) continue;
     const ThreatDef ball = to_model(threat.ball);
     if (spent(ball)) continue;
     SweepQuery query;
@@ -616,7 +693,8 @@ void CharacterController::plan_claims(int64_t now_step, int window, const Threat
     // only while the ball is that close.
     query.surface_origin = &capsules_at(0);
     query.surface_speed = response_ ? 0.0f : assets_.what_if->surface_speed;
-    const SweepResult hit = sweep_threat(BallFlight::of(ball), query, capsules_at, known_near);
+    const SweepResult hit =
+        sweep_threat(BallFlight::of(to_model(relative)), query, capsules_at, known_near);
     if (!hit.touches()) continue;
     const Claim claim{id, now_step + std::max(0, hit.contact_step - lead), now_step, ball};
     if (claim.step == now_step) {
@@ -733,6 +811,210 @@ void CharacterController::give_back_threats(std::vector<ThreatHandover>& handove
   }
   held_.clear();
   claims_.clear();
+}
+
+// ---- the host's placement and pose ----------------------------------------------------------
+
+// The ball as the character sees it while it walks: its velocity less the frame's.
+ThreatDef CharacterController::relative_to_frame(const ThreatDef& scene_ball) const {
+  ThreatDef out = scene_ball;
+  out.velocity -= frame_velocity_;
+  return out;
+}
+
+void CharacterController::track_feet() {
+  if (feet_step_ == now_step_) return;
+  const std::vector<Transform>& model = model_now();
+  feet_before_ = feet_now_;
+  feet_before_step_ = feet_step_;
+  for (int side = 0; side < 2; ++side) {
+    feet_now_[static_cast<size_t>(side)] = placement_.apply(foot_middle(model, side));
+  }
+  feet_step_ = now_step_;
+}
+
+// Which feet of the host's pose stand: still since the last host step that looked (seen from
+// the scene, so a foot the walk carries along is not planted), and no higher than the other foot
+// by more than kPlantedFootHeight. Heights are compared between the feet, not with the rest
+// pose: a host's rig retargeted onto the canonical one need not put its soles at y = 0.
+int CharacterController::planted_foot_side() const {
+  if (feet_before_step_ < 0 || feet_step_ <= feet_before_step_) return kBothFeetPlanted;
+  const float dt = static_cast<float>(feet_step_ - feet_before_step_) * step_;
+  const float lowest = std::min(feet_now_[0].y(), feet_now_[1].y());
+  std::array<bool, 2> planted{};
+  for (size_t side = 0; side < 2; ++side) {
+    const bool low = feet_now_[side].y() <= lowest + kPlantedFootHeight;
+    const bool still = (feet_now_[side] - feet_before_[side]).norm() <= kPlantedFootSpeed * dt;
+    planted[side] = low && still;
+  }
+  if (planted[0] && planted[1]) return kBothFeetPlanted;
+  if (planted[0]) return kLeftLeg;
+  if (planted[1]) return kRightLeg;
+  return kNoFootPlanted;
+}
+
+// The host's pose now as a clip, in the slot no transition plays. `coasting`: the pose carries
+// on at the velocities of the host's last two poses (and of the frame), easing to rest over
+// kCoastTime, so that an anticipation from a walk does not start with a jolt; else one pose held.
+int CharacterController::capture_stance(bool coasting) {
+  const int slot = stance_in_use_ == 0 ? 1 : 0;
+  const size_t joints = host_pose_.rotations.size();
+  const bool moving = coasting && host_pose_steps_ > 0;
+  const int frames = moving ? static_cast<int>(kCoastTime * kCoastFrameRate) + 1 : 2;
+  const float host_dt = static_cast<float>(host_pose_steps_) * step_;
+  // The root's velocity in the character's frame: the pose's own, plus the frame's walk.
+  const Vec3 root_velocity =
+      moving ? Vec3((host_pose_.root_translation - host_pose_before_.root_translation) / host_dt +
+                    placement_.rotation.conjugate() * frame_velocity_)
+             : Vec3::Zero();
+  RawClip raw;
+  raw.name = "host_pose";
+  raw.frame_rate = kCoastFrameRate;
+  raw.root_translations.reserve(static_cast<size_t>(frames));
+  raw.rotations.reserve(static_cast<size_t>(frames) * joints);
+  for (int f = 0; f < frames; ++f) {
+    // Distance covered at a velocity falling linearly to zero at kCoastTime, in host steps.
+    const float t = moving ? static_cast<float>(f) / kCoastFrameRate : 0.0f;
+    const float covered = t - t * t / (2.0f * kCoastTime);
+    raw.root_translations.push_back(host_pose_.root_translation + covered * root_velocity);
+    for (size_t j = 0; j < joints; ++j) {
+      Quat q = host_pose_.rotations[j];
+      if (moving) {
+        Quat delta = q * host_pose_before_.rotations[j].conjugate();
+        if (delta.w() < 0.0f) delta.coeffs() = -delta.coeffs();
+        const Eigen::AngleAxisf turn(delta);
+        q = (Quat(Eigen::AngleAxisf(turn.angle() * covered / host_dt, turn.axis())) * q)
+                .normalized();
+      }
+      raw.rotations.push_back(q);
+    }
+  }
+  auto clip = Clip::build(raw, rig_.skeleton->joint_count());
+  if (clip.ok()) {
+    stances_[static_cast<size_t>(slot)].emplace(std::move(clip).value());
+  } else {
+    // The host's pose was validated on the way in; keep the slot's earlier stance.
+  }
+  stance_in_use_ = slot;
+  return slot;
+}
+
+// The return into the host's pose has blended: the frame moves to where the return put the
+// host's pose (the anticipation may have stepped aside), and the character crossfades from the
+// frozen pose into the host's live one.
+void CharacterController::adopt_return_alignment(int64_t now_step) {
+  const Transform alignment = transition_->alignment();
+  placement_ = placement_ * alignment;
+  fade_from_ = pose_;
+  reframe(alignment.inverse(), fade_from_);
+  fade_start_ = time_of(now_step);
+  fade_length_ = def_.return_blend_s;
+  pose_ = fade_from_;
+  model_valid_ = false;
+}
+
+void CharacterController::set_host_placement(int64_t now_step, const Transform& placement,
+                                             std::vector<ThreatHandover>& handovers,
+                                             std::vector<SceneEvent>& out) {
+  if ((placement.translation - placement_.translation).norm() > kTeleportDistance) {
+    teleport(now_step, placement, handovers, out);
+    return;
+  }
+  if (acting()) {
+    frame_velocity_ = Vec3::Zero();
+    return;
+  }
+  if (velocity_step_ >= 0 && now_step > velocity_step_) {
+    Vec3 v = (placement.translation - velocity_from_) /
+             (static_cast<float>(now_step - velocity_step_) * step_);
+    v.y() = 0.0f;
+    frame_velocity_ = v;
+  }
+  if (now_step != velocity_step_) {
+    velocity_from_ = placement.translation;
+    velocity_step_ = now_step;
+  }
+  placement_ = placement;
+}
+
+// Teleport policy: whatever played is dropped at once (a response reports its contact and gives
+// its balls back, flying on from where they are), threats are forgotten and recognised afresh,
+// and the character stands at the new place showing its base motion, with no blend.
+void CharacterController::teleport(int64_t now_step, const Transform& placement,
+                                   std::vector<ThreatHandover>& handovers,
+                                   std::vector<SceneEvent>& out) {
+  if (response_) end_response(now_step, handovers, out);
+  transition_.reset();
+  stance_in_use_ = -1;
+  returning_ = false;
+  fade_length_ = 0.0f;
+  tracked_.clear();
+  ignored_.clear();
+  claims_.clear();
+  active_threat_ = 0;
+  idle_.start_time = idle_.clip_time(static_cast<float>(now_step - base_start_) * step_);
+  idle_.placement = Transform::identity();
+  base_start_ = now_step;
+  placement_ = placement;
+  frame_velocity_ = Vec3::Zero();
+  velocity_step_ = -1;
+  feet_step_ = feet_before_step_ = -1;
+  host_pose_steps_ = 0;
+  motion_changed();
+  animate(now_step, pose_);
+  model_valid_ = false;
+  if (state_ != ControllerState::kIdle) {
+    state_ = ControllerState::kIdle;
+    active_clip_ = -1;
+    SceneEvent e;
+    e.type = SceneEvent::Type::kRecovered;
+    e.character = id_;
+    e.time = time_of(now_step);
+    out.push_back(e);
+  }
+}
+
+void CharacterController::set_host_pose(const Pose& canonical) {
+  if (has_host_pose_ && host_pose_whole_ && now_step_ > host_pose_step_) {
+    std::swap(host_pose_before_, host_pose_);
+    host_pose_steps_ = now_step_ - host_pose_step_;
+  } else if (now_step_ > host_pose_step_) {
+    host_pose_steps_ = 0;  // the one before was not whole: no velocity from it
+  }
+  host_pose_whole_ = true;
+  host_pose_ = canonical;
+  host_pose_step_ = now_step_;
+  has_host_pose_ = true;
+  if (passing_through()) {
+    pose_ = host_pose_;
+    model_valid_ = false;
+  }
+}
+
+void CharacterController::set_host_root(const Vec3& root_translation) {
+  host_pose_.root_translation = root_translation;
+  host_pose_whole_ = false;
+  host_pose_step_ = now_step_;
+  if (passing_through()) pose_.root_translation = root_translation;
+}
+
+// A switch crossfades from what the character shows now.
+void CharacterController::follow_host_pose(bool follow) {
+  if (follow == follow_host_) return;
+  // Before its first step the character has shown nothing yet: no blend.
+  if (stepped_) {
+    fade_from_ = pose_;
+    fade_start_ = time_of(now_step_);
+    fade_length_ = def_.return_blend_s;
+  }
+  follow_host_ = follow;
+  if (follow && !stepped_) pose_ = host_pose_;
+  if (!follow) {
+    idle_.start_time = idle_.clip_time(static_cast<float>(now_step_ - base_start_) * step_);
+    idle_.placement = Transform::identity();
+    base_start_ = now_step_;
+  }
+  motion_changed();
 }
 
 void CharacterController::host_hit(int64_t step, Segment segment, const Vec3& point_scene,

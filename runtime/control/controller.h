@@ -150,6 +150,44 @@ class CharacterController {
   /// Gives every held threat back (the character is going away).
   void give_back_threats(std::vector<ThreatHandover>& handovers);
 
+  /// A placement this far from the character's last one is a teleport (teleport()). Walking or
+  /// running moves a character centimetres a frame. [Units: m]
+  static constexpr float kTeleportDistance = 1.0f;
+  /// The host moved the character's frame to `placement` (scene frame: a yaw and a ground point)
+  /// at scene step `now_step`. While nothing of Flinch's plays (idle, no blend, no response) the
+  /// frame follows the host's, and its velocity is how fast the character closes on a threat.
+  /// Once an anticipation or a response plays, the motion owns the frame (root motion: the body
+  /// stays where its feet are, and placement() says where that is) and the host's placement is
+  /// not applied, unless it is a teleport.
+  void set_host_placement(int64_t now_step, const Transform& placement,
+                          std::vector<ThreatHandover>& handovers, std::vector<SceneEvent>& out);
+  /// The host's own animation now: a canonical pose in the frame of the host's placement.
+  /// Followed (follow_host_pose) instead of the idle clip.
+  void set_host_pose(const Pose& canonical);
+  /// The host's pose moved only its root this frame as far as Flinch needs to know: while it
+  /// passes through with no threat near, the rotations are not looked at (needs_host_rotations),
+  /// so a host need not retarget them. Keeps the last rotations given.
+  void set_host_root(const Vec3& root_translation);
+  /// Whether the next host pose must come whole (set_host_pose): Flinch plays something, a threat
+  /// is tracked, or one came near in the last step.
+  bool needs_host_rotations() const {
+    return !passing_through() || !tracked_.empty() || threats_near_ || !has_host_pose_;
+  }
+  bool has_host_pose() const { return has_host_pose_; }
+  /// True: the character shows the host's pose (set_host_pose) wherever the idle would play, and
+  /// anticipations start from it and return into it. False: Flinch plays its idle clip.
+  void follow_host_pose(bool follow);
+  bool follows_host_pose() const { return follow_host_; }
+  /// Following the host's pose, and nothing of Flinch's changes it: the pose out is the host's.
+  bool passing_through() const { return follow_host_ && !acting(); }
+  /// An anticipation, a return, a blend or a response plays: the motion owns the placement.
+  bool acting() const {
+    return state_ != ControllerState::kIdle || transition_ || fade_length_ > 0.0f || response_;
+  }
+  /// The character's frame velocity from the host's placements (scene frame, horizontal), zero
+  /// while acting. [Units: m/s]
+  const Vec3& frame_velocity() const { return frame_velocity_; }
+
   SlotId id() const { return id_; }
   const ControllerDef& def() const { return def_; }
   const ResponseModel& response_model() const { return *model_def_; }
@@ -179,6 +217,9 @@ class CharacterController {
   struct Tracked {
     SlotId threat = 0;
     float decide_at = 0.0f;  ///< Scene time of the choice (recognition + reaction delay).
+    /// Past the reaction delay, the choice waits for a planted foot until then (see
+    /// kPlantedFootWait).
+    float plant_deadline = 0.0f;
     float impact_at = 0.0f;  ///< Predicted scene time of the contact.
     uint32_t path = 0;       ///< SceneThreat::path it was recognised on.
     enum class Status : uint8_t { kPending, kActing, kDone } status = Status::kPending;
@@ -213,12 +254,20 @@ class CharacterController {
     ThreatDef ball;   ///< The ball in that frame.
     ThreatPrediction prediction;
   };
-  FramedPrediction predict_in_playback_frame(int64_t now, const SceneThreat& threat);
+  // `moving`: in the frame moving at frame_velocity_ (the character walks on); else standing.
+  FramedPrediction predict_in_playback_frame(int64_t now, const SceneThreat& threat, bool moving);
+  ThreatDef relative_to_frame(const ThreatDef& scene_ball) const;
+  int planted_foot_side() const;
+  int capture_stance(bool coasting);
+  void track_feet();
+  void adopt_return_alignment(int64_t now_step);
+  void teleport(int64_t now_step, const Transform& placement,
+                std::vector<ThreatHandover>& handovers, std::vector<SceneEvent>& out);
   void recognise(int64_t now, const ThreatMap& threats, std::span<const SlotId> candidates);
   void decide(int64_t now, const ThreatMap& threats, std::vector<SceneEvent>& out);
   bool act_on(int64_t now, Tracked& tracked, const SceneThreat& threat,
               std::vector<SceneEvent>& out);
-  bool plan_into(int64_t now, int clip, float time_to_impact);
+  bool plan_into(int64_t now, int clip, float time_to_impact, int planted_side);
   void return_to_idle(int64_t now);
   void settle(int64_t now, std::vector<SceneEvent>& out);
 
@@ -253,6 +302,8 @@ class CharacterController {
   SynthesisRig rig_;
   SynthesisScratch scratch_;
   ClassifierScratch* classifier_scratch_ = nullptr;  ///< Set during update().
+  int64_t now_step_ = 0;                             ///< The scene step of the last update().
+  bool stepped_ = false;                             ///< update() ran at least once.
   ControllerState state_ = ControllerState::kIdle;
 
   // Base motion: the idle playback from base_start_, or a transition from transition_start_
@@ -294,6 +345,29 @@ class CharacterController {
   bool settling_ = false;  ///< See settling(); decided at the end of each update.
   SlotId first_threat_ = 0;
   SlotId host_threat_ = 0;  ///< The first scene ball the host reported a hit of, this response.
+
+  // The host's animation (follow_host_pose) and placements.
+  bool follow_host_ = false;
+  bool has_host_pose_ = false;
+  Pose host_pose_;                ///< Canonical, in the frame of the host's placement.
+  Pose host_pose_before_;         ///< The one before it, host_pose_steps_ scene steps earlier.
+  int64_t host_pose_step_ = -1;   ///< now_step_ when host_pose_ came.
+  int64_t host_pose_steps_ = 0;   ///< 0: no earlier pose to take a velocity from.
+  bool host_pose_whole_ = false;  ///< host_pose_ came whole (not only its root) last frame.
+  bool threats_near_ = false;     ///< The last update had broadphase candidates.
+  // The host's pose frozen where an anticipation starts from it or a return goes into it: two
+  // one-pose clips, so that a transition can start from one while the other is rebuilt.
+  std::array<std::optional<Clip>, 2> stances_;
+  int stance_in_use_ = -1;  ///< Slot a transition plays (source or target), -1 for none.
+  Vec3 frame_velocity_ = Vec3::Zero();
+  Vec3 velocity_from_ = Vec3::Zero();  ///< Placement translation at velocity_step_.
+  int64_t velocity_step_ = -1;         ///< -1: no earlier placement to measure from.
+  // Each foot's middle in the scene at the last two host steps that looked at threats, and
+  // whether both are known (planted_foot_side()).
+  std::array<Vec3, 2> feet_now_{Vec3::Zero(), Vec3::Zero()};
+  std::array<Vec3, 2> feet_before_{Vec3::Zero(), Vec3::Zero()};
+  int64_t feet_step_ = -1;
+  int64_t feet_before_step_ = -1;
 
   // Output and working poses.
   Pose pose_;

@@ -172,6 +172,86 @@ Status Scene::report_hit(SlotId character, Role joint, const Vec3& point, const 
   return Error{ErrorCode::kInternal, "scene: no body segment carries the pelvis"};
 }
 
+Status Scene::set_character_placement(SlotId id, const Transform& placement) {
+  CharacterController* c = find_character(id);
+  if (c == nullptr) return no_such("character", id);
+  const Quat& q = placement.rotation;
+  if (!is_finite(placement.translation) || !is_finite(q)) {
+    return Error{ErrorCode::kInvalidArgument, "scene: a placement must be finite"};
+  }
+  if (std::abs(q.norm() - 1.0f) > 1e-3f) {
+    return Error{ErrorCode::kInvalidArgument, "scene: a placement's rotation has length " +
+                                                  std::to_string(q.norm()) +
+                                                  "; it must be unit length within 1e-3"};
+  }
+  // About +Y only: the x and z parts of the quaternion are the tilt.
+  if (std::hypot(q.x(), q.z()) > 1e-3f) {
+    return Error{ErrorCode::kInvalidArgument,
+                 "scene: a placement's rotation tilts the character (x, z parts " +
+                     std::to_string(q.x()) + ", " + std::to_string(q.z()) +
+                     "); it must turn about the up axis only"};
+  }
+  if (std::abs(placement.translation.y()) > kGroundTolerance) {
+    return Error{ErrorCode::kInvalidArgument,
+                 "scene: a placement is " + std::to_string(placement.translation.y()) +
+                     " m off the ground; a character stands on the ground (up component 0)"};
+  }
+  Transform on_ground{q.normalized(), placement.translation};
+  on_ground.translation.y() = 0.0f;
+  c->set_host_placement(step_count_, on_ground, handovers_, events_);
+  apply_handovers(id);
+  return {};
+}
+
+Status Scene::set_character_host_pose(SlotId id, const Pose& canonical) {
+  CharacterController* c = find_character(id);
+  if (c == nullptr) return no_such("character", id);
+  const Pose& current = c->pose();
+  if (canonical.rotations.size() != current.rotations.size()) {
+    return Error{ErrorCode::kInvalidArgument, "scene: a host pose has " +
+                                                  std::to_string(canonical.rotations.size()) +
+                                                  " joints; the character's skeleton has " +
+                                                  std::to_string(current.rotations.size())};
+  }
+  if (!is_finite(canonical.root_translation)) {
+    return Error{ErrorCode::kInvalidArgument,
+                 "scene: a host pose's root translation must be finite"};
+  }
+  for (size_t j = 0; j < canonical.rotations.size(); ++j) {
+    const Quat& q = canonical.rotations[j];
+    if (!is_finite(q) || std::abs(q.norm() - 1.0f) > 1e-3f) {
+      return Error{ErrorCode::kInvalidArgument,
+                   "scene: a host pose's rotation of joint " + std::to_string(j) + " (" +
+                       std::string(role_name(role_at(static_cast<int>(j)))) +
+                       ") must be finite and unit length within 1e-3"};
+    }
+  }
+  c->set_host_pose(canonical);
+  return {};
+}
+
+Status Scene::set_character_host_root(SlotId id, const Vec3& root_translation) {
+  CharacterController* c = find_character(id);
+  if (c == nullptr) return no_such("character", id);
+  if (!is_finite(root_translation)) {
+    return Error{ErrorCode::kInvalidArgument,
+                 "scene: a host pose's root translation must be finite"};
+  }
+  c->set_host_root(root_translation);
+  return {};
+}
+
+Status Scene::set_character_follows_host(SlotId id, bool follow) {
+  CharacterController* c = find_character(id);
+  if (c == nullptr) return no_such("character", id);
+  if (follow && !c->has_host_pose()) {
+    return Error{ErrorCode::kInvalidArgument, "scene: character " + std::to_string(id) +
+                                                  " has no host pose to follow yet; set one first"};
+  }
+  c->follow_host_pose(follow);
+  return {};
+}
+
 void Scene::fly_threats(int steps) {
   const float dt = def_.physics_step;
   threats_.for_each([&](SlotId, SceneThreat& t) {

@@ -96,6 +96,27 @@ class Scene {
   Status report_hit(SlotId character, Role joint, const Vec3& point, const Vec3& impulse,
                     SlotId threat = 0);
 
+  /// Largest distance of a placement from the ground plane. [Units: m]
+  static constexpr float kGroundTolerance = 1e-3f;
+  /// The host moves the character: its model frame in the scene now, a yaw about +Y and a point
+  /// on the ground (CharacterController::set_host_placement says when it applies, and what a
+  /// teleport does). Fails for an unknown character, a non-finite value, a rotation that is not
+  /// unit length (1e-3) or not about +Y (1e-3), or a point more than kGroundTolerance off the
+  /// ground; nothing changes then.
+  Status set_character_placement(SlotId id, const Transform& placement);
+  /// The host's own animation of the character now, on the canonical skeleton, in the frame of
+  /// its placement. Fails for an unknown character, a pose of another joint count, or non-finite
+  /// or non-unit (1e-3) values, naming the joint; nothing changes then.
+  Status set_character_host_pose(SlotId id, const Pose& canonical);
+  /// Only the root of the host's pose: enough while the character does not need the rotations
+  /// (CharacterController::needs_host_rotations). Fails for an unknown character or a
+  /// non-finite root.
+  Status set_character_host_root(SlotId id, const Vec3& root_translation);
+  /// True: the character follows the host's pose (set_character_host_pose, which must have come
+  /// first) instead of playing its idle clip. Fails for an unknown character, or when asked to
+  /// follow before any host pose.
+  Status set_character_follows_host(SlotId id, bool follow);
+
   static constexpr FieldLimit kStepDtLimit{"dt", {0.0f}, {0.25f}, "s", true};
   /// Advances the scene by `dt` (any positive value; the physics runs at the fixed step and
   /// carries the remainder to the next call). [Limit: kStepDtLimit]

@@ -141,7 +141,8 @@ SupportChoice choose_support_foot(const SynthesisRig& rig, const Clip& example) 
 
 Result<Transition> Transition::plan(const SynthesisRig& rig, const ClipPlayback& from,
                                     const Clip& example, float example_start,
-                                    const TransitionTiming& timing, SynthesisScratch& scratch) {
+                                    const TransitionTiming& timing, SynthesisScratch& scratch,
+                                    int planted_side) {
   if (Status s = timing.validate(); !s.ok()) return s.error();
   if (rig.skeleton == nullptr || rig.body == nullptr || from.clip == nullptr) {
     return Error{ErrorCode::kInvalidArgument,
@@ -167,8 +168,19 @@ Result<Transition> Transition::plan(const SynthesisRig& rig, const ClipPlayback&
   tr.source_ = from;
   tr.timing_ = timing;
   tr.support_ = choose_support_foot(rig, example);
+  const bool example_lifts_planted =
+      tr.support_.lifts_other && planted_side == 1 - tr.support_.side;
+  if ((planted_side == kLeftLeg || planted_side == kRightLeg) && planted_side != tr.support_.side &&
+      !example_lifts_planted) {
+    // The swinging foot cannot carry the weight: the example stands on the planted one.
+    tr.support_.side = planted_side;
+    tr.support_.weight_fraction = 1.0f - tr.support_.weight_fraction;
+  }
   const int support = tr.support_.side;
   const int other = 1 - support;
+  // Standing on the planted foot of a walk, the other foot is in its swing: it carries on as the
+  // source moves it through the weight shift, and the blend takes it from there.
+  tr.swinging_other_ = planted_side == support;
 
   // The feet are pinned where the source has them at the start: the transition holds them there
   // (the source's own foot jitter, say of motion capture, does not reach the output).
@@ -220,6 +232,10 @@ Result<Transition> Transition::plan(const SynthesisRig& rig, const ClipPlayback&
   // speed is 1.875 times its mean), never less than the configured time.
   const float shift = tr.balance_.pelvis_offset.norm();
   tr.timing_.balance_time = std::max(timing.balance_time, kEasePeakSpeed * shift / kMaxShiftSpeed);
+  if (tr.swinging_other_) {
+    sample_playback(skeleton, from, tr.timing_.balance_time, scratch.source, scratch.source_model);
+    tr.pinned_feet_[static_cast<size_t>(other)] = foot_of(scratch.source_model, other);
+  }
 
   // Retiming: the apex at timing.apex_at, within the bounds.
   aligned.time_scale = 1.0f;
@@ -255,7 +271,12 @@ void Transition::evaluate(float t, SynthesisScratch& s, Pose& out) const {
     out.root_translation += ease_in_out(t / timing_.balance_time) * balance_.pelvis_offset;
     const std::array<Vec3, 2> poles{knee_direction(s.source_model, kLeftLeg),
                                     knee_direction(s.source_model, kRightLeg)};
-    hold_feet(skeleton, pinned_feet_, out, s.model, &poles);
+    std::array<FootTarget, 2> feet = pinned_feet_;
+    if (swinging_other_) {
+      const int other = 1 - support_.side;
+      feet[static_cast<size_t>(other)] = foot_of(s.source_model, other);
+    }
+    hold_feet(skeleton, feet, out, s.model, &poles);
     return;
   }
   blend(t, s, out);

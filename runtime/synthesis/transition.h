@@ -96,9 +96,13 @@ class Transition {
   /// `example_start` seconds of its own time. Computes the support foot, the balance offset
   /// (L-BFGS), the alignment and the retiming. Fails on an invalid timing or a rig / clip
   /// mismatch, naming it.
+  /// `planted_side`: when the source stands on one foot only (kLeftLeg or kRightLeg: a captured
+  /// walk, the other foot swinging), the example is aligned on that foot, unless the example
+  /// itself lifts it; -1 (both feet down) leaves the choice to the example.
   static Result<Transition> plan(const SynthesisRig& rig, const ClipPlayback& from,
                                  const Clip& example, float example_start,
-                                 const TransitionTiming& timing, SynthesisScratch& scratch);
+                                 const TransitionTiming& timing, SynthesisScratch& scratch,
+                                 int planted_side = -1);
 
   /// The synthesised pose `t` seconds after the transition start (model frame), written to
   /// `out` (joint_count rotations). Deterministic; allocates nothing.
@@ -136,6 +140,7 @@ class Transition {
   // The source's feet at the transition start (model frame), where the transition holds them.
   std::array<FootTarget, 2> pinned_feet_{};
   bool steps_other_ = false;
+  bool swinging_other_ = false;  ///< The other foot swings through the weight shift (planted_side).
 };
 
 /// The naive blend the paper improves on, for comparison: the example aligned at the source's

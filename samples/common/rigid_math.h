@@ -62,6 +62,18 @@ struct Rigid {
   Vec3 translation;
 };
 
+/// Writes `r` in the layout of flinch_transform (translation x y z, rotation x y z w), which
+/// these plain-number helpers do not include.
+inline void write_transform(const Rigid& r, float translation[3], float rotation[4]) {
+  translation[0] = r.translation.x;
+  translation[1] = r.translation.y;
+  translation[2] = r.translation.z;
+  rotation[0] = r.rotation.x;
+  rotation[1] = r.rotation.y;
+  rotation[2] = r.rotation.z;
+  rotation[3] = r.rotation.w;
+}
+
 /// parent ∘ child: the child's frame expressed in the parent's parent.
 inline Rigid compose(const Rigid& parent, const Rigid& child) {
   return {normalized(parent.rotation * child.rotation),

@@ -15,7 +15,7 @@ endif()
 
 file(GLOB FLINCH_BENCH_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_LIST_DIR}/*_bench.cpp)
 if(NOT TARGET flinch)
-  list(FILTER FLINCH_BENCH_SOURCES EXCLUDE REGEX "/capi_bench\\.cpp$")
+  list(FILTER FLINCH_BENCH_SOURCES EXCLUDE REGEX "/capi_[a-z_]*bench\\.cpp$")
 endif()
 add_executable(flinch-bench ${FLINCH_BENCH_SOURCES})
 target_link_libraries(flinch-bench PRIVATE flinch_runtime benchmark::benchmark_main)
@@ -26,7 +26,7 @@ endif()
 # The C ABI benchmarks call libflinch.so as a host does; its version script hides the runtime's
 # symbols, so its copy of the runtime never meets the static one.
 if(TARGET flinch)
-  target_link_libraries(flinch-bench PRIVATE flinch)
+  target_link_libraries(flinch-bench PRIVATE flinch flinch_sample_files)
 endif()
 target_include_directories(flinch-bench PRIVATE ${PROJECT_SOURCE_DIR}/tests)
 target_compile_definitions(flinch-bench PRIVATE

@@ -12,8 +12,8 @@ if(TARGET flinch)
   file(GLOB FLINCH_CAPI_SUITES CONFIGURE_DEPENDS ${CMAKE_CURRENT_LIST_DIR}/*_suite.cpp)
   add_executable(flinch-capi-tests ${CMAKE_CURRENT_LIST_DIR}/../main.cpp ${FLINCH_CAPI_SUITES}
     ${PROJECT_SOURCE_DIR}/plugin/src/axes.cpp)
-  target_link_libraries(flinch-capi-tests PRIVATE flinch flinch_runtime doctest::doctest
-    Threads::Threads)
+  target_link_libraries(flinch-capi-tests PRIVATE flinch flinch_runtime flinch_sample_files
+    doctest::doctest Threads::Threads)
   target_include_directories(flinch-capi-tests PRIVATE ${PROJECT_SOURCE_DIR}/tests
     ${PROJECT_SOURCE_DIR}/plugin/src)
   # The committed assets (assets/default.flib and .fcls) are found from the source tree, as

@@ -83,7 +83,7 @@ extern "C" {
 /** Major API version: a change here breaks source or binary compatibility. */
 #define FLINCH_API_VERSION_MAJOR 0
 /** Minor API version: grows when functions or def fields are added at the end. */
-#define FLINCH_API_VERSION_MINOR 3
+#define FLINCH_API_VERSION_MINOR 4
 /**
  * The API version this header describes, (major << 16) | minor. Pass it in
  * flinch_context_def.api_version (flinch_default_context_def does). A library accepts a caller
@@ -98,7 +98,7 @@ extern "C" {
 FLINCH_API uint32_t flinch_get_version(void);
 
 /**
- * The library's release version as "major.minor.patch", for instance "0.3.0".
+ * The library's release version as "major.minor.patch", for instance "0.4.0".
  * @return A static string; never NULL.
  */
 FLINCH_API const char* flinch_get_version_string(void);
@@ -843,6 +843,81 @@ FLINCH_API flinch_result flinch_character_get_pose(flinch_world world, flinch_ch
 FLINCH_API flinch_result flinch_character_get_placement(flinch_world world,
                                                         flinch_character character,
                                                         flinch_transform* out_placement);
+
+/**
+ * The host moves the character: its placement now, a rotation about the host's up axis and a
+ * point on the ground, in the world's axes and units (what flinch_character_get_placement gives).
+ * Call it every frame before flinch_world_step, as the game's locomotion moves the character.
+ *
+ * - While the character is FLINCH_CHARACTER_IDLE, its frame follows the placement, and how fast
+ *   it moves is how fast it closes on a threat: a character walking into a ball is seen to meet
+ *   it earlier.
+ * - While it anticipates, responds or recovers, its motion owns the placement, as root motion
+ *   does: the body stays where its feet stand (a side step moves it), the placement is not
+ *   applied, and flinch_character_get_placement says where the character is. Move the game's
+ *   character there, and pause its locomotion, until the state is IDLE again.
+ * - Teleport: a placement more than 1 m (in the world's length unit, converted) from the last
+ *   drops whatever played at once. A response reports its contact (FLINCH_EVENT_CONTACT) and its
+ *   balls fly on; threats are forgotten and recognised afresh; the character stands at the new
+ *   place with its base motion and no blend, and a FLINCH_EVENT_RECOVERED says so if it was not
+ *   idle.
+ * @param placement Read during the call only. [Limit: finite; rotation unit length within 1e-3
+ *                  and about the up axis (tilt within 1e-3); position on the ground, its up
+ *                  component 0 within 1 mm]
+ * @return FLINCH_OK;
+ *         FLINCH_ERROR_INVALID_HANDLE;
+ *         FLINCH_ERROR_NULL_POINTER when placement is NULL;
+ *         FLINCH_ERROR_INVALID_ARGUMENT for a NaN or infinite value (named), a non-unit or tilted
+ *         rotation, or a position off the ground (its height is given). Nothing changes then.
+ */
+FLINCH_API flinch_result flinch_character_set_placement(flinch_world world,
+                                                        flinch_character character,
+                                                        const flinch_transform* placement);
+
+/**
+ * The host's own animation of the character now (its idle, its locomotion): every joint of the
+ * def's skeleton in its parent's frame (a root's in the character's frame), in the world's axes
+ * and units, exactly as flinch_character_get_pose(FLINCH_POSE_LOCAL) gives them out. Call it
+ * every frame before flinch_world_step. It is used once the character follows the host
+ * (flinch_character_set_animation_source); until then it is only kept.
+ * @param joints      joint_count transforms. Read during the call only.
+ * @param joint_count [Limit: the def's joint count]
+ * @return FLINCH_OK;
+ *         FLINCH_ERROR_INVALID_HANDLE;
+ *         FLINCH_ERROR_NULL_POINTER when joints is NULL;
+ *         FLINCH_ERROR_INVALID_ARGUMENT for another joint count (both are given), a NaN or
+ *         infinite value, or a rotation that is not unit length within 1e-3 (the joint is named).
+ *         Nothing changes then.
+ */
+FLINCH_API flinch_result flinch_character_set_base_pose(flinch_world world,
+                                                        flinch_character character,
+                                                        const flinch_transform* joints,
+                                                        uint32_t joint_count);
+
+/** What a character shows when nothing threatens it (flinch_character_set_animation_source). */
+typedef enum flinch_animation_source {
+  /** Flinch plays the library's idle clip (the default). */
+  FLINCH_ANIMATION_FLINCH_IDLE = 0,
+  /** The host's pose (flinch_character_set_base_pose) passes through unchanged: with nothing
+   *  threatening, flinch_character_get_pose gives back exactly what the host set. An
+   *  anticipation starts from the host's live pose, standing on the foot the pose has planted
+   *  (with no foot on the floor, a run's flight or a jump, it waits up to 0.2 s for one, and
+   *  else does not anticipate), and blends back into the host's pose. */
+  FLINCH_ANIMATION_HOST_POSE = 1
+} flinch_animation_source;
+
+/**
+ * Chooses what the character shows when nothing threatens it. A switch crossfades from the
+ * current pose. Following the host needs a base pose first (flinch_character_set_base_pose).
+ * @param source [Limit: a flinch_animation_source value]
+ * @return FLINCH_OK;
+ *         FLINCH_ERROR_INVALID_HANDLE;
+ *         FLINCH_ERROR_INVALID_ARGUMENT for a value outside the enum, or
+ *         FLINCH_ANIMATION_HOST_POSE before any base pose.
+ */
+FLINCH_API flinch_result flinch_character_set_animation_source(flinch_world world,
+                                                               flinch_character character,
+                                                               flinch_animation_source source);
 
 /**
  * Reports that the host's own physics hit the character (a projectile Flinch does not fly): the
