@@ -36,7 +36,7 @@ usage: ./flinch.sh <command> [args]
   setup   install the Debian packages Flinch needs (only the missing ones; sudo when not root)
   build   setup, then configure build/ (Ninja, Release) if needed and build it
   test    setup + build, then run every test with ctest (extra args go to ctest)
-  demo    setup + build, then run the demo
+  demo    setup + build, then run the demo (idle_host into out/demo, walking_host into out/walking)
   bench   setup + build, then run the benchmark programs (extra args go to each program)
   runtime-only
           setup, then configure build-runtime/ with the editor tools off and every tools-only
@@ -203,6 +203,10 @@ run_demo() {
   [[ -x "$host" ]] || die "$host was not built"
   say "running $host"
   "$host" --headless --out out/demo "$@"
+  local walking="$BUILD_DIR/samples/walking_host"
+  [[ -x "$walking" ]] || die "$walking was not built"
+  say "running $walking"
+  "$walking" --headless --out out/walking
 }
 
 cmd_demo() {

@@ -20,4 +20,9 @@ flinch_set_warnings(flinch_sample_files)
 add_executable(idle_host idle_host/main.cpp)
 target_link_libraries(idle_host PRIVATE flinch flinch_sample_files)
 flinch_set_warnings(idle_host)
+
+# walking_host: the game walks the character with a mocap walk cycle and flies its own balls.
+add_executable(walking_host walking_host/main.cpp)
+target_link_libraries(walking_host PRIVATE flinch flinch_sample_files)
+flinch_set_warnings(walking_host)
 # Their CTest runs are registered in tests/samples/tests.cmake (after enable_testing()).

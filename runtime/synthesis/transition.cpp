@@ -27,6 +27,8 @@ constexpr float kStepEnd = 0.8f;
 // ease peaks at 1.875 times its mean speed.
 constexpr float kMaxShiftSpeed = 0.5f;
 constexpr float kEasePeakSpeed = 1.875f;
+// A swinging foot lands through the weight shift no faster than this on average. [Units: m/s]
+constexpr float kLandingSpeed = 0.8f;
 // ... and it steps, rather than pivots on the floor, when it has to turn by more than this.
 constexpr float kStepTurn = 5.0f * std::numbers::pi_v<float> / 180.0f;
 
@@ -233,8 +235,19 @@ Result<Transition> Transition::plan(const SynthesisRig& rig, const ClipPlayback&
   const float shift = tr.balance_.pelvis_offset.norm();
   tr.timing_.balance_time = std::max(timing.balance_time, kEasePeakSpeed * shift / kMaxShiftSpeed);
   if (tr.swinging_other_) {
+    // The swinging foot comes down where the source carries it, on the planted foot's floor and
+    // with its tilt, by the end of the weight shift, which lasts as long as the landing needs.
+    const FootTarget& planted = tr.pinned_feet_[static_cast<size_t>(support)];
+    FootTarget swing_start = tr.pinned_feet_[static_cast<size_t>(other)];
+    const float drop = std::max(swing_start.ankle.y() - planted.ankle.y(), 0.0f);
+    tr.timing_.balance_time = std::max(tr.timing_.balance_time, drop / kLandingSpeed);
     sample_playback(skeleton, from, tr.timing_.balance_time, scratch.source, scratch.source_model);
-    tr.pinned_feet_[static_cast<size_t>(other)] = foot_of(scratch.source_model, other);
+    FootTarget landed = foot_of(scratch.source_model, other);
+    landed.ankle.y() = planted.ankle.y();
+    landed.rotation =
+        (yaw_of(landed.rotation) * yaw_of(planted.rotation).conjugate() * planted.rotation)
+            .normalized();
+    tr.pinned_feet_[static_cast<size_t>(other)] = landed;
   }
 
   // Retiming: the apex at timing.apex_at, within the bounds.
@@ -273,8 +286,12 @@ void Transition::evaluate(float t, SynthesisScratch& s, Pose& out) const {
                                     knee_direction(s.source_model, kRightLeg)};
     std::array<FootTarget, 2> feet = pinned_feet_;
     if (swinging_other_) {
-      const int other = 1 - support_.side;
-      feet[static_cast<size_t>(other)] = foot_of(s.source_model, other);
+      // From where the source swings it to where it lands (see plan()).
+      const auto other = static_cast<size_t>(1 - support_.side);
+      const FootTarget swing = foot_of(s.source_model, 1 - support_.side);
+      const float w = ease_in_out(t / timing_.balance_time);
+      feet[other] = {lerp(swing.ankle, pinned_feet_[other].ankle, w),
+                     slerp_shortest(swing.rotation, pinned_feet_[other].rotation, w)};
     }
     hold_feet(skeleton, feet, out, s.model, &poles);
     return;

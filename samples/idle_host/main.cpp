@@ -28,6 +28,7 @@
 #include "common/file_output.h"
 #include "common/filmstrip.h"
 #include "common/gltf_writer.h"
+#include "common/host_support.h"
 #include "common/png_image.h"
 #include "common/take.h"
 
@@ -48,16 +49,10 @@ struct Options {
   uint64_t seed = 7;
 };
 
-[[noreturn]] void die(const std::string& message) {
-  std::fprintf(stderr, "idle_host: %s\n", message.c_str());
-  std::exit(1);
-}
-
-void check(flinch_context ctx, flinch_result r, const std::string& what) {
-  if (r != FLINCH_OK) {
-    die(what + ": " + flinch_result_string(r) + ": " + flinch_context_last_error(ctx));
-  }
-}
+using sample_files::check;
+using sample_files::die;
+using sample_files::fixed;
+using sample_files::write_output;
 
 Options parse(int argc, char** argv) {
   Options o;
@@ -85,24 +80,6 @@ Options parse(int argc, char** argv) {
   return o;
 }
 
-std::vector<char> read_bytes(const fs::path& path) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) die("cannot read " + path.string());
-  return {std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
-}
-
-// The launcher's own random numbers (SplitMix64): the sequence depends on the seed alone.
-struct Launcher {
-  uint64_t state;
-  double uniform(double lo, double hi) {
-    uint64_t z = (state += 0x9E3779B97F4A7C15ull);
-    z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ull;
-    z = (z ^ (z >> 27)) * 0x94D049BB133111EBull;
-    z ^= z >> 31;
-    return lo + (hi - lo) * static_cast<double>(z >> 11) / static_cast<double>(1ull << 53);
-  }
-};
-
 struct Throw {
   float time = 0.0f;
   float azimuth_deg = 0.0f;  // 0: from the front, 90: from the character's left
@@ -125,7 +102,7 @@ std::string direction_name(float azimuth_deg) {
 }
 
 std::vector<Throw> plan_throws(const Options& o) {
-  Launcher rng{o.seed};
+  sample_files::SplitMix rng{o.seed};
   std::vector<Throw> throws;
   for (int i = 0; i < o.throws; ++i) {
     Throw t;
@@ -281,12 +258,6 @@ void handle_events(flinch_context ctx, flinch_world world, std::vector<Throw>& t
   }
 }
 
-std::string fixed(float v, int decimals) {
-  char buffer[32];
-  std::snprintf(buffer, sizeof buffer, "%.*f", decimals, static_cast<double>(v));
-  return buffer;
-}
-
 std::string summary_table(const std::vector<Throw>& throws) {
   std::ostringstream s;
   s << "| throw | from | aimed at | speed | recognised target | chosen clip | contact | damage | "
@@ -305,24 +276,12 @@ std::string summary_table(const std::vector<Throw>& throws) {
   return s.str();
 }
 
-void write_output(const fs::path& path, const std::string& bytes) {
-  if (const std::string problem = sample_files::write_file(path, bytes); !problem.empty()) {
-    die(problem);
-  }
-}
-
 void write_filmstrips(const Options& o, const sample_files::Take& take,
                       const std::vector<float>& times, const std::vector<Throw>& throws) {
   for (size_t i = 0; i < throws.size(); ++i) {
     const Throw& t = throws[i];
     // From the throw to 2.4 s later: the flight, the anticipation, the hit, the way back.
-    size_t first = 0, last = 0;
-    for (size_t f = 0; f < times.size(); ++f) {
-      // Frame f holds the state after the step that ends at times[f], and the ball is spawned
-      // before the step that starts at t.time: the first frame with it ends a frame after t.time.
-      if (times[f] < t.time + 0.5f * kFrame) first = f + 1;
-      if (times[f] <= t.time + 2.4f) last = f;
-    }
+    const auto [first, last] = sample_files::frames_after(times, t.time, 2.4f, kFrame);
     if (last <= first) continue;
     sample_files::FilmstripStyle style;
     style.frame_count = 10;
@@ -347,20 +306,14 @@ void write_filmstrips(const Options& o, const sample_files::Take& take,
 }  // namespace
 
 int main(int argc, char** argv) {
+  sample_files::program_name() = "idle_host";
   const Options o = parse(argc, argv);
   std::vector<Throw> throws = plan_throws(o);
 
-  flinch_context_def context_def = flinch_default_context_def();
-  flinch_context ctx{};
-  if (flinch_context_create(&context_def, &ctx) != FLINCH_OK) die(flinch_last_create_error());
-  const std::vector<char> lib_bytes = read_bytes(o.assets / "default.flib");
-  const std::vector<char> cls_bytes = read_bytes(o.assets / "default.fcls");
-  flinch_library lib{};
-  flinch_classifier cls{};
-  check(ctx, flinch_library_load(ctx, lib_bytes.data(), lib_bytes.size(), &lib),
-        (o.assets / "default.flib").string());
-  check(ctx, flinch_classifier_load(ctx, cls_bytes.data(), cls_bytes.size(), &cls),
-        (o.assets / "default.fcls").string());
+  const sample_files::LoadedAssets loaded = sample_files::load_assets(o.assets);
+  const flinch_context ctx = loaded.ctx;
+  const flinch_library lib = loaded.lib;
+  const flinch_classifier cls = loaded.cls;
   const Rig rig = library_rig(ctx, lib);
   const HostWorld game = make_world(ctx, lib, cls, rig, true);
   const HostWorld idling = make_world(ctx, lib, cls, rig, false);

@@ -36,9 +36,16 @@ if(TARGET hello_flinch)
     add_test(NAME sample_idle_host_abi_only
       COMMAND ${CMAKE_COMMAND} "-DNM=${_flinch_nm}" "-DREADELF=${_flinch_readelf}"
         "-DPROGRAM=$<TARGET_FILE:idle_host>" -P ${CMAKE_CURRENT_LIST_DIR}/check_abi_only.cmake)
+    add_test(NAME sample_walking_host_abi_only
+      COMMAND ${CMAKE_COMMAND} "-DNM=${_flinch_nm}" "-DREADELF=${_flinch_readelf}"
+        "-DPROGRAM=$<TARGET_FILE:walking_host>" -P ${CMAKE_CURRENT_LIST_DIR}/check_abi_only.cmake)
     unset(_flinch_nm)
     unset(_flinch_readelf)
+    add_test(NAME sample_walking_host
+      COMMAND walking_host --headless --throws 2 --out ${PROJECT_BINARY_DIR}/samples/walking_host_test
+      WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
     set_tests_properties(sample_idle_host sample_hello_flinch sample_hello_flinch_corrupt
-      sample_idle_host_corrupt sample_idle_host_abi_only PROPERTIES LABELS "sample")
+      sample_idle_host_corrupt sample_idle_host_abi_only sample_walking_host
+      sample_walking_host_abi_only PROPERTIES LABELS "sample")
   endif()
 endif()
