@@ -7,7 +7,11 @@
 find_package(doctest REQUIRED)
 
 file(GLOB FLINCH_TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*/*_tests.cpp)
-add_executable(flinch-tests main.cpp ${FLINCH_TEST_SOURCES})
+# The samples' BVH reader and walk cycle are plain C++: the walking tests drive a character with
+# the same host animation the walking_host sample does.
+add_executable(flinch-tests main.cpp ${FLINCH_TEST_SOURCES}
+  ${PROJECT_SOURCE_DIR}/samples/common/bvh_reader.cpp
+  ${PROJECT_SOURCE_DIR}/samples/common/walk_cycle.cpp)
 target_link_libraries(flinch-tests PRIVATE flinch_runtime doctest::doctest)
 if(FLINCH_BUILD_TOOLS)
   target_link_libraries(flinch-tests PRIVATE flinch_tools)
@@ -17,7 +21,8 @@ else()
   # cases call (make_data in selection/classifier_tests.cpp) is left unused there.
   target_compile_options(flinch-tests PRIVATE -Wno-unused-function)
 endif()
-target_include_directories(flinch-tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+target_include_directories(flinch-tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}
+  ${PROJECT_SOURCE_DIR}/samples)
 target_compile_definitions(flinch-tests PRIVATE
   FLINCH_TEST_DATA_DIR="${CMAKE_CURRENT_SOURCE_DIR}/data"
   FLINCH_SOURCE_DIR="${PROJECT_SOURCE_DIR}"

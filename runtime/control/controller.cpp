@@ -464,6 +464,7 @@ bool CharacterController::act_on(int64_t now_step, Tracked& tracked, const Scene
   e.clip = clip;
   e.segment = index_of(p.target);
   e.point = placement_.apply(framed.frame.apply(p.point));
+  e.impact_time = now + p.time;
   out.push_back(e);
   // The scenario a what-if of this choice runs: the ball and the playback now, in its frame.
   Decision decision;

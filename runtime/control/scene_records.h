@@ -74,6 +74,9 @@ struct SceneEvent {
   Vec3 point = Vec3::Zero();
   Vec3 impulse = Vec3::Zero();  ///< kContact: total threat impulse on the body. [Units: N·s]
   float damage = 0.0f;          ///< kContact: paper eq. 1 with the clip's effort.
+  /// kThreatRecognised: the predicted scene time of the contact, seen from the character as it
+  /// moved at the choice. [Units: s]
+  float impact_time = 0.0f;
 };
 
 }  // namespace flinch

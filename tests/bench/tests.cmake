@@ -26,7 +26,11 @@ endif()
 # The C ABI benchmarks call libflinch.so as a host does; its version script hides the runtime's
 # symbols, so its copy of the runtime never meets the static one.
 if(TARGET flinch)
-  target_link_libraries(flinch-bench PRIVATE flinch flinch_sample_files)
+  target_link_libraries(flinch-bench PRIVATE flinch)
+  # The host animation of capi_host_bench.cpp: the samples' BVH reader and walk cycle.
+  target_sources(flinch-bench PRIVATE ${PROJECT_SOURCE_DIR}/samples/common/bvh_reader.cpp
+    ${PROJECT_SOURCE_DIR}/samples/common/walk_cycle.cpp)
+  target_include_directories(flinch-bench PRIVATE ${PROJECT_SOURCE_DIR}/samples)
 endif()
 target_include_directories(flinch-bench PRIVATE ${PROJECT_SOURCE_DIR}/tests)
 target_compile_definitions(flinch-bench PRIVATE

@@ -10,12 +10,16 @@
 if(TARGET flinch)
   find_package(Threads REQUIRED)
   file(GLOB FLINCH_CAPI_SUITES CONFIGURE_DEPENDS ${CMAKE_CURRENT_LIST_DIR}/*_suite.cpp)
+  # The samples' BVH reader and walk cycle (plain C++) are the host animation of the host-driven
+  # suite, compiled in so that the tests do not need the samples to be configured.
   add_executable(flinch-capi-tests ${CMAKE_CURRENT_LIST_DIR}/../main.cpp ${FLINCH_CAPI_SUITES}
-    ${PROJECT_SOURCE_DIR}/plugin/src/axes.cpp)
-  target_link_libraries(flinch-capi-tests PRIVATE flinch flinch_runtime flinch_sample_files
-    doctest::doctest Threads::Threads)
+    ${PROJECT_SOURCE_DIR}/plugin/src/axes.cpp
+    ${PROJECT_SOURCE_DIR}/samples/common/bvh_reader.cpp
+    ${PROJECT_SOURCE_DIR}/samples/common/walk_cycle.cpp)
+  target_link_libraries(flinch-capi-tests PRIVATE flinch flinch_runtime doctest::doctest
+    Threads::Threads)
   target_include_directories(flinch-capi-tests PRIVATE ${PROJECT_SOURCE_DIR}/tests
-    ${PROJECT_SOURCE_DIR}/plugin/src)
+    ${PROJECT_SOURCE_DIR}/plugin/src ${PROJECT_SOURCE_DIR}/samples)
   # The committed assets (assets/default.flib and .fcls) are found from the source tree, as
   # tests/support/default_library.h does for flinch-tests.
   target_compile_definitions(flinch-capi-tests PRIVATE FLINCH_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
