@@ -812,8 +812,10 @@ typedef enum flinch_pose_space {
 
 /**
  * The character's pose now, on the host's own joints (in the order of its def), in the world's
- * axes and units. Joints that no role maps keep their bind rotation; translations are the bind
- * ones except the root's, which carries the motion.
+ * axes and units. Joints that no role maps keep their bind rotation (the host's own, when the
+ * character follows the host's pose); translations are the bind ones except the root's, which
+ * carries the motion. A character that follows the host's pose (FLINCH_ANIMATION_HOST_POSE) and is
+ * idle gives back the base pose the host set, bit for bit in FLINCH_POSE_LOCAL.
  * Query the count first with out_joints = NULL and joint_capacity = 0.
  * @param space           [Limit: a flinch_pose_space value]
  * @param out_joints      [out] joint_capacity transforms; NULL only when joint_capacity is 0.
