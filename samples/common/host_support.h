@@ -16,7 +16,12 @@
 #include <utility>
 #include <vector>
 
+#include "common/bvh_writer.h"
 #include "common/file_output.h"
+#include "common/filmstrip.h"
+#include "common/gltf_writer.h"
+#include "common/png_image.h"
+#include "common/take.h"
 
 namespace sample_files {
 
@@ -83,6 +88,64 @@ inline std::string fixed(float v, int decimals) {
 
 inline void write_output(const std::filesystem::path& path, const std::string& bytes) {
   if (const std::string problem = write_file(path, bytes); !problem.empty()) die(problem);
+}
+
+/// What every sample takes on its command line: the assets, the output folder, how many throws
+/// and their seed. A program sets its own defaults and adds flags of its own.
+struct CommonOptions {
+  std::filesystem::path assets = "assets";
+  std::filesystem::path out;
+  int throws = 1;
+  uint64_t seed = 1;
+};
+
+/// Reads --headless (ignored: the output is files), --throws (1..99), --seed, --assets and --out
+/// into `o`; every other flag goes to `extra(flag, value)`, where value() takes the argument after
+/// it, and `extra` returns false for a flag it does not know either.
+template <typename Extra>
+void parse_arguments(int argc, char** argv, CommonOptions& o, Extra extra) {
+  for (int i = 1; i < argc; ++i) {
+    const std::string flag = argv[i];
+    auto value = [&]() -> std::string {
+      if (i + 1 >= argc) die(flag + " needs a value");
+      return argv[++i];
+    };
+    if (flag == "--headless") continue;
+    if (flag == "--throws") {
+      o.throws = std::stoi(value());
+    } else if (flag == "--seed") {
+      o.seed = std::stoull(value());
+    } else if (flag == "--assets") {
+      o.assets = value();
+    } else if (flag == "--out") {
+      o.out = value();
+    } else if (!extra(flag, value)) {
+      die("unknown argument " + flag + " (see the comment at the top of samples/" + program_name() +
+          ")");
+    }
+  }
+  if (o.throws < 1 || o.throws > 99) die("--throws must be within 1..99");
+}
+
+/// Writes `take` as `stem`.gltf and `stem`.bvh into `out`, which is made if missing.
+inline void write_take(const std::filesystem::path& out, const Take& take,
+                       const std::string& stem) {
+  if (const std::string problem = take_problem(take); !problem.empty()) {
+    die("the recorded take cannot be written: " + problem);
+  }
+  std::error_code ec;
+  std::filesystem::create_directories(out, ec);
+  if (ec) die("cannot create " + out.string() + ": " + ec.message());
+  write_output(out / (stem + ".gltf"), gltf_document(take));
+  write_output(out / (stem + ".bvh"), bvh_document(take));
+}
+
+/// Throw `index` (from 1)'s filmstrip, throw_NN.png in `out`, of the take's frames first..last.
+inline void write_throw_filmstrip(const std::filesystem::path& out, size_t index, const Take& take,
+                                  size_t first, size_t last, const FilmstripStyle& style) {
+  char name[32];
+  std::snprintf(name, sizeof name, "throw_%02zu.png", index);
+  write_output(out / name, png_bytes(render_filmstrip(take, first, last, style)));
 }
 
 /// The recorded frames from a throw at `time` to `seconds` later: [first, last], with frame f

@@ -41,12 +41,13 @@ constexpr float kFirstThrow = 1.0f;     // s of idling before the first ball
 constexpr float kThrowInterval = 3.0f;  // s between throws: time to respond and recover
 constexpr float kPi = 3.14159265f;
 
-struct Options {
-  fs::path assets = "assets";
-  fs::path out = "out/demo";
-  int throws = 8;
+struct Options : sample_files::CommonOptions {
   int frames = -1;  // -1: until the last throw has played out
-  uint64_t seed = 7;
+  Options() {
+    out = "out/demo";
+    throws = 8;
+    seed = 7;
+  }
 };
 
 using sample_files::check;
@@ -56,27 +57,11 @@ using sample_files::write_output;
 
 Options parse(int argc, char** argv) {
   Options o;
-  for (int i = 1; i < argc; ++i) {
-    const std::string a = argv[i];
-    auto value = [&]() -> std::string {
-      if (i + 1 >= argc) die(a + " needs a value");
-      return argv[++i];
-    };
-    if (a == "--headless") continue;  // always headless: the output is files
-    if (a == "--frames")
-      o.frames = std::stoi(value());
-    else if (a == "--throws")
-      o.throws = std::stoi(value());
-    else if (a == "--seed")
-      o.seed = std::stoull(value());
-    else if (a == "--assets")
-      o.assets = value();
-    else if (a == "--out")
-      o.out = value();
-    else
-      die("unknown argument " + a + " (see the comment at the top of samples/idle_host)");
-  }
-  if (o.throws < 1 || o.throws > 99) die("--throws must be within 1..99");
+  sample_files::parse_arguments(argc, argv, o, [&](const std::string& flag, auto value) {
+    if (flag != "--frames") return false;
+    o.frames = std::stoi(value());
+    return true;
+  });
   return o;
 }
 
@@ -296,10 +281,7 @@ void write_filmstrips(const Options& o, const sample_files::Take& take,
       style.highlight_frame = std::lround(t.contact_time / kFrame) - 1;
     }
     style.highlight_label = "contact";
-    char name[32];
-    std::snprintf(name, sizeof name, "throw_%02zu.png", i + 1);
-    write_output(o.out / name,
-                 sample_files::png_bytes(sample_files::render_filmstrip(take, first, last, style)));
+    sample_files::write_throw_filmstrip(o.out, i + 1, take, first, last, style);
   }
 }
 
@@ -353,14 +335,7 @@ int main(int argc, char** argv) {
   }
 
   // Files.
-  if (const std::string problem = sample_files::take_problem(take); !problem.empty()) {
-    die("the recorded take cannot be written: " + problem);
-  }
-  std::error_code ec;
-  fs::create_directories(o.out, ec);
-  if (ec) die("cannot create " + o.out.string() + ": " + ec.message());
-  write_output(o.out / "demo.gltf", sample_files::gltf_document(take));
-  write_output(o.out / "demo.bvh", sample_files::bvh_document(take));
+  sample_files::write_take(o.out, take, "demo");
   write_filmstrips(o, take, times, throws);
   const std::string table = summary_table(throws);
   const std::string report = "# idle_host: " + std::to_string(throws.size()) + " throws, seed " +

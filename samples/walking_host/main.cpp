@@ -56,12 +56,13 @@ constexpr float kBoneRadius = 0.07f;
 constexpr float kHeadRadius = 0.11f;
 constexpr float kBallRestitution = 0.5f;
 
-struct Options {
-  fs::path assets = "assets";
+struct Options : sample_files::CommonOptions {
   fs::path mocap = "tests/data/mocap/cmu_131_01_start_walk_stop_3dsmax.bvh";
-  fs::path out = "out/walking";
-  int throws = 6;
-  uint64_t seed = 11;
+  Options() {
+    out = "out/walking";
+    throws = 6;
+    seed = 11;
+  }
 };
 
 using sample_files::check;
@@ -71,27 +72,11 @@ using sample_files::write_output;
 
 Options parse(int argc, char** argv) {
   Options o;
-  for (int i = 1; i < argc; ++i) {
-    const std::string a = argv[i];
-    auto value = [&]() -> std::string {
-      if (i + 1 >= argc) die(a + " needs a value");
-      return argv[++i];
-    };
-    if (a == "--headless") continue;  // always headless: the output is files
-    if (a == "--throws")
-      o.throws = std::stoi(value());
-    else if (a == "--seed")
-      o.seed = std::stoull(value());
-    else if (a == "--assets")
-      o.assets = value();
-    else if (a == "--mocap")
-      o.mocap = value();
-    else if (a == "--out")
-      o.out = value();
-    else
-      die("unknown argument " + a + " (see the comment at the top of samples/walking_host)");
-  }
-  if (o.throws < 1 || o.throws > 99) die("--throws must be within 1..99");
+  sample_files::parse_arguments(argc, argv, o, [&](const std::string& flag, auto value) {
+    if (flag != "--mocap") return false;
+    o.mocap = value();
+    return true;
+  });
   return o;
 }
 
@@ -445,14 +430,7 @@ int main(int argc, char** argv) {
     film.ball.push_back(ball);
   }
 
-  if (const std::string problem = sample_files::take_problem(film); !problem.empty()) {
-    die("the recorded take cannot be written: " + problem);
-  }
-  std::error_code ec;
-  fs::create_directories(o.out, ec);
-  if (ec) die("cannot create " + o.out.string() + ": " + ec.message());
-  write_output(o.out / "walking.gltf", sample_files::gltf_document(film));
-  write_output(o.out / "walking.bvh", sample_files::bvh_document(film));
+  sample_files::write_take(o.out, film, "walking");
   for (size_t i = 0; i < throws.size(); ++i) {
     const Throw& t = throws[i];
     const auto [first, last] = sample_files::frames_after(times, t.time, 2.4f, kFrame);
@@ -466,10 +444,7 @@ int main(int argc, char** argv) {
                      ")";
     if (t.contact_time >= 0.0f) style.highlight_frame = std::lround(t.contact_time / kFrame) - 1;
     style.highlight_label = "contact";
-    char name[32];
-    std::snprintf(name, sizeof name, "throw_%02zu.png", i + 1);
-    write_output(o.out / name,
-                 sample_files::png_bytes(sample_files::render_filmstrip(film, first, last, style)));
+    sample_files::write_throw_filmstrip(o.out, i + 1, film, first, last, style);
   }
   const std::string table = summary_table(throws);
   write_output(o.out / "summary.md", "# walking_host: " + std::to_string(throws.size()) +
