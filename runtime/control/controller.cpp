@@ -166,8 +166,6 @@ CharacterController::CharacterController(SlotId id, const CharacterAssets& asset
       rig_{&assets.library->skeleton(), assets.body},
       scratch_(assets.library->skeleton().joint_count()),
       fade_from_(assets.library->skeleton().joint_count()),
-      host_pose_(assets.library->skeleton().joint_count()),
-      host_pose_before_(assets.library->skeleton().joint_count()),
       pose_(assets.library->skeleton().joint_count()),
       work_pose_(assets.library->skeleton().joint_count()),
       model_(static_cast<size_t>(assets.library->skeleton().joint_count())),
@@ -975,6 +973,8 @@ void CharacterController::teleport(int64_t now_step, const Transform& placement,
   }
 }
 
+// host_pose_ and host_pose_before_ stay empty until the first host pose: a character that plays
+// Flinch's idle carries none, and its idle frames touch that much less memory.
 void CharacterController::set_host_pose(const Pose& canonical) {
   if (has_host_pose_ && host_pose_whole_ && now_step_ > host_pose_step_) {
     std::swap(host_pose_before_, host_pose_);
