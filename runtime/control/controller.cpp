@@ -340,13 +340,13 @@ void CharacterController::run_steps(int64_t step0, int steps, const ThreatMap& t
 // The sweep in the frame of the playback the character follows: the idle's placement is the
 // frame the bake saw (its identity), so the features there are the ones it trained on.
 CharacterController::FramedPrediction CharacterController::predict_in_playback_frame(
-    int64_t now, const SceneThreat& threat, bool moving) {
+    int64_t now, const SceneThreat& threat) {
   FramedPrediction out;
   out.frame = source_at(now).placement;
   const Transform inv = out.frame.inverse();
   const std::vector<Transform>& model = model_now();
   for (size_t j = 0; j < model.size(); ++j) work_model_[j] = inv * model[j];
-  out.ball = to_frame(to_model(moving ? relative_to_frame(threat.ball) : threat.ball), out.frame);
+  out.ball = to_frame(to_model(relative_to_frame(threat.ball)), out.frame);
   out.prediction = predict_threat(*assets_.body, work_model_, out.ball, def_.recognition_horizon_s,
                                   model_def_->step);
   return out;
@@ -387,8 +387,7 @@ void CharacterController::recognise(int64_t now_step, const ThreatMap& threats,
     auto ignored = std::find_if(ignored_.begin(), ignored_.end(),
                                 [&](const Ignored& i) { return i.threat == id; });
     if (ignored != ignored_.end() && now < ignored->retry_at) continue;
-    const ThreatPrediction p =
-        predict_in_playback_frame(now_step, threat, /*moving=*/true).prediction;
+    const ThreatPrediction p = predict_in_playback_frame(now_step, threat).prediction;
     if (p.will_hit || p.miss_distance <= def_.miss_tolerance_m) {
       if (ignored != ignored_.end()) ignored_.erase(ignored);
       const float decide_at = now + def_.reaction_delay_s;
@@ -441,7 +440,7 @@ bool CharacterController::act_on(int64_t now_step, Tracked& tracked, const Scene
   // Predict again from where the ball is now: the choice sees what the bake's features saw,
   // relative to the character as it moves now (an anticipation then stops a walk, which only
   // takes it out of a throw aimed at where it was going).
-  const FramedPrediction framed = predict_in_playback_frame(now_step, threat, /*moving=*/true);
+  const FramedPrediction framed = predict_in_playback_frame(now_step, threat);
   const ThreatPrediction& p = framed.prediction;
   if (!p.will_hit && p.miss_distance > def_.miss_tolerance_m) return false;
   int clip = Candidate::kKeepIdling;
@@ -580,7 +579,9 @@ void CharacterController::settle(int64_t now_step, std::vector<SceneEvent>& out)
   }
   if (!response_ && !transition_ && fade_length_ == 0.0f && state_ != ControllerState::kIdle) {
     state_ = ControllerState::kIdle;
-    velocity_step_ = -1;  // the host's placements are followed again from the next one
+    // The host's placements are followed again from the next one, from standing.
+    velocity_step_ = -1;
+    frame_velocity_ = Vec3::Zero();
     active_clip_ = -1;
     active_threat_ = 0;
     SceneEvent e;
@@ -814,10 +815,19 @@ void CharacterController::give_back_threats(std::vector<ThreatHandover>& handove
 
 // ---- the host's placement and pose ----------------------------------------------------------
 
-// The ball as the character sees it while it walks: its velocity less the frame's.
+// The idle plays on from where it is at step s, in the character's frame itself (no offset left
+// by an earlier transition: the frame has just been set, or the host's pose was shown).
+void CharacterController::restart_idle(int64_t s) {
+  idle_.start_time = idle_.clip_time(static_cast<float>(s - base_start_) * step_);
+  idle_.placement = Transform::identity();
+  base_start_ = s;
+}
+
+// The ball as the character sees it while it walks: its velocity less the frame's. Once the
+// character acts its frame stands still, whatever the host's placements do.
 ThreatDef CharacterController::relative_to_frame(const ThreatDef& scene_ball) const {
   ThreatDef out = scene_ball;
-  out.velocity -= frame_velocity_;
+  out.velocity -= frame_velocity();
   return out;
 }
 
@@ -888,11 +898,10 @@ int CharacterController::capture_stance(bool coasting) {
       raw.rotations.push_back(q);
     }
   }
-  auto clip = Clip::build(raw, rig_.skeleton->joint_count());
-  if (clip.ok()) {
+  // The host's pose was validated on the way in, so the build does not fail; if it did, the
+  // slot's earlier stance (or none, and the plan then fails) would stay.
+  if (auto clip = Clip::build(raw, rig_.skeleton->joint_count()); clip.ok()) {
     stances_[static_cast<size_t>(slot)].emplace(std::move(clip).value());
-  } else {
-    // The host's pose was validated on the way in; keep the slot's earlier stance.
   }
   stance_in_use_ = slot;
   return slot;
@@ -919,10 +928,7 @@ void CharacterController::set_host_placement(int64_t now_step, const Transform& 
     teleport(now_step, placement, handovers, out);
     return;
   }
-  if (acting()) {
-    frame_velocity_ = Vec3::Zero();
-    return;
-  }
+  if (acting()) return;  // the motion owns the frame (root motion)
   if (velocity_step_ >= 0 && now_step > velocity_step_) {
     Vec3 v = (placement.translation - velocity_from_) /
              (static_cast<float>(now_step - velocity_step_) * step_);
@@ -951,9 +957,7 @@ void CharacterController::teleport(int64_t now_step, const Transform& placement,
   ignored_.clear();
   claims_.clear();
   active_threat_ = 0;
-  idle_.start_time = idle_.clip_time(static_cast<float>(now_step - base_start_) * step_);
-  idle_.placement = Transform::identity();
-  base_start_ = now_step;
+  restart_idle(now_step);
   placement_ = placement;
   frame_velocity_ = Vec3::Zero();
   velocity_step_ = -1;
@@ -1010,11 +1014,7 @@ void CharacterController::follow_host_pose(bool follow) {
   }
   follow_host_ = follow;
   if (follow && !stepped_) pose_ = host_pose_;
-  if (!follow) {
-    idle_.start_time = idle_.clip_time(static_cast<float>(now_step_ - base_start_) * step_);
-    idle_.placement = Transform::identity();
-    base_start_ = now_step_;
-  }
+  if (!follow) restart_idle(now_step_);
   motion_changed();
 }
 

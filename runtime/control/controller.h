@@ -186,7 +186,7 @@ class CharacterController {
   }
   /// The character's frame velocity from the host's placements (scene frame, horizontal), zero
   /// while acting. [Units: m/s]
-  const Vec3& frame_velocity() const { return frame_velocity_; }
+  Vec3 frame_velocity() const { return acting() ? Vec3::Zero() : frame_velocity_; }
 
   SlotId id() const { return id_; }
   const ControllerDef& def() const { return def_; }
@@ -254,13 +254,14 @@ class CharacterController {
     ThreatDef ball;   ///< The ball in that frame.
     ThreatPrediction prediction;
   };
-  // `moving`: in the frame moving at frame_velocity_ (the character walks on); else standing.
-  FramedPrediction predict_in_playback_frame(int64_t now, const SceneThreat& threat, bool moving);
+  // Relative to the character's frame, which moves at frame_velocity() (a walk).
+  FramedPrediction predict_in_playback_frame(int64_t now, const SceneThreat& threat);
   ThreatDef relative_to_frame(const ThreatDef& scene_ball) const;
   int planted_foot_side() const;
   int capture_stance(bool coasting);
   void track_feet();
   void adopt_return_alignment(int64_t now_step);
+  void restart_idle(int64_t s);
   void teleport(int64_t now_step, const Transform& placement,
                 std::vector<ThreatHandover>& handovers, std::vector<SceneEvent>& out);
   void recognise(int64_t now, const ThreatMap& threats, std::span<const SlotId> candidates);

@@ -196,18 +196,26 @@ struct Game {
           "base pose");
   }
 
-  // The character's joints in the world, as the game's collision shapes follow them.
-  std::vector<Rigid> world_joints(const Walker& w) {
-    std::vector<flinch_transform> model(names.size());
+  // The character's pose as Flinch gives it, in `space`, and its placement.
+  std::vector<Rigid> read_pose(const Walker& w, flinch_pose_space space, Rigid& placement) {
+    std::vector<flinch_transform> joints(names.size());
     check(ctx,
-          flinch_character_get_pose(w.world, w.character, FLINCH_POSE_MODEL, model.data(),
-                                    static_cast<uint32_t>(model.size()), nullptr),
+          flinch_character_get_pose(w.world, w.character, space, joints.data(),
+                                    static_cast<uint32_t>(joints.size()), nullptr),
           "pose");
     flinch_transform p{};
     check(ctx, flinch_character_get_placement(w.world, w.character, &p), "placement");
+    placement = from_c(p);
     std::vector<Rigid> out;
-    for (const flinch_transform& m : model)
-      out.push_back(sample_files::compose(from_c(p), from_c(m)));
+    for (const flinch_transform& j : joints) out.push_back(from_c(j));
+    return out;
+  }
+
+  // The character's joints in the world, as the game's collision shapes follow them.
+  std::vector<Rigid> world_joints(const Walker& w) {
+    Rigid placement;
+    std::vector<Rigid> out = read_pose(w, FLINCH_POSE_MODEL, placement);
+    for (Rigid& joint : out) joint = sample_files::compose(placement, joint);
     return out;
   }
 
@@ -410,16 +418,10 @@ int main(int argc, char** argv) {
     }
     handle_events(ctx, walker.world, current, false);
     handle_events(ctx, baseline.world, current, true);
-    std::vector<flinch_transform> local(game.names.size());
-    check(ctx,
-          flinch_character_get_pose(walker.world, walker.character, FLINCH_POSE_LOCAL, local.data(),
-                                    static_cast<uint32_t>(local.size()), nullptr),
-          "pose");
-    flinch_transform p{};
-    check(ctx, flinch_character_get_placement(walker.world, walker.character, &p), "placement");
-    std::vector<Rigid> pose;
-    for (const flinch_transform& t : local) pose.push_back(from_c(t));
-    pose[0] = sample_files::compose(from_c(p), pose[0]);
+    // The root placed in the world, as the take's files want it.
+    Rigid placement;
+    std::vector<Rigid> pose = game.read_pose(walker, FLINCH_POSE_LOCAL, placement);
+    pose[0] = sample_files::compose(placement, pose[0]);
     film.frames.push_back(pose);
     times.push_back(now + kFrame);
     sample_files::BallFrame ball;
