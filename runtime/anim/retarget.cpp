@@ -134,6 +134,7 @@ Result<Retargeter> Retargeter::build(const SourceSkeleton& skeleton, const RoleM
   }
   const float lowest = std::min({p[at(Role::kFootL)].y(), p[at(Role::kFootR)].y(),
                                  p[at(Role::kToeL)].y(), p[at(Role::kToeR)].y()});
+  rt.floor_height_ = lowest;
   rt.pelvis_height_ = p[at(Role::kPelvis)].y() - lowest;
   if (!(rt.pelvis_height_ > kDegenerateLength)) {
     return make_error(ErrorCode::kInvalidArgument,
@@ -217,6 +218,14 @@ void Retargeter::compute_offsets(const std::vector<Vec3>& p) {
     rr = Vec3(-avg.x(), avg.y(), avg.z());
   }
   for (Role r : {Role::kSpine, Role::kChest, Role::kNeck, Role::kHead}) offsets_[at(r)].x() = 0.0f;
+}
+
+void Retargeter::rest_model(std::span<Transform> out) const {
+  assert(out.size() == parents_.size());
+  for (size_t j = 0; j < parents_.size(); ++j) {
+    const int p = parents_[j];
+    out[j] = p < 0 ? rest_local_[j] : out[static_cast<size_t>(p)] * rest_local_[j];
+  }
 }
 
 void Retargeter::retarget(std::span<const Transform> source, Pose& out) const {

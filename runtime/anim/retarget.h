@@ -74,6 +74,13 @@ class Retargeter {
   std::span<const Quat> rotation_offsets() const { return rotation_offsets_; }
   /// Height of the pelvis above the lowest foot or toe joint in the rest pose. [Units: m]
   float pelvis_rest_height() const { return pelvis_height_; }
+  /// Height of the lowest foot or toe joint in the source's rest pose (its model frame), which
+  /// the canonical offsets measure the pelvis from. [Units: m]
+  float rest_floor_height() const { return floor_height_; }
+
+  /// The source's rest pose: the model-space transform of every source joint into `out`, which
+  /// must hold source_joint_count() transforms. Allocates nothing.
+  void rest_model(std::span<Transform> out) const;
 
   /// One source frame (model-space transform of every source joint, Flinch units and axes) to a
   /// canonical pose: local rotations per role and the pelvis joint's position as root
@@ -106,6 +113,7 @@ class Retargeter {
   std::array<Quat, kRoleCount> rotation_offsets_;
   std::array<Vec3, kRoleCount> offsets_;
   float pelvis_height_ = 0.0f;
+  float floor_height_ = 0.0f;
 };
 
 }  // namespace flinch

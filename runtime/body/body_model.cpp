@@ -194,9 +194,14 @@ Status check_canonical(const Skeleton& skeleton) {
 Vec3 midpoint(const Vec3& a, const Vec3& b) { return 0.5f * (a + b); }
 
 // A limb from joint a to joint b: the capsule reaches kLimbOverhang radii past each joint.
-ModelSegment limb(const Vec3& a, const Vec3& b, float radius_fraction) {
+// A radius given (> 0) overrides the fraction of the segment's length (BodyModelDef::radii).
+float radius_of(float given, float fraction, float length) {
+  return given > 0.0f ? given : fraction * length;
+}
+
+ModelSegment limb(const Vec3& a, const Vec3& b, float radius_fraction, float given) {
   const Vec3 axis = b - a;
-  const float radius = radius_fraction * axis.norm();
+  const float radius = radius_of(given, radius_fraction, axis.norm());
   const Vec3 overhang = kLimbOverhang * radius * axis.normalized();
   return {a, b, a, b, a - overhang, b + overhang, radius};
 }
@@ -207,57 +212,77 @@ void lateral_tips(ModelSegment& s, const Vec3& center, const Vec3& lateral, floa
   s.tip1 = center + 0.5f * width * lateral;
 }
 
-ModelSegment pelvis(const BindGeometry& g) {
+ModelSegment pelvis(const BindGeometry& g, float given) {
   const Vec3 hip_l = g.at(Role::kThighL);
   const Vec3 hip_r = g.at(Role::kThighR);
   const Vec3 mid_hip = midpoint(hip_l, hip_r);
   const Vec3 spine = g.at(Role::kSpine);
-  ModelSegment s{hip_r, hip_l, spine, mid_hip, {}, {}, kPelvisRadius * (spine - mid_hip).norm()};
+  ModelSegment s{hip_r,
+                 hip_l,
+                 spine,
+                 mid_hip,
+                 {},
+                 {},
+                 radius_of(given, kPelvisRadius, (spine - mid_hip).norm())};
   const Vec3 center = mid_hip + kPelvisLift * (spine - mid_hip);
   lateral_tips(s, center, (hip_l - hip_r).normalized(), (hip_l - hip_r).norm() + 2.0f * s.radius);
   return s;
 }
 
-ModelSegment abdomen(const BindGeometry& g) {
+ModelSegment abdomen(const BindGeometry& g, float given) {
   const Vec3 spine = g.at(Role::kSpine);
   const Vec3 chest = g.at(Role::kChest);
   const Vec3 hips = g.at(Role::kThighL) - g.at(Role::kThighR);
-  ModelSegment s{spine, chest, chest, spine, {}, {}, kAbdomenRadius * (chest - spine).norm()};
+  ModelSegment s{
+      spine, chest, chest, spine, {}, {}, radius_of(given, kAbdomenRadius, (chest - spine).norm())};
   lateral_tips(s, midpoint(spine, chest), hips.normalized(), kAbdomenWidth * hips.norm());
   return s;
 }
 
-ModelSegment chest(const BindGeometry& g) {
+ModelSegment chest(const BindGeometry& g, float given) {
   const Vec3 chest = g.at(Role::kChest);
   const Vec3 neck = g.at(Role::kNeck);
   const Vec3 shoulders = g.at(Role::kUpperArmL) - g.at(Role::kUpperArmR);
-  ModelSegment s{chest, neck, neck, chest, {}, {}, kChestRadius * (neck - chest).norm()};
+  ModelSegment s{
+      chest, neck, neck, chest, {}, {}, radius_of(given, kChestRadius, (neck - chest).norm())};
   lateral_tips(s, midpoint(chest, neck), shoulders.normalized(), kChestWidth * shoulders.norm());
   return s;
 }
 
 // The vertex is straight above the head joint (+Y is up at rest), not along the neck->head bone,
 // which leans forward on most rigs.
-ModelSegment head(const BindGeometry& g) {
+ModelSegment head(const BindGeometry& g, float given) {
   const Vec3 neck = g.at(Role::kNeck);
   const Vec3 head_joint = g.at(Role::kHead);
   const Vec3 vertex = head_joint + kVertexOverNeckHead * (head_joint - neck).norm() * kUp;
-  return {neck, vertex, vertex, neck, neck, vertex, kHeadRadius * (vertex - neck).norm()};
+  return {neck,
+          vertex,
+          vertex,
+          neck,
+          neck,
+          vertex,
+          radius_of(given, kHeadRadius, (vertex - neck).norm())};
 }
 
 // The hand carries on along the forearm; its CM is on the wrist->MET3 line of de Leva's table.
-ModelSegment hand(const BindGeometry& g, Role forearm, Role wrist) {
+ModelSegment hand(const BindGeometry& g, Role forearm, Role wrist, float given) {
   const Vec3 elbow = g.at(forearm);
   const Vec3 w = g.at(wrist);
   const float forearm_length = (w - elbow).norm();
   const Vec3 dir = (w - elbow) / forearm_length;
   const float length = kHandOverForearm * forearm_length;
   const Vec3 tip = w + length * dir;
-  return {w, tip, w, w + kMet3OverForearm * forearm_length * dir, w, tip, kHandRadius * length};
+  return {w,
+          tip,
+          w,
+          w + kMet3OverForearm * forearm_length * dir,
+          w,
+          tip,
+          radius_of(given, kHandRadius, length)};
 }
 
 // The foot capsule lies flat at rest, from the heel to past the toes, resting on the sole plane.
-ModelSegment foot(const BindGeometry& g, Role ankle_role, Role toe_role) {
+ModelSegment foot(const BindGeometry& g, Role ankle_role, Role toe_role, float given) {
   const Vec3 ankle = g.at(ankle_role);
   const Vec3 toe = g.at(toe_role);
   Vec3 forward = toe - ankle;
@@ -265,47 +290,47 @@ ModelSegment foot(const BindGeometry& g, Role ankle_role, Role toe_role) {
   const float reach = forward.norm();
   forward = reach > kMinBoneLength ? Vec3(forward / reach) : kForward;
   const float length = (1.0f + kHeelBehindAnkle + kTipBeyondToe) * reach;
-  const float radius = kFootRadius * length;
+  const float radius = radius_of(given, kFootRadius, length);
   const float axis_height = toe.y() - kSoleBelowToe * (ankle.y() - toe.y()) + radius;
   const Vec3 heel = Vec3(ankle.x(), axis_height, ankle.z()) - kHeelBehindAnkle * reach * forward;
   const Vec3 tip = Vec3(toe.x(), axis_height, toe.z()) + kTipBeyondToe * reach * forward;
   return {ankle, tip, heel, tip, heel, tip, radius};
 }
 
-ModelSegment model_segment(const BindGeometry& g, Segment s) {
+ModelSegment model_segment(const BindGeometry& g, Segment s, float r) {
   switch (s) {
     case Segment::kPelvis:
-      return pelvis(g);
+      return pelvis(g, r);
     case Segment::kAbdomen:
-      return abdomen(g);
+      return abdomen(g, r);
     case Segment::kChest:
-      return chest(g);
+      return chest(g, r);
     case Segment::kHead:
-      return head(g);
+      return head(g, r);
     case Segment::kUpperArmL:
-      return limb(g.at(Role::kUpperArmL), g.at(Role::kForearmL), kUpperArmRadius);
+      return limb(g.at(Role::kUpperArmL), g.at(Role::kForearmL), kUpperArmRadius, r);
     case Segment::kForearmL:
-      return limb(g.at(Role::kForearmL), g.at(Role::kHandL), kForearmRadius);
+      return limb(g.at(Role::kForearmL), g.at(Role::kHandL), kForearmRadius, r);
     case Segment::kHandL:
-      return hand(g, Role::kForearmL, Role::kHandL);
+      return hand(g, Role::kForearmL, Role::kHandL, r);
     case Segment::kUpperArmR:
-      return limb(g.at(Role::kUpperArmR), g.at(Role::kForearmR), kUpperArmRadius);
+      return limb(g.at(Role::kUpperArmR), g.at(Role::kForearmR), kUpperArmRadius, r);
     case Segment::kForearmR:
-      return limb(g.at(Role::kForearmR), g.at(Role::kHandR), kForearmRadius);
+      return limb(g.at(Role::kForearmR), g.at(Role::kHandR), kForearmRadius, r);
     case Segment::kHandR:
-      return hand(g, Role::kForearmR, Role::kHandR);
+      return hand(g, Role::kForearmR, Role::kHandR, r);
     case Segment::kThighL:
-      return limb(g.at(Role::kThighL), g.at(Role::kShinL), kThighRadius);
+      return limb(g.at(Role::kThighL), g.at(Role::kShinL), kThighRadius, r);
     case Segment::kShinL:
-      return limb(g.at(Role::kShinL), g.at(Role::kFootL), kShinRadius);
+      return limb(g.at(Role::kShinL), g.at(Role::kFootL), kShinRadius, r);
     case Segment::kFootL:
-      return foot(g, Role::kFootL, Role::kToeL);
+      return foot(g, Role::kFootL, Role::kToeL, r);
     case Segment::kThighR:
-      return limb(g.at(Role::kThighR), g.at(Role::kShinR), kThighRadius);
+      return limb(g.at(Role::kThighR), g.at(Role::kShinR), kThighRadius, r);
     case Segment::kShinR:
-      return limb(g.at(Role::kShinR), g.at(Role::kFootR), kShinRadius);
+      return limb(g.at(Role::kShinR), g.at(Role::kFootR), kShinRadius, r);
     case Segment::kFootR:
-      return foot(g, Role::kFootR, Role::kToeR);
+      return foot(g, Role::kFootR, Role::kToeR, r);
   }
   return {};
 }
@@ -330,9 +355,9 @@ Quat principal_frame(const Vec3& long_axis) {
   return Quat(m).normalized();
 }
 
-BodySegment make_segment(const BindGeometry& g, Segment s, float total_mass) {
+BodySegment make_segment(const BindGeometry& g, Segment s, float total_mass, float radius) {
   const SegmentInfo& in = info(s);
-  const ModelSegment ms = model_segment(g, s);
+  const ModelSegment ms = model_segment(g, s, radius);
   const Transform to_local = g.joints[static_cast<size_t>(index_of(in.joint))].inverse();
 
   BodySegment out;
@@ -386,10 +411,19 @@ Status BodyModelDef::validate() const {
     return make_error(ErrorCode::kInvalidArgument,
                       "body model def: total_mass is not finite (NaN or Inf)");
   }
-  if (total_mass < 20.0f || total_mass > 300.0f) {
+  if (total_mass < kMinMass || total_mass > kMaxMass) {
     return make_error(
         ErrorCode::kInvalidArgument,
-        "body model def: total_mass " + std::to_string(total_mass) + " kg is outside [20, 300] kg");
+        "body model def: total_mass " + std::to_string(total_mass) + " kg is outside [5, 300] kg");
+  }
+  for (Segment s : all_segments()) {
+    const float r = radii[static_cast<size_t>(index_of(s))];
+    if (!(r >= 0.0f && r <= kMaxRadius)) {
+      return make_error(ErrorCode::kInvalidArgument,
+                        "body model def: radii[" + std::string(segment_name(s)) + "] is " +
+                            std::to_string(r) + " m; it must be 0 (from the bone) or within (0, " +
+                            std::to_string(kMaxRadius) + "] m");
+    }
   }
   return Status::success();
 }
@@ -404,7 +438,8 @@ Result<BodyModel> BodyModel::build(const Skeleton& canonical, const BodyModelDef
   BodyModel model;
   model.total_mass_ = def.total_mass;
   for (Segment s : all_segments()) {
-    model.segments_[static_cast<size_t>(index_of(s))] = make_segment(g, s, def.total_mass);
+    const size_t i = static_cast<size_t>(index_of(s));
+    model.segments_[i] = make_segment(g, s, def.total_mass, def.radii[i]);
   }
   return model;
 }

@@ -80,10 +80,18 @@ struct BodySegment {
 };
 
 struct BodyModelDef {
-  float total_mass =
-      70.0f;  ///< Whole-body mass. [Units: kg] [Limit: finite, 20..300] [Default: 70]
+  /// From a child's to a giant's (runtime/body/sized_body.h). [Units: kg]
+  static constexpr float kMinMass = 5.0f;
+  static constexpr float kMaxMass = 300.0f;
+  float total_mass = 70.0f;  ///< Whole-body mass. [Units: kg] [Limit: finite, 5..300] [Default: 70]
+  static constexpr float kMaxRadius = 1.0f;  ///< [Units: m]
+  /// Per segment, its capsule's radius; 0 (the default) takes it from the segment's bone length
+  /// (the table in body_model.cpp). A sized body gives the library body's radii at its size, so
+  /// that a rig with short spine links does not make a thin trunk. [Units: m]
+  std::array<float, kSegmentCount> radii{};
 
-  /// Rules: total_mass is finite and within [20, 300] kg.
+  /// Rules: total_mass is finite and within [kMinMass, kMaxMass]; each radius is 0 or within
+  /// (0, kMaxRadius].
   Status validate() const;
 };
 

@@ -96,6 +96,9 @@ Status CharacterAssets::validate() const {
   if (library->idle_index() < 0) {
     return Error{ErrorCode::kInvalidArgument, "character assets: the library has no idle clip"};
   }
+  if (auto bad = check(what_if->size_scale, WhatIfContext::kSizeScaleLimit)) {
+    return Error{ErrorCode::kInvalidArgument, "character assets: what-if context: " + *bad};
+  }
   if (what_if->library != library || what_if->body != body) {
     return Error{ErrorCode::kInvalidArgument,
                  "character assets: the what-if context was made for another library or body"};
@@ -445,7 +448,8 @@ bool CharacterController::act_on(int64_t now_step, Tracked& tracked, const Scene
   if (!p.will_hit && p.miss_distance > def_.miss_tolerance_m) return false;
   int clip = Candidate::kKeepIdling;
   if (!fail && planted != kNoFootPlanted) {
-    const std::array<double, kFeatureCount> features = threat_features(framed.ball, p);
+    const std::array<double, kFeatureCount> features =
+        threat_features(framed.ball, p, assets_.what_if->size_scale);
     clip = assets_.classifier->predict(features, *classifier_scratch_);
     if (noisy) {
       const std::vector<int> mask = masked_candidates(*assets_.library, p.region);

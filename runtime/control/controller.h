@@ -101,7 +101,6 @@ struct CharacterAssets {
   /// Clip work and the response model (ragdoll, vulnerability, damage, timing, step, margin):
   /// the ones the classifier was baked with.
   const WhatIfContext* what_if = nullptr;
-
   Status validate() const;
 };
 

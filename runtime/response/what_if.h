@@ -18,6 +18,7 @@
 
 #include "runtime/anim/library.h"
 #include "runtime/body/body_model.h"
+#include "runtime/core/limits.h"
 #include "runtime/physics/ball.h"
 #include "runtime/physics/world.h"
 #include "runtime/response/response_model.h"
@@ -46,6 +47,10 @@ struct WhatIfContext {
   /// The same for any point of the body's capsules (a hand in a block moves faster than the
   /// pelvis). [Units: m/s] [Default: 20, safe for any library]
   float surface_speed = 20.0f;
+  /// The body's size over the size of the one the classifier is baked on (SizedBody::size_scale):
+  /// the unit of length of the features the bake writes and the game reads (threat_features).
+  static constexpr FieldLimit kSizeScaleLimit{"size_scale", {0.2f}, {5.0f}, ""};
+  float size_scale = 1.0f;
 
   SynthesisRig rig() const { return {&library->skeleton(), body}; }
   /// The effort of a candidate: the clip's work, nothing to keep idling (the character idles

@@ -57,19 +57,25 @@ const std::array<std::string_view, kFeatureCount>& feature_names() {
   return names;
 }
 
-std::array<double, kFeatureCount> threat_features(const ThreatDef& ball,
-                                                  const ThreatPrediction& p) {
+std::array<double, kFeatureCount> threat_features(const ThreatDef& ball, const ThreatPrediction& p,
+                                                  float size_scale) {
   std::array<double, kFeatureCount> f{};
   using namespace feature_at;
+  // Divided, not multiplied by a reciprocal: at size 1 the features are exactly the metres the
+  // default classifier was baked on. Velocities by the square root of the size (Froude scaling,
+  // under which a ballistic flight looks the same at any size): measured on the held-out sets
+  // of characters 0.6 and 1.3 the size, docs/decisions.md "Characters of any size".
+  const double length_unit = size_scale;
+  const double velocity_unit = std::sqrt(static_cast<double>(size_scale));
   for (size_t i = 0; i < 3; ++i) {
     const int axis = static_cast<int>(i);
-    f[kBall + i] = ball.position[axis];
-    f[kVelocity + i] = ball.velocity[axis];
-    f[kContact + i] = p.point[axis];
+    f[kBall + i] = ball.position[axis] / length_unit;
+    f[kVelocity + i] = ball.velocity[axis] / velocity_unit;
+    f[kContact + i] = p.point[axis] / length_unit;
   }
-  f[kSpeed] = ball.velocity.norm();
+  f[kSpeed] = ball.velocity.norm() / velocity_unit;
   f[kTimeToImpact] = p.time;
-  f[kMissDistance] = p.miss_distance;
+  f[kMissDistance] = p.miss_distance / length_unit;
   f[kRegionOneHot + 0] = p.region == Region::kHead ? 1.0 : 0.0;
   f[kRegionOneHot + 1] = p.region == Region::kTrunk ? 1.0 : 0.0;
   f[kRegionOneHot + 2] = p.region == Region::kPelvis ? 1.0 : 0.0;

@@ -49,8 +49,14 @@ const std::array<std::string_view, kFeatureCount>& feature_names();
 /// world; `prediction` from predict_threat, in the same frame):
 /// ball position and velocity in the character frame (6), speed, time to impact, contact point in
 /// the character frame (3), miss distance, and the target region one-hot (4).
+/// Lengths (positions, the miss distance) are in units of `size_scale` metres, the character's
+/// size over the size of the one the classifier was baked on (SizedBody::size_scale), and
+/// velocities in units of sqrt(size_scale) m/s (Froude scaling). A ball at a child's head then
+/// reads as a ball at the full-size character's head; times stay in seconds, as the clips play
+/// at the same speed at any size.
 std::array<double, kFeatureCount> threat_features(const ThreatDef& ball_in_model_frame,
-                                                  const ThreatPrediction& prediction);
+                                                  const ThreatPrediction& prediction,
+                                                  float size_scale = 1.0f);
 
 /// The features of the left/right mirror image of a threat (x = 0 plane of the character frame):
 /// every x component negates. With the mirrored library, the mirror clip of the best response to

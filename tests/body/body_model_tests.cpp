@@ -96,7 +96,7 @@ TEST_SUITE("body") {
 
   TEST_CASE("segment masses sum to the total mass") {
     const Skeleton skeleton = default_skeleton();
-    for (float mass : {20.0f, 70.0f, 83.7f, 300.0f}) {
+    for (float mass : {5.0f, 20.0f, 70.0f, 83.7f, 300.0f}) {
       const BodyModel model = default_model(skeleton, mass);
       float sum = 0.0f;
       for (const BodySegment& s : model.segments()) sum += s.mass;
@@ -349,7 +349,7 @@ TEST_SUITE("body") {
       CHECK(m.error().message.find("not finite") != std::string::npos);
     }
     SUBCASE("zero and out-of-range masses") {
-      for (float mass : {0.0f, -70.0f, 19.9f, 300.5f, INFINITY}) {
+      for (float mass : {0.0f, -70.0f, 4.9f, 300.5f, INFINITY}) {
         CAPTURE(mass);
         auto m = BodyModel::build(skeleton, BodyModelDef{mass});
         REQUIRE_FALSE(m.ok());

@@ -1,6 +1,6 @@
 // SPDX-License-Identifier: MIT
 // Prediction for a walking character: 200 seeded throws at a character the host walks with a CMU
-// mocap walk cycle (1.24 m/s, retargeted onto the canonical skeleton as the C ABI does), each
+// mocap walk cycle (1.24 m/s, sized and retargeted as the C ABI does), each
 // aimed where the walk takes the character. The character recognises and predicts as always, but
 // never anticipates (failure_rate 1), so it walks on into the ball and the real first contact can
 // be set beside the prediction made at the choice: its time, and its region. (60 throws under the
@@ -17,6 +17,7 @@
 #include "common/walk_cycle.h"
 #include "runtime/anim/joint_aliases.h"
 #include "runtime/anim/retarget.h"
+#include "runtime/body/sized_body.h"
 #include "runtime/core/random.h"
 #include "runtime/selection/features.h"
 #include "tests/support/default_character.h"
@@ -31,17 +32,22 @@ Transform transform(const sample_files::Rigid& r) {
           Vec3(r.translation.x, r.translation.y, r.translation.z)};
 }
 
-// The host's animation, retargeted onto the canonical skeleton as flinch_character_set_base_pose
-// does: the walk's model-space pose, the retargeter, the root scaled by the pelvis rest heights.
+// The host's animation, retargeted onto the character's canonical skeleton as
+// flinch_character_set_base_pose does, and the character sized to the take's skeleton as
+// flinch_character_create does: the walk's model-space pose, the retargeter, the root raised by
+// the ground offset.
 struct WalkingHost {
   sample_files::MocapClip take;
   sample_files::WalkCycle walk;
   std::optional<Retargeter> retargeter;
-  float root_scale = 1.0f;
+  std::optional<SizedBody> sized;
+  WhatIfContext what_if;
+  CharacterAssets assets;
+  float ground_offset = 0.0f;
   std::vector<Transform> model;
   std::vector<sample_files::Rigid> local;
 
-  explicit WalkingHost(const Library& library) {
+  explicit WalkingHost(const testing::DefaultCharacter& c) {
     std::string error;
     REQUIRE_MESSAGE(sample_files::read_bvh_file(FLINCH_TEST_DATA_DIR
                                                 "/mocap/cmu_131_01_start_walk_stop_3dsmax.bvh",
@@ -59,13 +65,17 @@ struct WalkingHost {
     auto built = Retargeter::build(skeleton, detect_role_map(skeleton));
     REQUIRE_MESSAGE(built.ok(), built.error().message);
     retargeter.emplace(std::move(built).value());
-    // The library's rest pelvis height over its lowest foot joint, as the C ABI scales by.
-    std::vector<Transform> rest(static_cast<size_t>(library.skeleton().joint_count()));
-    local_to_model(library.skeleton(), bind_pose(library.skeleton()), rest);
-    auto y = [&](Role r) { return rest[static_cast<size_t>(index_of(r))].translation.y(); };
-    const float library_height = y(Role::kPelvis) - std::min({y(Role::kFootL), y(Role::kFootR),
-                                                              y(Role::kToeL), y(Role::kToeR)});
-    root_scale = retargeter->pelvis_rest_height() / library_height;
+    auto body = size_body_for_host(c.library, retargeter->canonical_offsets(),
+                                   offsets_through_retargeter(c.library.skeleton()));
+    REQUIRE_MESSAGE(body.ok(), body.error().message);
+    REQUIRE(body->has_value());  // CMU's proportions are not the library's
+    sized.emplace(std::move(**body));
+    auto context = make_what_if_context(sized->library, sized->body, c.what_if.model);
+    REQUIRE(context.ok());
+    what_if = std::move(context).value();
+    what_if.size_scale = sized->size_scale;
+    assets = {&sized->library, &sized->body, &c.classifier, &what_if};
+    ground_offset = rest_ground_offset(sized->library.skeleton(), sized->body, *retargeter);
     model.resize(skeleton.names.size());
   }
 
@@ -81,7 +91,7 @@ struct WalkingHost {
       model[j] = parent < 0 ? l : model[static_cast<size_t>(parent)] * l;
     }
     retargeter->retarget(model, canonical);
-    canonical.root_translation /= root_scale;
+    canonical.root_translation.y() += ground_offset;
   }
 };
 
@@ -93,15 +103,15 @@ struct Outcome {
 
 // One throw at the walking character, `start` s into the walk, from `azimuth` round its heading
 // at `height`, `speed` m/s, aimed where the walk takes it.
-Outcome throw_at_walker(WalkingHost& host, const testing::DefaultCharacter& c, float start,
-                        float azimuth_deg, float height, float speed) {
+Outcome throw_at_walker(WalkingHost& host, float start, float azimuth_deg, float height,
+                        float speed) {
   Scene scene;
   ControllerDef def;
   def.failure_rate = 1.0f;  // recognise and predict, never anticipate: it walks on
   Transform placement;
   Pose pose(kRoleCount);
   host.at(start, placement, pose);
-  const SlotId id = *scene.add_character(c.assets(), def, placement, 0.0f);
+  const SlotId id = *scene.add_character(host.assets, def, placement, 0.0f);
   REQUIRE(scene.set_character_host_pose(id, pose).ok());
   REQUIRE(scene.set_character_follows_host(id, true).ok());
   const float flight = 5.0f / speed;
@@ -148,7 +158,7 @@ Outcome throw_at_walker(WalkingHost& host, const testing::DefaultCharacter& c, f
 TEST_SUITE("walking_prediction") {
   TEST_CASE("a walking character predicts when and where a ball aimed at its path hits it") {
     const testing::DefaultCharacter& c = testing::shared_default_character();
-    WalkingHost host(c.library);
+    WalkingHost host(c);
 #ifdef FLINCH_SANITIZED_TESTS
     const int throws = 60;
 #else
@@ -160,9 +170,10 @@ TEST_SUITE("walking_prediction") {
     for (int i = 0; i < throws; ++i) {
       const auto start = static_cast<float>(rng.uniform(0.5, 2.0));
       const auto azimuth = static_cast<float>(rng.uniform(-120.0, 120.0));
-      const auto height = static_cast<float>(rng.uniform(0.3, 1.7));
+      // From the shins to the head of the full-size character, at this one's size.
+      const auto height = static_cast<float>(rng.uniform(0.3, 1.7)) * host.sized->size_scale;
       const auto speed = static_cast<float>(rng.uniform(7.0, 12.0));
-      const Outcome o = throw_at_walker(host, c, start, azimuth, height, speed);
+      const Outcome o = throw_at_walker(host, start, azimuth, height, speed);
       if (!o.hit || !o.recognised) continue;
       ++hits;
       const float error = std::abs(o.predicted_time - o.contact_time);
