@@ -5,19 +5,42 @@
 // labelled with, so that a character responds with the physics and damage it was trained on.
 #pragma once
 
+#include <array>
 #include <cstdint>
 #include <memory>
+#include <optional>
+#include <span>
 #include <string>
 #include <vector>
 
 #include "flinch/flinch.h"
 #include "handle_table.h"
 #include "library_table.h"
+#include "runtime/body/sized_body.h"
 #include "runtime/response/response_model.h"
 #include "runtime/response/what_if.h"
 #include "runtime/selection/classifier.h"
 
 namespace flinch::capi {
+
+/// What characters of one size and proportions share on one library and classifier: the
+/// skeleton and clips they play (the library's own, or sized), the body model, the what-if
+/// context, and the features' unit of length.
+struct CharacterBody {
+  flinch_library library{0, 0};
+  std::array<Vec3, kRoleCount> offsets{};  ///< The key: the skeleton's role offsets.
+  std::optional<SizedBody> sized;          ///< Empty for the library's own size.
+  WhatIfContext what_if;
+  uint32_t users = 0;  ///< Characters on it.
+
+  const Library& clips() const { return *what_if.library; }
+  const BodyModel& body() const { return *what_if.body; }
+  /// Height of the lowest foot or toe joint above the ground at rest. [Units: m]
+  float floor_lift = 0.0f;
+  /// Why the skeleton's own proportions made no body, when they did not: the body then has the
+  /// library's proportions at the skeleton's pelvis height. Empty otherwise.
+  std::string proportions_refused;
+};
 
 struct ClassifierEntry {
   ClassifierEntry(Classifier&& built, Vector<String>&& names, uint64_t checksum,
@@ -29,13 +52,16 @@ struct ClassifierEntry {
   ClassifierEntry(const ClassifierEntry&) = delete;
   ClassifierEntry& operator=(const ClassifierEntry&) = delete;
 
-  /// The what-if context of this classifier's response model on `library` (reached by `handle`
-  /// in `libraries`), which check_pair has accepted: built by the first character of the pair
-  /// (with the library's body model), then shared. It lives as long as this entry, so as long as
-  /// any character on the classifier (`users`); the library outlives those characters by its own
-  /// `users`. Contexts of libraries destroyed since are dropped here: no character used them.
-  Result<const WhatIfContext*> what_if_for(flinch_library handle, LibraryEntry& library,
-                                           const LibraryTable& libraries);
+  /// The body a character of the host's skeleton has on `library` (reached by `handle` in
+  /// `libraries`), which check_pair has accepted, with this classifier's response model.
+  /// `role_offsets` are the skeleton's (Retargeter::canonical_offsets), sized by
+  /// size_body_for_host: the library's own size uses the library's skeleton and body, others a
+  /// SizedBody. Built by the first character of those offsets, then shared; the character counts
+  /// itself in `users`. Bodies of libraries destroyed since, and sized bodies no character uses
+  /// any more, are dropped here.
+  Result<CharacterBody*> body_for(flinch_library handle, LibraryEntry& library,
+                                  const LibraryTable& libraries, std::span<const Vec3> role_offsets,
+                                  std::pmr::memory_resource* memory);
 
   Classifier classifier;
   /// Per class, in the order of classifier.def().labels: a clip name, or "keep_idling".
@@ -43,13 +69,8 @@ struct ClassifierEntry {
   uint64_t library_checksum = 0;  ///< Of the library it was baked from.
   /// The physics, timing and damage scoring the bake labelled with (the archive's RESP chunk).
   ResponseModel response_model;
-  /// One what-if context per library handle this classifier has been paired with. Heap cells, so
-  /// that the characters' pointers survive the vector growing.
-  struct PairedWhatIf {
-    flinch_library library;
-    std::unique_ptr<WhatIfContext> context;
-  };
-  std::vector<PairedWhatIf> what_ifs;
+  /// Heap cells, so that the characters' pointers survive the vector growing.
+  std::vector<std::unique_ptr<CharacterBody>> bodies;
   /// Characters built on it: it cannot be destroyed while this is not 0.
   uint32_t users = 0;
 };

@@ -140,18 +140,31 @@ flinch_result create(Call& call, World& world, const flinch_character_def* def,
       r != FLINCH_OK) {
     return r;
   }
-  // The what-if context of the library with the classifier's response model (the physics and
-  // damage the classifier was baked with): built by the pair's first character, shared.
-  const Result<const WhatIfContext*> what_if =
-      classifier->what_if_for(def->library, *library, context.libraries());
-  if (!what_if.ok()) {
-    return call.fail(to_flinch_result(what_if.error().code), what_if.error().message);
+  // The character's body on the library with the classifier's response model (the physics and
+  // damage the classifier was baked with), at the host skeleton's size and proportions: built by
+  // the first character of that skeleton, shared.
+  const Result<CharacterBody*> body =
+      classifier->body_for(def->library, *library, context.libraries(),
+                           rig->retargeter.canonical_offsets(), context.memory());
+  if (!body.ok()) return call.fail(to_flinch_result(body.error().code), body.error().message);
+  if (!(*body)->proportions_refused.empty() && (*body)->users == 0) {
+    const std::string message =
+        std::string(call.function()) + ": the skeleton's proportions make no body (" +
+        (*body)->proportions_refused + "); the character has the library's, at its size";
+    context.log(FLINCH_LOG_WARNING, message.c_str());
   }
+  // The library's proportions keep the host's frame the canonical one (scaled); a skeleton of
+  // its own proportions stands its rest pose on the ground.
+  const std::optional<SizedBody>& sized = (*body)->sized;
+  rig->ground_offset =
+      sized && !sized->library_proportions
+          ? rest_ground_offset(sized->library.skeleton(), sized->body, rig->retargeter)
+          : (*body)->floor_lift - rig->retargeter.rest_floor_height();
   CharacterAssets assets;
-  assets.library = &library->library;
-  assets.body = &*library->body;
+  assets.library = &(*body)->clips();
+  assets.body = &(*body)->body();
   assets.classifier = &classifier->classifier;
-  assets.what_if = *what_if;
+  assets.what_if = &(*body)->what_if;
   // The scene refuses a character beyond its slots (kOutOfMemory), which is the world's limit.
   const Result<SlotId> id =
       world.scene().add_character(assets, controller, placement, def->idle_phase);
@@ -161,7 +174,7 @@ flinch_result create(Call& call, World& world, const flinch_character_def* def,
   }
   try {
     *out = world.characters().emplace(*id, context.memory(), *id, std::move(*rig), *library,
-                                      *classifier);
+                                      *classifier, **body);
   } catch (...) {
     (void)world.scene().remove_character(*id);
     throw;

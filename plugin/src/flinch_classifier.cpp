@@ -3,6 +3,7 @@
 // context a pair of them gives its characters.
 #include <algorithm>
 #include <cinttypes>
+#include <cmath>
 #include <cstddef>
 #include <cstdio>
 #include <memory>
@@ -12,6 +13,7 @@
 #include "abi_call.h"
 #include "classifier_table.h"
 #include "flinch/flinch.h"
+#include "runtime/anim/humanoid.h"
 #include "runtime/io/classifier_archive.h"
 
 namespace flinch::capi {
@@ -70,27 +72,60 @@ flinch_result load(Call& call, const void* bytes, size_t size, flinch_classifier
 
 }  // namespace
 
-Result<const WhatIfContext*> ClassifierEntry::what_if_for(flinch_library handle,
-                                                          LibraryEntry& library,
-                                                          const LibraryTable& libraries) {
-  std::erase_if(what_ifs,
-                [&](const PairedWhatIf& p) { return libraries.find(p.library) == nullptr; });
-  for (const PairedWhatIf& p : what_ifs) {
-    if (p.library.index == handle.index && p.library.generation == handle.generation) {
-      return static_cast<const WhatIfContext*>(p.context.get());
-    }
-  }
+namespace {
+
+bool same_library(const flinch_library& a, const flinch_library& b) {
+  return a.index == b.index && a.generation == b.generation;
+}
+
+bool same_offsets(std::span<const Vec3> a, std::span<const Vec3> b) {
+  return std::equal(a.begin(), a.end(), b.begin(), b.end());
+}
+
+}  // namespace
+
+Result<CharacterBody*> ClassifierEntry::body_for(flinch_library handle, LibraryEntry& library,
+                                                 const LibraryTable& libraries,
+                                                 std::span<const Vec3> role_offsets,
+                                                 std::pmr::memory_resource* memory) {
+  std::erase_if(bodies, [&](const std::unique_ptr<CharacterBody>& b) {
+    return libraries.find(b->library) == nullptr || (b->sized && b->users == 0);
+  });
   if (const Status s = library.prepare_characters(); !s.ok()) return s.error();
-  Result<WhatIfContext> context =
-      make_what_if_context(library.library, *library.body, response_model);
+  for (const std::unique_ptr<CharacterBody>& b : bodies) {
+    if (same_library(b->library, handle) && same_offsets(role_offsets, b->offsets)) return b.get();
+  }
+  auto body = std::make_unique<CharacterBody>();
+  Result<std::optional<SizedBody>> sized = size_body_for_host(
+      library.library, role_offsets, library.host_offsets, &body->proportions_refused, memory);
+  if (!sized.ok()) {
+    return make_error(
+        sized.error().code,
+        "cannot size the library's body to the character's skeleton: " + sized.error().message);
+  }
+  body->library = handle;
+  std::copy(role_offsets.begin(), role_offsets.end(), body->offsets.begin());
+  const Library* clips = &library.library;
+  const BodyModel* model = &*library.body;
+  body->floor_lift = pelvis_rest_height(library.library.skeleton()) -
+                     role_offsets_of(library.library.skeleton())[0].y();
+  if (sized->has_value()) {
+    body->sized = std::move(*sized);
+    clips = &body->sized->library;
+    model = &body->sized->body;
+    body->floor_lift = body->sized->floor_lift;
+  }
+  Result<WhatIfContext> context = make_what_if_context(*clips, *model, response_model);
   if (!context.ok()) {
     return make_error(context.error().code,
                       "cannot prepare the library for characters with the classifier's response "
                       "model: " +
                           context.error().message);
   }
-  what_ifs.push_back({handle, std::make_unique<WhatIfContext>(std::move(context).value())});
-  return static_cast<const WhatIfContext*>(what_ifs.back().context.get());
+  body->what_if = std::move(context).value();
+  if (body->sized) body->what_if.size_scale = body->sized->size_scale;
+  bodies.push_back(std::move(body));
+  return bodies.back().get();
 }
 
 Status check_pair(const ClassifierEntry& classifier, const LibraryEntry& library) {

@@ -181,10 +181,10 @@ flinch_result build_host_rig(Call& call, const flinch_character_def& def,
   }
   const float scale = retargeter->pelvis_rest_height() / library_height;
   out.emplace(CharacterRig{std::move(retargeter).value(), std::move(names), std::move(parents),
-                           std::move(roles), scale});
+                           std::move(roles)});
   const std::string message = std::string(call.function()) + ": " + std::to_string(n) +
                               "-joint skeleton, roles from the " + map.convention +
-                              " naming, root scale " + number_text(scale);
+                              " naming, pelvis " + number_text(scale) + " of the library's";
   call.context().log(FLINCH_LOG_DEBUG, message.c_str());
   return FLINCH_OK;
 }

@@ -3,6 +3,8 @@
 
 #include <string>
 
+#include "runtime/body/sized_body.h"
+
 namespace flinch::capi {
 
 Status LibraryEntry::prepare_characters() {
@@ -13,6 +15,7 @@ Status LibraryEntry::prepare_characters() {
                       "cannot build the body model of the library: " + model.error().message);
   }
   body.emplace(std::move(model).value());
+  host_offsets = offsets_through_retargeter(library.skeleton());
   return Status::success();
 }
 

@@ -7,6 +7,7 @@
 
 #include <cstdint>
 #include <optional>
+#include <vector>
 
 #include "flinch/flinch.h"
 #include "handle_table.h"
@@ -29,6 +30,9 @@ struct LibraryEntry {
   Library library;
   uint64_t checksum = 0;  ///< library_checksum() of the archive it was loaded from.
   std::optional<BodyModel> body;
+  /// The role offsets a host on the library's own skeleton gives (offsets_through_retargeter),
+  /// built with the body.
+  std::vector<Vec3> host_offsets;
   /// Characters (of any world of the context) built on this library: it cannot be destroyed
   /// while this is not 0.
   uint32_t users = 0;

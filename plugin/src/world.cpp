@@ -28,11 +28,12 @@ flinch_event_type event_type(SceneEvent::Type type) {
 }  // namespace
 
 CharacterEntry::CharacterEntry(std::pmr::memory_resource* memory, SlotId id, CharacterRig&& built,
-                               LibraryEntry& lib, ClassifierEntry& cls)
+                               LibraryEntry& lib, ClassifierEntry& cls, CharacterBody& sized)
     : scene_id(id),
       rig(std::move(built)),
       library(&lib),
       classifier(&cls),
+      body(&sized),
       scaled(kRoleCount, memory),
       local(static_cast<size_t>(rig.retargeter.source_joint_count()), memory),
       model(static_cast<size_t>(rig.retargeter.source_joint_count()), memory),
@@ -41,15 +42,17 @@ CharacterEntry::CharacterEntry(std::pmr::memory_resource* memory, SlotId id, Cha
       base_flinch(static_cast<size_t>(rig.retargeter.source_joint_count()), memory) {
   ++library->users;
   ++classifier->users;
+  ++body->users;
 }
 
 CharacterEntry::~CharacterEntry() {
   --library->users;
   --classifier->users;
+  --body->users;
 }
 
 void CharacterEntry::host_pose(const Pose& canonical, bool model_space) {
-  scaled.root_translation = canonical.root_translation * rig.root_scale;
+  scaled.root_translation = canonical.root_translation - Vec3(0.0f, rig.ground_offset, 0.0f);
   for (size_t i = 0; i < scaled.rotations.size(); ++i) scaled.rotations[i] = canonical.rotations[i];
   // Joints no role maps keep the host's own animation when it animates the character.
   rig.retargeter.to_source(
@@ -68,7 +71,7 @@ void CharacterEntry::canonical_base_pose() {
     model[j] = p < 0 ? base_flinch[j] : model[static_cast<size_t>(p)] * base_flinch[j];
   }
   rig.retargeter.retarget(model, scaled);
-  scaled.root_translation /= rig.root_scale;
+  scaled.root_translation.y() += rig.ground_offset;
 }
 
 Vec3 CharacterEntry::canonical_root(const flinch_transform* joints,
@@ -79,7 +82,7 @@ Vec3 CharacterEntry::canonical_root(const flinch_transform* joints,
   for (j = rig.parents[static_cast<size_t>(j)]; j >= 0; j = rig.parents[static_cast<size_t>(j)]) {
     pelvis = axes.to_flinch(joints[static_cast<size_t>(j)]) * pelvis;
   }
-  return pelvis.translation / rig.root_scale;
+  return pelvis.translation + Vec3(0.0f, rig.ground_offset, 0.0f);
 }
 
 void CharacterEntry::base_model_in_host_axes() {

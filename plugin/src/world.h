@@ -27,15 +27,16 @@ struct CharacterRig {
   Vector<String> names;    ///< The host's joint names, for messages.
   Vector<int> parents;     ///< The host's parent indices.
   Vector<int> joint_role;  ///< Per host joint: its role, else its nearest mapped ancestor's, or -1.
-  /// Host pelvis rest height / library pelvis rest height: the canonical root translation is
-  /// scaled by it, so that a taller or shorter host character keeps its feet on the ground.
-  float root_scale = 1.0f;
+  /// How far the character's canonical frame sits above the host's model frame
+  /// (rest_ground_offset, or 0 up to rounding for the library's proportions); set once the
+  /// character's body is known. [Units: m]
+  float ground_offset = 0.0f;
 };
 
 /// What the plugin keeps about a character beside the scene's controller, at its scene slot.
 struct CharacterEntry {
   CharacterEntry(std::pmr::memory_resource* memory, SlotId id, CharacterRig&& built,
-                 LibraryEntry& lib, ClassifierEntry& cls);
+                 LibraryEntry& lib, ClassifierEntry& cls, CharacterBody& sized);
   ~CharacterEntry();
   CharacterEntry(const CharacterEntry&) = delete;
   CharacterEntry& operator=(const CharacterEntry&) = delete;
@@ -47,7 +48,7 @@ struct CharacterEntry {
 
   /// The host's base pose (flinch_character_set_base_pose) into `scaled`, a canonical pose in the
   /// character's frame (Flinch units and axes): FK of `base_flinch` into `model`, retargeted, the
-  /// root translation unscaled. Allocates nothing.
+  /// root raised by the ground offset. Allocates nothing.
   void canonical_base_pose();
   /// The root translation canonical_base_pose() would give for the host's local pose `joints`
   /// (host axes), from the pelvis joint's chain alone. Allocates nothing.
@@ -60,7 +61,8 @@ struct CharacterEntry {
   CharacterRig rig;
   LibraryEntry* library;  ///< Its users count holds it alive (see LibraryEntry::users).
   ClassifierEntry* classifier;
-  Pose scaled;              ///< Scratch: the canonical pose with its root translation scaled.
+  CharacterBody* body;      ///< Its users count holds it alive (ClassifierEntry::body_for).
+  Pose scaled;              ///< Scratch: a canonical pose with its root moved to the host's frame.
   Vector<Transform> local;  ///< Scratch: host local transforms.
   Vector<Transform> model;  ///< Scratch: host model transforms.
   /// The host's base pose exactly as it gave it (host axes and units): what the pass-through

@@ -6,6 +6,7 @@
 //                             Target: <= 1 us per character per 60 Hz frame.
 //   BM_CapiHostDrivenMixed    1,000 walking characters and 50 anticipating ones (Flinch's idle,
 //                             a head-high ball each) in one world. Target: <= 2 ms per frame.
+//   BM_CapiCreateCharacter/0|1 creating a character whose sized body is shared (0) or new (1).
 // The counter us_per_character is the frame time divided by the characters.
 #include <benchmark/benchmark.h>
 #include <flinch/flinch.h>
@@ -162,14 +163,15 @@ struct HostWorld {
                                           static_cast<uint32_t>(base.size())) == FLINCH_OK;
   }
 
-  // A head-high ball at each anticipating character from 7 m with a long flight, and steps until
-  // every one anticipates.
+  // A head-high ball at each anticipating character from 7 m with a long flight (CMU's
+  // skeleton, to which the character is sized, stands 1.45 m), and steps until every one
+  // anticipates.
   bool throw_at_anticipating() {
     for (int i = 0; i < static_cast<int>(anticipating.size()); ++i) {
       const float flight = 1.1f;
       flinch_threat_def def = flinch_default_threat_def();
       def.position[0] = 3.0f * static_cast<float>(i);
-      def.position[1] = 1.62f;
+      def.position[1] = 1.36f;
       def.position[2] = -100.0f + 7.0f;
       def.velocity[2] = -7.0f / flight;
       def.velocity[1] = 0.5f * 9.81f * flight;
@@ -212,6 +214,53 @@ struct HostWorld {
     }
   }
 };
+
+// Creating a character on CMU's skeleton: arg 0, one whose body the world already has (the
+// skeleton of the walkers); arg 1, one of a size no character had (the skeleton scaled by a
+// little more each time), whose sized body, clips and what-if context are built then.
+void BM_CapiCreateCharacter(benchmark::State& state) {
+  const bool new_size = state.range(0) == 1;
+  HostWorld host(1, 0);
+  if (!host.ok) {
+    state.SkipWithError("cannot set the world up");
+    return;
+  }
+  const sample_files::MocapClip& take = walk_take();
+  std::vector<const char*> names;
+  for (const std::string& n : take.skeleton.names) names.push_back(n.c_str());
+  std::vector<flinch_transform> bind;
+  for (const sample_files::Rigid& r : take.skeleton.bind_local) bind.push_back(to_c(r));
+  flinch_character_def def = flinch_default_character_def();
+  def.library = host.lib;
+  def.classifier = host.cls;
+  def.joint_count = static_cast<uint32_t>(names.size());
+  def.joint_names = names.data();
+  def.joint_parents = take.skeleton.parents.data();
+  def.bind_pose = bind.data();
+  int made = 0;
+  for (auto _ : state) {
+    if (new_size) {
+      state.PauseTiming();
+      for (size_t j = 0; j < bind.size(); ++j) {
+        for (int k = 0; k < 3; ++k) {
+          bind[j].translation[k] = to_c(take.skeleton.bind_local[j]).translation[k] *
+                                   (1.0f + 1e-3f * static_cast<float>(made + 1));
+        }
+      }
+      state.ResumeTiming();
+    }
+    flinch_character c{};
+    if (flinch_character_create(host.world, &def, &c) != FLINCH_OK) {
+      state.SkipWithError("flinch_character_create failed");
+      return;
+    }
+    ++made;
+    state.PauseTiming();
+    flinch_character_destroy(host.world, c);
+    state.ResumeTiming();
+  }
+}
+BENCHMARK(BM_CapiCreateCharacter)->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond);
 
 void per_character(benchmark::State& state, int64_t frames, int characters) {
   state.counters["characters"] = static_cast<double>(characters);

@@ -251,6 +251,8 @@ struct StageOptions {
   bool with_character = true;
   /// Changes the def before the character is created (skeleton already filled).
   std::function<void(flinch_character_def&)> tweak;
+  /// Changes the context's def before it is created (a log hook, say).
+  std::function<void(flinch_context_def&)> context_tweak;
 };
 
 /// A context owning the default library and classifier, a world and (optionally) one character.
@@ -291,7 +293,8 @@ struct Stage {
 
 inline std::unique_ptr<Stage> make_stage(const StageOptions& options = {}) {
   auto stage = std::make_unique<Stage>();
-  const flinch_context_def cdef = flinch_default_context_def();
+  flinch_context_def cdef = flinch_default_context_def();
+  if (options.context_tweak) options.context_tweak(cdef);
   REQUIRE_MESSAGE(flinch_context_create(&cdef, &stage->ctx) == FLINCH_OK,
                   flinch_last_create_error());
   const std::vector<std::byte>& flib = default_flib();

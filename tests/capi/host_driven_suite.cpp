@@ -6,6 +6,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstring>
+#include <numbers>
 #include <string>
 #include <vector>
 
@@ -101,14 +102,16 @@ struct WalkStage {
     return poll_all(stage->world);
   }
 
-  // A ball at `height` from straight ahead of the walk, aimed where the walk takes the character
-  // in `flight` seconds.
-  flinch_threat throw_ahead(float height, float flight) {
+  // A ball at `height` from straight ahead of the walk (or from `azimuth_deg` round it, 90 the
+  // character's left), aimed where the walk takes the character in `flight` seconds.
+  flinch_threat throw_ahead(float height, float flight, float azimuth_deg = 0.0f) {
     const Quatf heading = quat(placement);
     const Vec3f forward = heading * Vec3f::UnitZ();
+    const float a = azimuth_deg * std::numbers::pi_v<float> / 180.0f;
+    const Vec3f toward_thrower = heading * Vec3f(std::sin(a), 0.0f, std::cos(a));
     const Vec3f at = vec(placement.translation) + walk.speed() * flight * forward;
     const Vec3f target = at + Vec3f(0.0f, height, 0.0f);
-    const Vec3f from = target + 5.0f * forward;
+    const Vec3f from = target + 5.0f * toward_thrower;
     Vec3f velocity = (target - from) / flight;
     velocity.y() = 0.5f * 9.81f * flight;
     flinch_threat_def def = flinch_default_threat_def();
@@ -291,7 +294,7 @@ TEST_SUITE("c_abi_host_driven") {
   TEST_CASE("a teleport drops the anticipation at once and stands the character at the new place") {
     WalkStage w;
     for (int f = 0; f < 30; ++f) w.frame();
-    w.throw_ahead(1.6f, 0.6f);
+    w.throw_ahead(1.36f, 0.6f);  // at the head of CMU's skeleton (1.45 m tall)
     std::vector<EventRecord> events;
     for (int f = 0; f < 60 && w.state() == FLINCH_CHARACTER_IDLE; ++f) {
       for (EventRecord& e : w.frame()) events.push_back(e);
@@ -317,7 +320,9 @@ TEST_SUITE("c_abi_host_driven") {
   TEST_CASE("an anticipation from a walk stands on the planted foot and returns into the walk") {
     WalkStage w;
     for (int f = 0; f < 40; ++f) w.frame();
-    w.throw_ahead(1.55f, 0.6f);
+    // From the character's right, at its head, aimed where the walk takes it: the anticipation
+    // stops the walk, the ball passes in front, and the character returns into its walk.
+    w.throw_ahead(1.31f, 0.6f, -90.0f);
     const HostSkeleton& s = w.stage->skeleton;
     const int feet[2][2] = {{s.find("LeftAnkle"), s.find("LeftToe")},
                             {s.find("RightAnkle"), s.find("RightToe")}};
@@ -325,6 +330,7 @@ TEST_SUITE("c_abi_host_driven") {
       flinch_character_state state;
       std::array<Vec3f, 2> foot;     // middle of ankle and toe, world
       std::array<float, 2> low;      // lower of ankle and toe heights
+      std::array<Vec3f, 4> joints;   // left ankle, left toe, right ankle, right toe, world
       std::vector<Quatf> rotations;  // local
     };
     std::vector<Frame> frames;
@@ -349,6 +355,8 @@ TEST_SUITE("c_abi_host_driven") {
             vec(placement.translation) + quat(placement) * vec(model[feet[side][1]].translation);
         fr.foot[side] = 0.5f * (a + t);
         fr.low[side] = std::min(a.y(), t.y());
+        fr.joints[static_cast<size_t>(2 * side)] = a;
+        fr.joints[static_cast<size_t>(2 * side + 1)] = t;
       }
       for (const flinch_transform& l : local) fr.rotations.push_back(quat(l));
       frames.push_back(fr);
@@ -410,8 +418,39 @@ TEST_SUITE("c_abi_host_driven") {
       drift = std::max(drift, moved.norm());
     }
     MESSAGE("planted foot drift through the blend in: " << 1000.0f * drift << " mm");
-    // Flinch pins the canonical foot exactly; on the host's own proportions (CMU's thigh and shin
-    // are not the library's) the foot moves by the difference of the legs. docs/decisions.md.
-    CHECK(drift < 0.012f);
+    // The character has the host's own proportions (CMU's legs), so the foot Flinch pins is the
+    // host's foot.
+    CHECK(drift < 0.002f);
+
+    // And through the blend back. The foot that stays down (no joint of it more than 1 cm off
+    // the floor) does not slide; the other steps, and its joints' slide while they are still
+    // on the floor is its lift-off.
+    size_t back = first;
+    while (back < last && frames[back].state != FLINCH_CHARACTER_RECOVERING) ++back;
+    REQUIRE(back < last);
+    std::array<float, 2> slide{};
+    std::array<bool, 2> stays_down{true, true};
+    for (size_t j = 0; j < 4; ++j) {
+      const size_t side = j / 2;
+      const Vec3f start = frames[back].joints[j];
+      for (size_t f = back; f <= last; ++f) {
+        const Vec3f now = frames[f].joints[j];
+        if (now.y() > start.y() + 0.01f) {  // off the floor
+          stays_down[side] = false;
+          break;
+        }
+        slide[side] =
+            std::max(slide[side], Vec3f(now.x() - start.x(), 0.0f, now.z() - start.z()).norm());
+      }
+    }
+    REQUIRE(stays_down[0] != stays_down[1]);  // one foot stands, the other steps
+    const size_t standing = stays_down[0] ? 0 : 1;
+    MESSAGE("blend back: the standing foot slides " << 1000.0f * slide[standing]
+                                                    << " mm, the stepping foot's lift-off "
+                                                    << 1000.0f * slide[1 - standing] << " mm");
+    // Measured 3.0 mm: the standing foot turns about its middle onto the stance's angle. The
+    // stepping foot turns as it lifts, and its toe slides 43 mm on the floor first: Open in
+    // docs/decisions.md ("Skate on the blend back"); this holds the standing foot.
+    CHECK(slide[standing] < 0.0035f);
   }
 }

@@ -344,6 +344,34 @@ TEST_SUITE("source_scene") {
           0.05f);
   }
 
+  TEST_CASE("CesiumMan.skeleton.txt is CesiumMan.glb's rest skeleton as the importer reads it") {
+    // The C ABI's size tests read the model's skeleton from the text file (they run without the
+    // tools); this keeps the file true to the model.
+    const SourceScene scene = load_ok(data_file("models/CesiumMan.glb"));
+    std::ifstream in(data_file("models/CesiumMan.skeleton.txt"));
+    REQUIRE(in.good());
+    std::string line;
+    size_t j = 0;
+    while (std::getline(in, line)) {
+      if (line.empty() || line[0] == '#') continue;
+      REQUIRE(j < scene.joints.size());
+      std::istringstream fields(line);
+      std::string name;
+      int parent = -2;
+      float t[3], q[4];
+      fields >> name >> parent >> t[0] >> t[1] >> t[2] >> q[0] >> q[1] >> q[2] >> q[3];
+      REQUIRE_FALSE(fields.fail());
+      const flinch::tools::SourceJoint& joint = scene.joints[j];
+      CHECK(name == joint.name);
+      CHECK(parent == joint.parent);
+      CHECK((Vec3(t[0], t[1], t[2]) - joint.rest_local.translation).norm() < 1e-6f);
+      const Quat r(q[3], q[0], q[1], q[2]);
+      CHECK(std::abs(r.dot(joint.rest_local.rotation)) > 1.0f - 1e-6f);
+      ++j;
+    }
+    CHECK(j == scene.joints.size());
+  }
+
   TEST_CASE("glTF RobotExpressive: 43 skin joints + 15 ends, 100x armature scale baked") {
     const SourceScene scene = load_ok(data_file("models/RobotExpressive.glb"));
     CHECK(scene.joints.size() == 58);

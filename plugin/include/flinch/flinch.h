@@ -708,8 +708,12 @@ typedef struct flinch_character_def {
   /** joint_count parent indices: -1 for a root, else an earlier joint. [Default: NULL] */
   const int32_t* joint_parents;
   /** joint_count bind (rest) transforms, each in its parent's frame (a root's in the character's
-   *  frame), in the world's axes and units. Finite, rotations unit length within 1e-3.
-   *  [Default: NULL] */
+   *  frame), in the world's axes and units. Finite, rotations unit length within 1e-3. The
+   *  character's body, its clips and its physics take their bone lengths from this pose, so it
+   *  should be the skeleton the mesh is skinned to. A pose whose lowest foot or toe joint is
+   *  within a tenth of the pelvis height of the ground stands on it (a skinned model's bind
+   *  pose); one farther off (a mocap skeleton with its root at the origin) is taken to touch the
+   *  ground with that joint. [Default: NULL] */
   const flinch_transform* bind_pose;
   /** NULL to find every role by joint name (Flinch's own role names, then the built-in naming
    *  conventions: Mixamo, Unreal, CMU, 3ds Max, Daz/Poser, ...); or FLINCH_ROLE_COUNT host joint
@@ -753,10 +757,15 @@ FLINCH_API flinch_character_def flinch_default_character_def(void);
 
 /**
  * Creates a character in a world. Its host skeleton is converted to Flinch's axes and units and
- * mapped onto the canonical roles; the canonical root translation is scaled by the host's pelvis
- * rest height over the library's, so that a taller or shorter character keeps its feet on the
- * ground. The library's body model and what-if data are built on the first character that uses
- * the library (this call then takes longer) and shared by all later ones.
+ * mapped onto the canonical roles, and the character gets a body of the skeleton's size and
+ * proportions: bone lengths from the skeleton, capsule thickness and mass from its height (70 kg
+ * at the library's size, times the cube of the ratio). The library's clips play on that body,
+ * and the prediction, the choice (its features read in the character's size) and the physics use
+ * it; contacts land on it. The body, with the clips and what-if data on it, is built by the first
+ * character of a skeleton (about 20 ms and 2.8 MB for the default library; a skeleton of the
+ * library's own size uses the library's) and shared by later ones of the same skeleton; it goes
+ * with the last of them. A skeleton whose proportions make no body (a foot and its toe on one
+ * joint) gets the library's proportions at its pelvis height, and a FLINCH_LOG_WARNING says why.
  * @param def           Must come from flinch_default_character_def(). Read during the call only.
  * @param out_character [out] The new character; the null handle on failure.
  * @return FLINCH_OK;
