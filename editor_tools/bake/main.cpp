@@ -154,8 +154,10 @@ int run_train(int argc, char** argv) {
   if (!bake_config.ok()) return fail(bake_config.error().message);
   auto lib = load(library);
   if (!lib.ok()) return fail(lib.error().message);
+  auto character = make_bake_character((*lib)->library, (*lib)->body, *bake_config);
+  if (!character.ok()) return fail(config + ": " + character.error().message);
   // The observations were labelled with this config's model; the classifier carries it.
-  auto context = make_bake_context((*lib)->library, (*lib)->body, *bake_config);
+  auto context = make_bake_context(**character, *bake_config);
   if (!context.ok()) return fail(config + ": " + context.error().message);
   auto bytes = read_file_bytes(observations);
   if (!bytes.ok()) return fail(bytes.error().message);
@@ -247,8 +249,17 @@ int run_bake_command(int argc, char** argv) {
   if (!config.ok()) return die(config.error().message);
   auto lib = load(cmd.library);
   if (!lib.ok()) return die(lib.error().message);
-  auto context = make_bake_context((*lib)->library, (*lib)->body, *config);
+  auto character = make_bake_character((*lib)->library, (*lib)->body, *config);
+  if (!character.ok()) return die(cmd.config + ": " + character.error().message);
+  auto context = make_bake_context(**character, *config);
   if (!context.ok()) return die(context.error().message);
+  if ((*character)->sized) {
+    // flinch-eval --size-scale takes this, to score a size-blind classifier beside the SVM.
+    std::printf("character: size_scale %.6g, pelvis %.6g of the library's, %.4g kg\n",
+                static_cast<double>((*character)->size_scale),
+                static_cast<double>((*character)->sized->root_scale),
+                static_cast<double>((*character)->body->total_mass()));
+  }
   auto checksum = library_checksum((*lib)->bytes);
   if (!checksum.ok()) return die(checksum.error().message);
   cmd.options.journal =

@@ -14,6 +14,7 @@
 // (default 8) with the ball moved by 3 mm, 1 cm and 3 cm, on --threads threads, and adds how
 // close any selector can get to the oracle (editor_tools/lib/eval/noise_floor.h) to the report.
 #include <cstdio>
+#include <cstdlib>
 #include <exception>
 #include <filesystem>
 #include <nlohmann/json.hpp>
@@ -39,6 +40,7 @@ int usage() {
   std::fprintf(stderr,
                "usage: flinch-eval --library <lib.flib> --classifier <model.fcls>\n"
                "                   --training <train.fobs> --heldout <heldout.fobs> -o <dir>\n"
+               "                   [--size-scale S]\n"
                "                   [--noise-floor <heldout.json> [--noise-scenarios N]\n"
                "                    [--noise-samples N] [--threads N]]\n");
   return 2;
@@ -101,9 +103,14 @@ Result<NoiseFloor> noise_floor(const Library& library, const ResponseModel& mode
   }
   auto body = BodyModel::build(library.skeleton());
   if (!body.ok()) return body.error();
-  auto context = make_what_if_context(library, *body, model);
+  // The held-out set's character (its config's "character"), with the classifier's physics.
+  auto character = make_bake_character(library, *body, *config);
+  if (!character.ok())
+    return Error{character.error().code, config_path + ": " + character.error().message};
+  auto context = make_what_if_context(*(*character)->library, *(*character)->body, model);
   if (!context.ok())
     return Error{context.error().code, "the classifier's " + context.error().message};
+  context->size_scale = (*character)->size_scale;
   auto floor = measure_noise_floor(*context, *config, heldout, options);
   if (!floor.ok()) return Error{floor.error().code, config_path + ": " + floor.error().message};
   return floor;
@@ -112,6 +119,7 @@ Result<NoiseFloor> noise_floor(const Library& library, const ResponseModel& mode
 int run(int argc, char** argv) {
   std::string library_path, classifier_path, training_path, heldout_path, out, noise_config;
   NoiseFloorOptions noise;
+  EvalOptions eval_options;
   for (int i = 1; i < argc; i += 2) {
     if (i + 1 >= argc) return usage();
     const std::string flag = argv[i];
@@ -126,6 +134,13 @@ int run(int argc, char** argv) {
       heldout_path = value;
     } else if (flag == "-o") {
       out = value;
+    } else if (flag == "--size-scale") {
+      char* end = nullptr;
+      eval_options.size_scale = std::strtof(value.c_str(), &end);
+      if (end == value.c_str() || *end != '\0' || !(eval_options.size_scale >= 0.2f) ||
+          !(eval_options.size_scale <= 5.0f)) {
+        return fail("--size-scale '" + value + "': a number within [0.2, 5]");
+      }
     } else if (flag == "--noise-floor") {
       noise_config = value;
     } else if (flag == "--noise-scenarios" || flag == "--noise-samples" || flag == "--threads") {
@@ -157,7 +172,7 @@ int run(int argc, char** argv) {
   auto heldout = read_observations(heldout_path);
   if (!heldout.ok()) return fail(heldout.error().message);
 
-  auto evaluation = evaluate(*library, *checksum, *classifier, *training, *heldout);
+  auto evaluation = evaluate(*library, *checksum, *classifier, *training, *heldout, eval_options);
   if (!evaluation.ok()) return fail(evaluation.error().message);
   std::error_code ec;
   std::filesystem::create_directories(out, ec);

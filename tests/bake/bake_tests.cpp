@@ -176,6 +176,50 @@ TEST_SUITE("bake") {
     CHECK(!parse_bake_config(R"({"time_to_impact_s": [0, 1]})", "b").ok());
   }
 
+  TEST_CASE("config: a sized character bakes its own body, throws scaled, features in its size") {
+    auto c = parse_bake_config(R"({"character": {"scale": 0.6}})", "b");
+    REQUIRE_OK(c);
+    CHECK(c->character_scale == 0.6);
+    for (const char* bad : {R"({"character": {"scale": 0.1}})", R"({"character": {"size": 1}})",
+                            R"({"character": {"scale": 1, "skeleton": "x.glb"}})",
+                            R"({"character": {"skeleton": ""}})", R"({"character": 1})"}) {
+      CAPTURE(bad);
+      auto refused = parse_bake_config(bad, "b");
+      REQUIRE_FALSE(refused.ok());
+      CHECK(refused.error().message.find("character") != std::string::npos);
+    }
+    const SmallBake& s = small();
+    auto character = make_bake_character(s.library, s.body, *c);
+    REQUIRE_OK(character);
+    REQUIRE((*character)->sized.has_value());
+    CHECK((*character)->size_scale == doctest::Approx(0.6f).epsilon(1e-4));
+    auto context = make_bake_context(**character, *c);
+    REQUIRE_OK(context);
+    CHECK(context->size_scale == (*character)->size_scale);
+    CHECK(context->body == &(*character)->sized->body);
+    // Scenario k aims at the same place on the body: heights and aim errors at its size.
+    BakeConfig full = *c;
+    full.character_scale = 1.0;
+    const float idle = s.library.clip(s.library.idle_index()).duration();
+    for (int64_t k = 0; k < 5; ++k) {
+      const Scenario a = sample_scenario(full, k, idle);
+      const Scenario b = sample_scenario(*c, k, idle, nullptr, 0.6f);
+      CHECK(a.ball.position == b.ball.position);  // the same thrower
+      CHECK(a.impact_time == b.impact_time);
+      const Vec3 aim_a = a.ball.position + a.ball.velocity * a.impact_time -
+                         Vec3(0.0f, 0.5f * kGravity * a.impact_time * a.impact_time, 0.0f);
+      const Vec3 aim_b = b.ball.position + b.ball.velocity * b.impact_time -
+                         Vec3(0.0f, 0.5f * kGravity * b.impact_time * b.impact_time, 0.0f);
+      CHECK((aim_b - 0.6f * aim_a).norm() < 1e-4f);
+    }
+    // A model's skeleton that is not a file is an error that names it.
+    BakeConfig missing;
+    missing.character_skeleton = "no/such/model.glb";
+    auto refused = make_bake_character(s.library, s.body, missing);
+    REQUIRE_FALSE(refused.ok());
+    CHECK(refused.error().message.find("no/such/model.glb") != std::string::npos);
+  }
+
   TEST_CASE("the mask: keep idling plus the target region and its neighbours") {
     const Library& lib = small().library;
     for (Region target : {Region::kHead, Region::kTrunk, Region::kPelvis, Region::kLegs}) {
@@ -259,7 +303,9 @@ TEST_SUITE("bake") {
     config.count = 6;
     config.vulnerability.value[static_cast<size_t>(index_of(Segment::kHead))] = 5.0f;
     config.brawn = 0.0;
-    auto context = make_bake_context(s.library, s.body, config);
+    auto character = make_bake_character(s.library, s.body, config);
+    REQUIRE_OK(character);
+    auto context = make_bake_context(**character, config);
     REQUIRE_OK(context);
     auto set = run_bake(*context, s.checksum, config, BakeOptions{});
     REQUIRE_OK(set);

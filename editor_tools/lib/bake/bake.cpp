@@ -12,6 +12,7 @@
 #include <thread>
 
 #include "editor_tools/lib/common/file_io.h"
+#include "editor_tools/lib/import/importer.h"
 
 namespace flinch::tools {
 namespace {
@@ -46,12 +47,44 @@ BakeStageTimes& BakeStageTimes::operator+=(const BakeStageTimes& o) {
   return *this;
 }
 
-Result<WhatIfContext> make_bake_context(const Library& library, const BodyModel& body,
-                                        const BakeConfig& config) {
-  auto context = make_what_if_context(library, body);
+Result<std::unique_ptr<BakeCharacter>> make_bake_character(const Library& library,
+                                                           const BodyModel& body,
+                                                           const BakeConfig& config) {
+  auto character = std::make_unique<BakeCharacter>();
+  character->library = &library;
+  character->body = &body;
+  std::vector<Vec3> offsets = offsets_through_retargeter(library.skeleton());
+  if (!config.character_skeleton.empty()) {
+    auto imported = import_file(config.character_skeleton);
+    if (!imported.ok()) return imported.error();
+    offsets.clear();
+    for (const Transform& t : imported->skeleton.bind_local) offsets.push_back(t.translation);
+  } else {
+    for (Vec3& offset : offsets) offset *= static_cast<float>(config.character_scale);
+  }
+  std::string refused;
+  auto sized = size_body_for_host(library, offsets, offsets_through_retargeter(library.skeleton()),
+                                  &refused);
+  if (!sized.ok()) return sized.error();
+  if (!refused.empty()) {
+    return Error{ErrorCode::kInvalidArgument,
+                 config.character_skeleton + ": its proportions make no body: " + refused};
+  }
+  if (sized->has_value()) {
+    character->sized = std::move(*sized);
+    character->library = &character->sized->library;
+    character->body = &character->sized->body;
+    character->size_scale = character->sized->size_scale;
+  }
+  return character;
+}
+
+Result<WhatIfContext> make_bake_context(const BakeCharacter& character, const BakeConfig& config) {
+  auto context = make_what_if_context(*character.library, *character.body);
   if (!context.ok()) return context.error();
   context->model.vulnerability = config.vulnerability;
   context->model.damage.brawn = static_cast<float>(config.brawn);
+  context->size_scale = character.size_scale;
   return context;
 }
 
@@ -60,7 +93,7 @@ Scenario bake_scenario(const WhatIfContext& c, const BakeConfig& config, int64_t
   std::optional<TargetBands> bands;
   if (!config.target.empty()) bands = target_bands(lib, *c.body);
   return sample_scenario(config, index, lib.clip(lib.idle_index()).duration(),
-                         bands ? &*bands : nullptr);
+                         bands ? &*bands : nullptr, c.size_scale);
 }
 
 Observation observe_scenario(const WhatIfContext& c, const Scenario& s,
@@ -73,7 +106,7 @@ Observation observe_scenario(const WhatIfContext& c, const Scenario& s,
   local_to_model(lib.skeleton(), pose, model);
   const ThreatPrediction prediction = predict_threat(*c.body, model, s.ball, s.duration);
   Observation o;
-  o.features = threat_features(s.ball, prediction);
+  o.features = threat_features(s.ball, prediction, c.size_scale);
   Scenario timed = s;
   timed.impact_time = prediction.time;
   std::vector<int> mask;

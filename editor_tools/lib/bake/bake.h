@@ -8,10 +8,13 @@
 
 #include <cstdint>
 #include <filesystem>
+#include <memory>
+#include <optional>
 #include <span>
 
 #include "editor_tools/lib/bake/bake_config.h"
 #include "editor_tools/lib/bake/observations.h"
+#include "runtime/body/sized_body.h"
 #include "runtime/response/what_if.h"
 
 namespace flinch::tools {
@@ -45,9 +48,22 @@ struct BakeTimings {
   int64_t resumed = 0;  ///< Observations taken from the journal.
 };
 
-/// The what-if context of a bake: the library's, with the config's vulnerability and brawn.
-Result<WhatIfContext> make_bake_context(const Library& library, const BodyModel& body,
-                                        const BakeConfig& config);
+/// The character a config bakes for ("character"): the library's own skeleton and body, or a
+/// SizedBody (size_body_for_host, as the C ABI sizes a host's character). Does not move, so
+/// the contexts made from it can point into it.
+struct BakeCharacter {
+  std::optional<SizedBody> sized;
+  const Library* library = nullptr;
+  const BodyModel* body = nullptr;
+  float size_scale = 1.0f;
+};
+/// A "character" skeleton file is imported (the importer's role detection and retargeter).
+Result<std::unique_ptr<BakeCharacter>> make_bake_character(const Library& library,
+                                                           const BodyModel& body,
+                                                           const BakeConfig& config);
+
+/// The what-if context of a bake: the character's, with the config's vulnerability and brawn.
+Result<WhatIfContext> make_bake_context(const BakeCharacter& character, const BakeConfig& config);
 
 /// Scenario `index` of a config, exactly as the bake draws it.
 Scenario bake_scenario(const WhatIfContext& context, const BakeConfig& config, int64_t index);

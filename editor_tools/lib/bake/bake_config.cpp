@@ -58,10 +58,10 @@ Result<BakeConfig> parse_bake_config(const std::string& text, const std::string&
     return config_error(where, std::string("not JSON: ") + e.what());
   }
   if (!j.is_object()) return config_error(where, "must be a JSON object");
-  static const char* kKeys[] = {"seed",        "count",         "azimuth_deg", "distance_m",
-                                "height_m",    "speed_m_s",     "mass_kg",     "radius_m",
-                                "restitution", "aim_offset_m",  "miss_share",  "note",
-                                "brawn",       "vulnerability", "target",      "time_to_impact_s"};
+  static const char* kKeys[] = {
+      "seed",    "count",         "azimuth_deg", "distance_m",       "height_m",   "speed_m_s",
+      "mass_kg", "radius_m",      "restitution", "aim_offset_m",     "miss_share", "note",
+      "brawn",   "vulnerability", "target",      "time_to_impact_s", "character"};
   for (const auto& [key, value] : j.items()) {
     bool known = false;
     for (const char* k : kKeys) known = known || key == k;
@@ -138,6 +138,25 @@ Result<BakeConfig> parse_bake_config(const std::string& text, const std::string&
     if (Status s = c.vulnerability.validate(); !s.ok())
       return config_error(where, s.error().message);
   }
+  if (j.contains("character")) {
+    const auto& ch = j["character"];
+    if (!ch.is_object() || ch.size() != 1 || !(ch.contains("scale") || ch.contains("skeleton"))) {
+      return config_error(where,
+                          "character must be {\"scale\": s} or {\"skeleton\": \"model file\"}");
+    }
+    if (ch.contains("scale")) {
+      if (!ch["scale"].is_number() || !(ch["scale"].get<double>() >= 0.3) ||
+          !(ch["scale"].get<double>() <= 3.0)) {
+        return config_error(where, "character.scale must be a number within [0.3, 3]");
+      }
+      c.character_scale = ch["scale"].get<double>();
+    } else {
+      if (!ch["skeleton"].is_string() || ch["skeleton"].get<std::string>().empty()) {
+        return config_error(where, "character.skeleton must be a model file's path");
+      }
+      c.character_skeleton = ch["skeleton"].get<std::string>();
+    }
+  }
   return c;
 }
 
@@ -173,7 +192,7 @@ TargetBands target_bands(const Library& library, const BodyModel& body) {
 }
 
 Scenario sample_scenario(const BakeConfig& c, int64_t index, float idle_duration,
-                         const TargetBands* bands) {
+                         const TargetBands* bands, float size_scale) {
   SplitMix64 rng = SplitMix64::for_item(c.seed, static_cast<uint64_t>(index));
   const double azimuth = draw(rng, c.azimuth_deg) * std::numbers::pi / 180.0;
   const double distance = draw(rng, c.distance_m);
@@ -198,8 +217,11 @@ Scenario sample_scenario(const BakeConfig& c, int64_t index, float idle_duration
   const Vec3 dir(static_cast<float>(std::sin(azimuth)), 0.0f,
                  static_cast<float>(std::cos(azimuth)));
   const Vec3 side(dir.z(), 0.0f, -dir.x());
-  const Vec3 aim(0.0f, static_cast<float>(height), 0.0f);
-  const Vec3 target = aim + static_cast<float>(offset) * side;
+  // Heights and aim errors are the full-size character's (bands are the body's own already):
+  // a child is thrown at its own head, as closely as a man is.
+  const float body_scale = bands != nullptr && !c.target.empty() ? 1.0f : size_scale;
+  const Vec3 aim(0.0f, static_cast<float>(height) * body_scale, 0.0f);
+  const Vec3 target = aim + static_cast<float>(offset) * size_scale * side;
   // Thrown from about shoulder height of a thrower, aimed with gravity.
   const Vec3 from = Vec3(0.0f, 1.5f, 0.0f) + static_cast<float>(distance) * dir;
   const float t = static_cast<float>(distance / speed);

@@ -7,7 +7,8 @@
 //     "azimuth_deg": [0, 360], "distance_m": [2, 6], "height_m": [0.05, 1.95],
 //     "speed_m_s": [5, 20], "mass_kg": [0.2, 0.6], "radius_m": [0.06, 0.12],
 //     "restitution": [0.4, 0.7], "aim_offset_m": [0, 0.4], "miss_share": 0.15,
-//     "brawn": 0.1, "vulnerability": { "threat_type": "ball", "head": 1.0 } }
+//     "brawn": 0.1, "vulnerability": { "threat_type": "ball", "head": 1.0 },
+//     "character": { "scale": 0.6 } }
 //
 // Each range is [lo, hi] (lo <= hi); unknown keys and out-of-range values are errors. Instead of
 // "height_m", "target": ["head", "legs", ...] aims at body regions (a region per throw, the aim
@@ -52,6 +53,11 @@ struct BakeConfig {
   std::vector<Region> target;       ///< "target": aim at these regions; empty: at height_m.
   bool use_time_to_impact = false;  ///< "time_to_impact_s" given: draw it instead of the speed.
   Range time_to_impact_s{0.2, 1.0};
+  /// "character": {"scale": s} bakes for the library's skeleton scaled by s, {"skeleton":
+  /// "model.glb"} for a model's own skeleton (imported, its proportions kept); absent, for the
+  /// library's own. Heights and aim errors scale with the character (runtime/body/sized_body.h).
+  double character_scale = 1.0;
+  std::string character_skeleton;  ///< Relative paths are from the working directory.
 };
 
 /// The height band [lo, hi] of each region (head, trunk, pelvis, legs) on the idling character:
@@ -68,7 +74,7 @@ Result<BakeConfig> load_bake_config(const std::filesystem::path& file);
 /// gravity at a point of the requested height. A config with a "target" needs `bands`; without
 /// them it aims at height_m.
 Scenario sample_scenario(const BakeConfig& config, int64_t index, float idle_duration,
-                         const TargetBands* bands = nullptr);
+                         const TargetBands* bands = nullptr, float size_scale = 1.0f);
 
 // The paper's mask, masked_candidates(), is in runtime/selection/candidates.h: the game uses it
 // too.

@@ -215,6 +215,34 @@ Result<Evaluation> evaluate(const Library& library, uint64_t library_checksum,
   for (const auto& [name, choose] : choosers) {
     e.selectors.push_back(score(name, heldout, choose, e, options.timing_repeats));
   }
+  if (options.size_scale != 1.0f) {
+    // threat_features divides lengths by the size and velocities by its square root. Rescaled,
+    // they are what a classifier reading other units would see: metres (size-blind), or
+    // velocities divided by the size too (all of the flight scaled like the body).
+    const float s = options.size_scale;
+    const auto in_units = [&](float length_unit, float velocity_unit) {
+      const float length = s / length_unit;
+      const float velocity = std::sqrt(s) / velocity_unit;
+      return [&, length, velocity](const Observation& o) {
+        std::array<double, kFeatureCount> f = o.features;
+        for (size_t i :
+             {feature_at::kBall, feature_at::kBall + 1, feature_at::kBall + 2, feature_at::kContact,
+              feature_at::kContact + 1, feature_at::kContact + 2, feature_at::kMissDistance}) {
+          f[i] *= length;
+        }
+        for (size_t i = feature_at::kVelocity; i <= feature_at::kSpeed; ++i) f[i] *= velocity;
+        return svm->predict(f, scratch);
+      };
+    };
+    const std::pair<const char*, Chooser> variants[] = {
+        {"svm_features_in_metres", in_units(1.0f, 1.0f)},
+        {"svm_lengths_by_size_only", in_units(s, 1.0f)},
+        {"svm_velocities_by_size", in_units(s, s)},
+    };
+    for (const auto& [name, choose] : variants) {
+      e.selectors.push_back(score(name, heldout, choose, e, options.timing_repeats));
+    }
+  }
   // Per region, against keeping idling in the same region.
   for (SelectorScore& s : e.selectors) {
     for (RegionScore& region : s.regions) {

@@ -45,13 +45,18 @@ struct Evaluation {
   std::array<RegionScore, kEvalRegionCount> oracle_regions{};
   /// Held-out queries on which the runtime evaluator chose what libsvm's svm_predict chooses.
   int libsvm_identical = 0;
-  /// The oracle first, then the SVM, keep idling, random, k-NN k = 1, k-NN k = 5, the rule.
+  /// The oracle first, then the SVM, keep idling, random, k-NN k = 1, k-NN k = 5, the rule, and
+  /// for a sized character the SVM on features in other units (EvalOptions::size_scale).
   std::vector<SelectorScore> selectors;
 };
 
 struct EvalOptions {
   uint64_t random_seed = 1;  ///< For the random baseline.
   int timing_repeats = 5;    ///< Prediction time: median over this many passes.
+  /// The held-out character's size_scale (a bake config's "character"; flinch-bake prints it).
+  /// When not 1, the SVM is also scored on the features in other units: metres (as a size-blind
+  /// classifier reads them), lengths alone divided by the size, or velocities divided by it too.
+  float size_scale = 1.0f;
 };
 
 /// Fails when the classifier, the training set and the held-out set were not all made from the
