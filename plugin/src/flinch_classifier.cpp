@@ -107,8 +107,9 @@ Result<CharacterBody*> ClassifierEntry::body_for(flinch_library handle, LibraryE
   std::copy(role_offsets.begin(), role_offsets.end(), body->offsets.begin());
   const Library* clips = &library.library;
   const BodyModel* model = &*library.body;
+  const size_t pelvis = static_cast<size_t>(index_of(Role::kPelvis));
   body->floor_lift = pelvis_rest_height(library.library.skeleton()) -
-                     role_offsets_of(library.library.skeleton())[0].y();
+                     role_offsets_of(library.library.skeleton())[pelvis].y();
   if (sized->has_value()) {
     body->sized = std::move(*sized);
     clips = &body->sized->library;
