@@ -212,6 +212,14 @@ TEST_SUITE("bake") {
                          Vec3(0.0f, 0.5f * kGravity * b.impact_time * b.impact_time, 0.0f);
       CHECK((aim_b - 0.6f * aim_a).norm() < 1e-4f);
     }
+    // The committed held-out sets of other sizes load, and name their character.
+    for (const char* name : {"heldout_x0.6.json", "heldout_x1.3.json", "heldout_cesiumman.json"}) {
+      CAPTURE(name);
+      auto committed =
+          load_bake_config(std::filesystem::path(FLINCH_SOURCE_DIR) / "assets/bake" / name);
+      REQUIRE_OK(committed);
+      CHECK((committed->character_scale != 1.0 || !committed->character_skeleton.empty()));
+    }
     // A model's skeleton that is not a file is an error that names it.
     BakeConfig missing;
     missing.character_skeleton = "no/such/model.glb";
