@@ -408,6 +408,18 @@ TEST_SUITE("bake") {
     CHECK(std::filesystem::file_size(png) > 1000);
     std::filesystem::remove_all(temp_dir());
 
+    // A sized held-out set also scores the SVM reading other units; at size 1 they are its own.
+    options.size_scale = 0.6f;
+    auto sized = evaluate(s.library, s.checksum, classifier, training, heldout, options);
+    REQUIRE_OK(sized);
+    REQUIRE(sized->selectors.size() == names.size() + 3);
+    CHECK(sized->selectors[names.size()].name == "svm_features_in_metres");
+    CHECK(sized->selectors[names.size() + 2].name == "svm_velocities_by_size");
+    for (size_t i = names.size(); i < sized->selectors.size(); ++i) {
+      CHECK(sized->selectors[i].regret >= -1e-9);
+    }
+    options.size_scale = 1.0f;
+
     // Observations from another library are refused.
     ObservationSet foreign = heldout;
     foreign.library_checksum ^= 1;
