@@ -87,6 +87,26 @@ Status ControllerDef::validate() const {
   return {};
 }
 
+// A classifier a character can choose with: the runtime's features in, clips of its library
+// (or keeping idling) out.
+Status classifier_fits(const Classifier& classifier, const Library& library, const char* who) {
+  if (classifier.feature_count() != kFeatureCount) {
+    return Error{ErrorCode::kInvalidArgument, std::string(who) + ": the classifier has " +
+                                                  std::to_string(classifier.feature_count()) +
+                                                  " features, the runtime " +
+                                                  std::to_string(kFeatureCount)};
+  }
+  for (int32_t label : classifier.def().labels) {
+    if (label != Candidate::kKeepIdling &&
+        (label < 0 || label >= library.clip_count() || library.clip(label).tags().is_idle)) {
+      return Error{ErrorCode::kInvalidArgument, std::string(who) + ": classifier label " +
+                                                    std::to_string(label) +
+                                                    " is not a non-idle clip of the library"};
+    }
+  }
+  return {};
+}
+
 Status CharacterAssets::validate() const {
   if (library == nullptr || body == nullptr || classifier == nullptr || what_if == nullptr) {
     return Error{ErrorCode::kInvalidArgument,
@@ -103,21 +123,7 @@ Status CharacterAssets::validate() const {
     return Error{ErrorCode::kInvalidArgument,
                  "character assets: the what-if context was made for another library or body"};
   }
-  if (classifier->feature_count() != kFeatureCount) {
-    return Error{ErrorCode::kInvalidArgument, "character assets: the classifier has " +
-                                                  std::to_string(classifier->feature_count()) +
-                                                  " features, the runtime " +
-                                                  std::to_string(kFeatureCount)};
-  }
-  for (int32_t label : classifier->def().labels) {
-    if (label != Candidate::kKeepIdling &&
-        (label < 0 || label >= library->clip_count() || library->clip(label).tags().is_idle)) {
-      return Error{ErrorCode::kInvalidArgument, "character assets: classifier label " +
-                                                    std::to_string(label) +
-                                                    " is not a non-idle clip of the library"};
-    }
-  }
-  return {};
+  return classifier_fits(*classifier, *library, "character assets");
 }
 
 const char* to_string(ControllerState s) {
@@ -255,7 +261,7 @@ ThreatDef CharacterController::to_frame(const ThreatDef& ball, const Transform& 
 // ---- the step -------------------------------------------------------------------------------
 
 void CharacterController::update(int64_t step0, int steps, const ThreatMap& threats,
-                                 std::span<const SlotId> candidates, ClassifierScratch& scratch,
+                                 std::span<const SlotId> candidates, ClassifierScratchPool& scratch,
                                  std::vector<ThreatHandover>& handovers,
                                  std::vector<SceneEvent>& out) {
   classifier_scratch_ = &scratch;
@@ -446,11 +452,14 @@ bool CharacterController::act_on(int64_t now_step, Tracked& tracked, const Scene
   const FramedPrediction framed = predict_in_playback_frame(now_step, threat);
   const ThreatPrediction& p = framed.prediction;
   if (!p.will_hit && p.miss_distance > def_.miss_tolerance_m) return false;
+  // A kind without a classifier is not anticipated; the response still meets it if it hits.
+  const std::optional<KindChoice> kind = kind_choice(threat.kind);
   int clip = Candidate::kKeepIdling;
-  if (!fail && planted != kNoFootPlanted) {
+  if (!fail && planted != kNoFootPlanted && kind) {
     const std::array<double, kFeatureCount> features =
         threat_features(framed.ball, p, assets_.what_if->size_scale);
-    clip = assets_.classifier->predict(features, *classifier_scratch_);
+    clip =
+        kind->classifier->predict(features, classifier_scratch_->for_classifier(*kind->classifier));
     if (noisy) {
       const std::vector<int> mask = masked_candidates(*assets_.library, p.region);
       clip = mask[static_cast<size_t>(pick % mask.size())];
@@ -458,7 +467,7 @@ bool CharacterController::act_on(int64_t now_step, Tracked& tracked, const Scene
   }
   const SlotId threat_id = tracked.threat;
   SceneEvent e;
-  e.type = SceneEvent::Type::kThreatRecognised;
+  e.type = kind ? SceneEvent::Type::kThreatRecognised : SceneEvent::Type::kThreatKindUnknown;
   e.character = id_;
   e.threat = threat_id;
   e.time = now;
@@ -719,7 +728,9 @@ void CharacterController::take(const Claim& claim, const ThreatMap& threats,
   for (const ThreatHandover& h : handovers) {
     if (h.threat == claim.threat && h.kind == ThreatHandover::Kind::kBorrow) return;
   }
-  if (!response_ && !begin_response(claim.step)) return;  // the ball flies through
+  if (!response_ && !begin_response(claim.step, response_model_for(threat->kind))) {
+    return;  // the ball flies through
+  }
   BallFlight flight = BallFlight::of(claim.ball);
   for (int64_t s = claim.from; s < claim.step; ++s) flight.advance(step_);
   auto added = response_->hold(with_state(claim.ball, flight));
@@ -732,12 +743,12 @@ void CharacterController::take(const Claim& claim, const ThreatMap& threats,
 
 // The response starts on the motion at step s, moving as from step s - 1: what the what-if
 // builds its ragdoll on.
-bool CharacterController::begin_response(int64_t s) {
+bool CharacterController::begin_response(int64_t s, const ResponseModel& model) {
   const Skeleton& skeleton = *rig_.skeleton;
   motion_model_at(s, work_model_);
   motion_model_at(s - 1, previous_model_);
   auto begun =
-      PhysicalResponse::begin(*model_def_, skeleton, *assets_.body, work_model_, previous_model_);
+      PhysicalResponse::begin(model, skeleton, *assets_.body, work_model_, previous_model_);
   if (!begun.ok()) return false;
   response_ = std::move(begun).value();
   held_.clear();
@@ -1023,11 +1034,11 @@ void CharacterController::follow_host_pose(bool follow) {
 }
 
 void CharacterController::host_hit(int64_t step, Segment segment, const Vec3& point_scene,
-                                   const Vec3& impulse_scene, SlotId threat,
+                                   const Vec3& impulse_scene, SlotId threat, uint32_t threat_kind,
                                    std::vector<SceneEvent>& out) {
   if (!response_) {
     model_valid_ = false;
-    if (!begin_response(step)) return;
+    if (!begin_response(step, response_model_for(threat_kind))) return;
   }
   const Vec3 point = placement_.inverse().apply(point_scene);
   const Vec3 impulse = placement_.rotation.conjugate() * impulse_scene;
@@ -1048,6 +1059,61 @@ void CharacterController::host_hit(int64_t step, Segment segment, const Vec3& po
   e.point = point_scene;
   e.impulse = impulse_scene;
   out.push_back(e);
+}
+
+// ---- kinds of threat ------------------------------------------------------------------------
+
+Status CharacterController::add_threat_kind(const ThreatKindAssets& kind) {
+  const std::string who = "threat kind " + std::to_string(kind.kind);
+  if (kind.classifier == nullptr || kind.model == nullptr) {
+    return Error{ErrorCode::kInvalidArgument, who +
+                                                  ": a classifier and a response model are "
+                                                  "required"};
+  }
+  if (kind.kind == 0 || kind_choice(kind.kind)) {
+    return Error{ErrorCode::kInvalidArgument,
+                 who + ": the character already has a classifier for this kind"};
+  }
+  if (Status s = classifier_fits(*kind.classifier, *assets_.library, who.c_str()); !s.ok()) {
+    return s;
+  }
+  if (Status s = kind.model->validate(); !s.ok()) {
+    return Error{ErrorCode::kInvalidArgument, who + ": " + s.error().message};
+  }
+  if (const char* part = physics_difference(*kind.model, *model_def_)) {
+    return Error{ErrorCode::kInvalidArgument,
+                 who + ": the classifier was baked with another " + part +
+                     " than the character's own classifier; kinds of threat may differ only in "
+                     "their vulnerability and damage settings (re-bake with the same physics)"};
+  }
+  kinds_.push_back(kind);
+  return {};
+}
+
+std::vector<const Classifier*> CharacterController::classifiers() const {
+  std::vector<const Classifier*> out{assets_.classifier};
+  for (const ThreatKindAssets& k : kinds_) out.push_back(k.classifier);
+  return out;
+}
+
+bool CharacterController::uses(const Classifier* classifier) const {
+  if (classifier == assets_.classifier) return true;
+  return std::any_of(kinds_.begin(), kinds_.end(),
+                     [&](const ThreatKindAssets& k) { return k.classifier == classifier; });
+}
+
+std::optional<CharacterController::KindChoice> CharacterController::kind_choice(
+    uint32_t kind) const {
+  if (kind == 0 || kind == assets_.kind) return KindChoice{assets_.classifier, model_def_};
+  for (const ThreatKindAssets& k : kinds_) {
+    if (k.kind == kind) return KindChoice{k.classifier, k.model};
+  }
+  return std::nullopt;
+}
+
+const ResponseModel& CharacterController::response_model_for(uint32_t kind) const {
+  const std::optional<KindChoice> choice = kind_choice(kind);
+  return choice ? *choice->model : *model_def_;
 }
 
 }  // namespace flinch

@@ -101,7 +101,20 @@ struct CharacterAssets {
   /// Clip work and the response model (ragdoll, vulnerability, damage, timing, step, margin):
   /// the ones the classifier was baked with.
   const WhatIfContext* what_if = nullptr;
+  /// The kind of threat (SceneThreat::kind) the classifier was baked for, besides the default
+  /// kind 0, which it always takes. 0: the default kind only.
+  uint32_t kind = 0;
   Status validate() const;
+};
+
+/// One more kind of threat a character anticipates (CharacterController::add_threat_kind): the
+/// classifier baked for it on the character's library, and that bake's response model, whose
+/// vulnerability and damage settings score the character's responses to threats of the kind.
+/// Both must outlive the character.
+struct ThreatKindAssets {
+  uint32_t kind = 0;  ///< SceneThreat::kind; not 0 (the default kind is the character's own).
+  const Classifier* classifier = nullptr;
+  const ResponseModel* model = nullptr;
 };
 
 enum class ControllerState : uint8_t { kIdle, kAnticipate, kRespond, kRecover };
@@ -138,13 +151,24 @@ class CharacterController {
   /// `candidates` are the free threats that may come near (the scene's broadphase); the others
   /// are not looked at.
   void update(int64_t step0, int steps, const ThreatMap& threats,
-              std::span<const SlotId> candidates, ClassifierScratch& scratch,
+              std::span<const SlotId> candidates, ClassifierScratchPool& scratch,
               std::vector<ThreatHandover>& handovers, std::vector<SceneEvent>& out);
+
+  /// The character also anticipates threats of `kind.kind`, choosing with `kind.classifier`.
+  /// Fails, changing nothing, for kind 0 or the kind of a classifier it has, a classifier whose
+  /// labels are not clips of the character's library, or a response model whose physics is not
+  /// the character's (physics_difference: one body moves one way, whatever hits it).
+  Status add_threat_kind(const ThreatKindAssets& kind);
+  /// Every classifier it chooses with, its own first.
+  std::vector<const Classifier*> classifiers() const;
+  bool uses(const Classifier* classifier) const;
 
   /// The host's own physics hit the body at scene step `step`, with the scene's ball `threat`
   /// (0: a body of the host's own). Starts a response if none runs.
+  /// `threat_kind` is its kind (SceneThreat::kind; 0 for a body of the host's own): a response
+  /// it starts scores with that kind's damage settings.
   void host_hit(int64_t step, Segment segment, const Vec3& point_scene, const Vec3& impulse_scene,
-                SlotId threat, std::vector<SceneEvent>& out);
+                SlotId threat, uint32_t threat_kind, std::vector<SceneEvent>& out);
 
   /// Gives every held threat back (the character is going away).
   void give_back_threats(std::vector<ThreatHandover>& handovers);
@@ -281,7 +305,17 @@ class CharacterController {
   void plan_claims(int64_t now, int window, const ThreatMap& threats,
                    std::span<const SlotId> candidates, std::vector<ThreatHandover>& handovers);
   void take(const Claim& claim, const ThreatMap& threats, std::vector<ThreatHandover>& handovers);
-  bool begin_response(int64_t s);
+  // The classifier and response model a threat of `kind` is met with; nullopt for a kind the
+  // character has no classifier for.
+  struct KindChoice {
+    const Classifier* classifier;
+    const ResponseModel* model;
+  };
+  std::optional<KindChoice> kind_choice(uint32_t kind) const;
+  // The response model that scores a response to a threat of `kind`: its own, or the
+  // character's for a kind it does not know.
+  const ResponseModel& response_model_for(uint32_t kind) const;
+  bool begin_response(int64_t s, const ResponseModel& model);
   void run_steps(int64_t step0, int steps, const ThreatMap& threats,
                  std::vector<ThreatHandover>& handovers);
   bool can_touch_soon();
@@ -301,9 +335,10 @@ class CharacterController {
   SplitMix64 rng_;
   SynthesisRig rig_;
   SynthesisScratch scratch_;
-  ClassifierScratch* classifier_scratch_ = nullptr;  ///< Set during update().
-  int64_t now_step_ = 0;                             ///< The scene step of the last update().
-  bool stepped_ = false;                             ///< update() ran at least once.
+  ClassifierScratchPool* classifier_scratch_ = nullptr;  ///< Set during update().
+  std::vector<ThreatKindAssets> kinds_;                  ///< add_threat_kind.
+  int64_t now_step_ = 0;                                 ///< The scene step of the last update().
+  bool stepped_ = false;                                 ///< update() ran at least once.
   ControllerState state_ = ControllerState::kIdle;
 
   // Base motion: the idle playback from base_start_, or a transition from transition_start_

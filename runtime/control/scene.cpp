@@ -43,6 +43,8 @@ Result<SlotId> Scene::add_character(const CharacterAssets& assets, const Control
       CharacterController::create(id, assets, def, placement, idle_phase, def_.physics_step);
   if (!controller.ok()) return controller.error();
   characters_.insert(std::move(controller).value());
+  // Made now, so that the first choice in the game loop allocates nothing.
+  (void)scratch_.for_classifier(*assets.classifier);
   return id;
 }
 
@@ -56,14 +58,16 @@ Status Scene::remove_character(SlotId id) {
   if (c == nullptr) return no_such("character", id);
   c->give_back_threats(handovers_);
   apply_handovers(id);
-  const Classifier* classifier = c->classifier();
+  const std::vector<const Classifier*> classifiers = c->classifiers();
   characters_.erase(id);
   // Scratches are found by the classifier's address. Once no character uses a classifier, the
   // host may destroy it and build another, of another size, at the same address.
-  bool in_use = false;
-  characters_.for_each(
-      [&](SlotId, const auto& other) { in_use = in_use || other->classifier() == classifier; });
-  if (!in_use) std::erase_if(scratch_, [&](const auto& s) { return s.first == classifier; });
+  for (const Classifier* classifier : classifiers) {
+    bool in_use = false;
+    characters_.for_each(
+        [&](SlotId, const auto& other) { in_use = in_use || other->uses(classifier); });
+    if (!in_use) scratch_.forget(classifier);
+  }
   return {};
 }
 
@@ -81,6 +85,22 @@ Result<SlotId> Scene::spawn_threat(const ThreatDef& ball, const ThreatFlight& fl
   const std::optional<SlotId> id = threats_.insert(t);
   if (!id) return Error{ErrorCode::kOutOfMemory, "scene: too many threats"};
   return *id;
+}
+
+Status Scene::set_threat_kind(SlotId id, uint32_t kind) {
+  SceneThreat* t = threats_.find(id);
+  if (t == nullptr) return no_such("threat", id);
+  if (t->kind != kind) ++t->path;  // what a character recognised of it was of the old kind
+  t->kind = kind;
+  return {};
+}
+
+Status Scene::add_threat_kind(SlotId character, const ThreatKindAssets& kind) {
+  CharacterController* c = find_character(character);
+  if (c == nullptr) return no_such("character", character);
+  if (Status s = c->add_threat_kind(kind); !s.ok()) return s;
+  (void)scratch_.for_classifier(*kind.classifier);
+  return {};
 }
 
 Status Scene::remove_threat(SlotId id) {
@@ -148,7 +168,8 @@ Status Scene::report_hit(SlotId character, Role joint, const Vec3& point, const 
                          SlotId threat) {
   CharacterController* c = find_character(character);
   if (c == nullptr) return no_such("character", character);
-  if (threat != 0 && threats_.find(threat) == nullptr) return no_such("threat", threat);
+  const SceneThreat* hit_by = threat != 0 ? threats_.find(threat) : nullptr;
+  if (threat != 0 && hit_by == nullptr) return no_such("threat", threat);
   if (!is_finite(point) || !is_finite(impulse)) {
     return Error{ErrorCode::kInvalidArgument,
                  "scene: a reported hit's point and impulse must be "
@@ -163,7 +184,8 @@ Status Scene::report_hit(SlotId character, Role joint, const Vec3& point, const 
   while (role) {
     for (Segment s : all_segments()) {
       if (body->segment(s).joint == *role) {
-        c->host_hit(step_count_, s, point, impulse, threat, events_);
+        c->host_hit(step_count_, s, point, impulse, threat, hit_by != nullptr ? hit_by->kind : 0,
+                    events_);
         return {};
       }
     }
@@ -339,21 +361,12 @@ Status Scene::step(float dt) {
   build_broadphase(steps);
   size_t index = 0;
   characters_.for_each([&](SlotId id, const std::unique_ptr<CharacterController>& c) {
-    c->update(step0, steps, threats_, broadphase_.candidates(index++), scratch_for(c->classifier()),
-              handovers_, events_);
+    c->update(step0, steps, threats_, broadphase_.candidates(index++), scratch_, handovers_,
+              events_);
     if (!handovers_.empty()) apply_handovers(id);
   });
   expire_threats();
   return {};
-}
-
-ClassifierScratch& Scene::scratch_for(const Classifier* classifier) {
-  for (auto& [owner, scratch] : scratch_) {
-    if (owner == classifier) return *scratch;
-  }
-  scratch_.emplace_back(classifier,
-                        std::make_unique<ClassifierScratch>(classifier->make_scratch()));
-  return *scratch_.back().second;
 }
 
 Result<const Pose*> Scene::character_pose(SlotId id) const {

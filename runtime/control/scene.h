@@ -76,6 +76,12 @@ class Scene {
   /// Removes the ball now, or, while a character holds it, as soon as it flies free.
   Status remove_threat_when_free(SlotId id);
   bool has_threat(SlotId id) const;
+  /// Sets the ball's kind (SceneThreat::kind). A character that recognised the ball as another
+  /// kind recognises it again. Fails for an unknown ball.
+  Status set_threat_kind(SlotId id, uint32_t kind);
+  /// One more kind of threat the character anticipates, with its classifier
+  /// (CharacterController::add_threat_kind says what is refused).
+  Status add_threat_kind(SlotId character, const ThreatKindAssets& kind);
   /// The ball's state now.
   Result<ThreatDef> threat_state(SlotId id) const;
   /// Keeps the id from naming any later ball, even once the scene retires this one, until
@@ -151,7 +157,6 @@ class Scene {
   void expire_threats();
   void apply_handovers(SlotId character);
   void build_broadphase(int steps);
-  ClassifierScratch& scratch_for(const Classifier* classifier);
 
   SceneDef def_;
   float time_ = 0.0f;
@@ -165,7 +170,7 @@ class Scene {
   std::vector<Vec3> pelvis_;  // scratch of step: each character's pelvis, in slot order
   std::vector<SceneEvent> events_;
   // One classifier scratch per classifier in use, shared by its characters.
-  std::vector<std::pair<const Classifier*, std::unique_ptr<ClassifierScratch>>> scratch_;
+  ClassifierScratchPool scratch_;
 };
 
 }  // namespace flinch

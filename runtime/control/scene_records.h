@@ -33,6 +33,10 @@ struct SceneThreat {
   /// Grows each time a host update puts the ball off the path Flinch flew it on (a deflection):
   /// a character that recognised the ball on an older path recognises it again.
   uint32_t path = 0;
+  /// What kind of threat it is: an id the host gives kind names (a ball, a rock), which picks
+  /// the classifier a character chooses with (CharacterController::add_threat_kind). 0, the
+  /// default, is the kind of each character's own classifier.
+  uint32_t kind = 0;
 };
 
 /// The scene's threats, by id. Characters read them; only the scene writes.
@@ -58,6 +62,9 @@ struct SceneEvent {
     /// and the clip chosen, -1 when the character keeps idling (the classifier's choice, or an
     /// occasional failure). A kAnticipationStarted with the same fields follows for a clip.
     kThreatRecognised,
+    /// As kThreatRecognised, for a threat of a kind the character has no classifier for: it
+    /// does not anticipate it (clip -1) and responds physically if it is hit.
+    kThreatKindUnknown,
   };
   Type type = Type::kAnticipationStarted;
   SlotId character = 0;  ///< Scene character id.

@@ -36,6 +36,7 @@ namespace flinch {
 struct JointGain {
   float servo = 0.5f;    ///< Fraction of the velocity error removed per step. [Limit: 0..1]
   float strength = 300;  ///< Largest torque the joint produces. [Units: N·m]
+  bool operator==(const JointGain&) const = default;
 };
 
 struct RagdollDef {
@@ -55,6 +56,7 @@ struct RagdollDef {
   std::array<JointGain, kSegmentCount> joints = default_joint_gains();
 
   static std::array<JointGain, kSegmentCount> default_joint_gains();
+  bool operator==(const RagdollDef&) const = default;
 };
 
 /// The segment a segment hangs from (the pelvis: itself).

@@ -58,4 +58,13 @@ Status ResponseModel::validate() const {
   return {};
 }
 
+const char* physics_difference(const ResponseModel& a, const ResponseModel& b) {
+  if (!(a.ragdoll == b.ragdoll)) return "ragdoll";
+  if (!(a.timing == b.timing)) return "timing";
+  if (a.step != b.step) return "step";
+  if (a.sweep_margin != b.sweep_margin) return "sweep_margin";
+  if (a.lead_time != b.lead_time) return "lead_time";
+  return nullptr;
+}
+
 }  // namespace flinch

@@ -40,4 +40,10 @@ struct ResponseModel {
   Status validate() const;
 };
 
+/// The first part in which two response models' physics differ ("ragdoll", "timing", "step",
+/// "sweep_margin", "lead_time"), or nullptr when they move a body the same way: they may then
+/// differ only in what a hit costs (vulnerability and damage settings). One character responds
+/// with one physics whatever the kind of threat (CharacterController::add_threat_kind).
+const char* physics_difference(const ResponseModel& a, const ResponseModel& b);
+
 }  // namespace flinch

@@ -100,6 +100,19 @@ Result<Classifier> Classifier::build(ClassifierDef def) {
   return Classifier(std::move(def));
 }
 
+ClassifierScratch& ClassifierScratchPool::for_classifier(const Classifier& classifier) {
+  for (auto& [owner, scratch] : scratch_) {
+    if (owner == &classifier) return *scratch;
+  }
+  scratch_.emplace_back(&classifier,
+                        std::make_unique<ClassifierScratch>(classifier.make_scratch()));
+  return *scratch_.back().second;
+}
+
+void ClassifierScratchPool::forget(const Classifier* classifier) {
+  std::erase_if(scratch_, [&](const auto& s) { return s.first == classifier; });
+}
+
 ClassifierScratch Classifier::make_scratch() const {
   ClassifierScratch s;
   s.scaled.resize(def_.feature_names.size());

@@ -7,8 +7,10 @@
 #pragma once
 
 #include <cstdint>
+#include <memory>
 #include <span>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "runtime/core/result.h"
@@ -50,6 +52,23 @@ struct ClassifierDef {
 struct ClassifierScratch {
   std::vector<double> scaled, kernel, decision;
   std::vector<int> votes;
+};
+
+class Classifier;
+
+/// One scratch per classifier, found by its address: a scene's characters share them (a scene
+/// steps one character at a time), whichever of their classifiers a choice uses.
+class ClassifierScratchPool {
+ public:
+  /// The scratch of `classifier`, made on its first use.
+  ClassifierScratch& for_classifier(const Classifier& classifier);
+  /// Drops the scratch of `classifier`: once nothing uses it, the host may destroy it and build
+  /// another, of another size, at the same address.
+  void forget(const Classifier* classifier);
+  size_t size() const { return scratch_.size(); }
+
+ private:
+  std::vector<std::pair<const Classifier*, std::unique_ptr<ClassifierScratch>>> scratch_;
 };
 
 class Classifier {

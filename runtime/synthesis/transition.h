@@ -71,6 +71,7 @@ struct TransitionTiming {
 
   /// Rules: the limits above; finite values.
   Status validate() const;
+  bool operator==(const TransitionTiming&) const = default;
 };
 
 /// Which foot an example stands on: the one carrying more weight up to its apex, never one it

@@ -9,6 +9,8 @@
 #include <vector>
 
 #include "runtime/control/controller.h"
+#include "runtime/control/scene.h"
+#include "runtime/io/classifier_archive.h"
 #include "runtime/physics/ragdoll.h"
 #include "tests/support/default_character.h"
 #include "tests/support/require_ok.h"
@@ -378,11 +380,38 @@ TEST_CASE("scene: a classifier's working memory goes with the last character tha
   Scene scene;
   const uint32_t first = *scene.add_character(a.assets(), {}, Transform::identity(), 0.0f);
   const uint32_t second = *scene.add_character(a.assets(), {}, Transform::identity(), 0.5f);
+  CHECK(scene.classifier_scratch_count() == 1);  // made with the first character
   REQUIRE(scene.step(1.0f / 60.0f).ok());
   CHECK(scene.classifier_scratch_count() == 1);
   REQUIRE(scene.remove_character(first).ok());
   CHECK(scene.classifier_scratch_count() == 1);  // the second still uses it
   REQUIRE(scene.remove_character(second).ok());
+  CHECK(scene.classifier_scratch_count() == 0);
+}
+
+TEST_CASE("scene: a character takes kinds of threat with their classifiers, and refuses misfits") {
+  const DefaultCharacter& a = character_assets();
+  auto rock_archive = load_classifier(testing::read_source_file("assets/rock.fcls"));
+  REQUIRE_OK(rock_archive);
+  const ResponseModel rock_model = rock_archive->response_model;
+  auto rock = Classifier::build(rock_archive->def);
+  REQUIRE_OK(rock);
+  Scene scene;
+  const uint32_t id = *scene.add_character(a.assets(), {}, Transform::identity(), 0.0f);
+  constexpr uint32_t kRock = 2;
+  CHECK_FALSE(scene.add_threat_kind(id, {0, &*rock, &rock_model}).ok());  // the default kind
+  CHECK_FALSE(scene.add_threat_kind(id, {kRock, &*rock, nullptr}).ok());
+  ResponseModel other_physics = rock_model;
+  other_physics.timing.blend_time *= 2.0f;
+  const Status refused = scene.add_threat_kind(id, {kRock, &*rock, &other_physics});
+  REQUIRE_FALSE(refused.ok());
+  CHECK(refused.error().message.find("another timing") != std::string::npos);
+  CHECK(scene.classifier_scratch_count() == 1);  // nothing changed
+  REQUIRE_OK(scene.add_threat_kind(id, {kRock, &*rock, &rock_model}));
+  CHECK_FALSE(scene.add_threat_kind(id, {kRock, &*rock, &rock_model}).ok());  // known already
+  CHECK(scene.classifier_scratch_count() == 2);
+  CHECK(scene.character(id)->uses(&*rock));
+  REQUIRE_OK(scene.remove_character(id));
   CHECK(scene.classifier_scratch_count() == 0);
 }
 
