@@ -49,6 +49,10 @@ usage: ./flinch.sh <command> [args]
           config assets/bake/default.json (the same bytes on every run; about 10 minutes on
           2 cores), bake the held-out set and write the evaluation, with the noise-floor study
           (about 9 minutes more), to out/bake/
+  bake-rock
+          setup + build, then bake assets/rock.fcls (the rock, a second kind of threat) with
+          assets/bake/rock.json, its held-out set, and evaluate it beside the ball's classifier on
+          the same throws into out/bake/evaluation_rock/ (about 12 minutes on 2 cores)
   format  format every C and C++ file git tracks with .clang-format (Debian 12's clang-format);
           with --check, change nothing and fail, naming the files, if any is not formatted
   clean   remove build/, build-asan/, build-runtime/ and out/
@@ -229,24 +233,51 @@ cmd_bench() {
   done
 }
 
-# --- bake-default -----------------------------------------------------------------------------------
+# --- bake-default, bake-rock -----------------------------------------------------------------------
+
+BAKE_OUT="out/bake"
+
+# Bakes a committed classifier and its held-out set from the default library: the training set
+# out/bake/<name>.fobs and assets/<classifier>.fcls from assets/bake/<name>.json, and
+# out/bake/<heldout>.fobs from assets/bake/<heldout>.json. Resumable: run again after an
+# interruption.
+bake_classifier_and_heldout() {
+  local name="$1" classifier="$2" heldout="$3"
+  local bake="$BUILD_DIR/editor_tools/flinch-bake"
+  mkdir -p "$BAKE_OUT"
+  say "baking $BAKE_OUT/$name.fobs and assets/$classifier.fcls (resumable: run again after an interruption)"
+  "$bake" --config "assets/bake/$name.json" --library assets/default.flib \
+    -o "$BAKE_OUT/$name.fobs" --classifier "assets/$classifier.fcls" --threads "$JOBS" --progress
+  say "baking the held-out set $BAKE_OUT/$heldout.fobs"
+  "$bake" --config "assets/bake/$heldout.json" --library assets/default.flib \
+    -o "$BAKE_OUT/$heldout.fobs" --threads "$JOBS" --progress
+}
+
+# Evaluates assets/<classifier>.fcls on out/bake/<heldout>.fobs (trained on out/bake/<name>.fobs)
+# into out/bake/<dir>/; further arguments go to flinch-eval.
+evaluate_classifier() {
+  local classifier="$1" name="$2" heldout="$3" dir="$4"
+  shift 4
+  "$BUILD_DIR/editor_tools/flinch-eval" --library assets/default.flib \
+    --classifier "assets/$classifier.fcls" --training "$BAKE_OUT/$name.fobs" \
+    --heldout "$BAKE_OUT/$heldout.fobs" -o "$BAKE_OUT/$dir" "$@"
+}
 
 cmd_bake_default() {
   cmd_build
-  local bake="$BUILD_DIR/editor_tools/flinch-bake"
-  local eval="$BUILD_DIR/editor_tools/flinch-eval"
-  local out="out/bake"
-  mkdir -p "$out"
-  say "baking $out/default.fobs and assets/default.fcls (resumable: run again after an interruption)"
-  "$bake" --config assets/bake/default.json --library assets/default.flib -o "$out/default.fobs" \
-    --classifier assets/default.fcls --threads "$JOBS" --progress
-  say "baking the held-out set $out/heldout.fobs"
-  "$bake" --config assets/bake/heldout.json --library assets/default.flib -o "$out/heldout.fobs" \
-    --threads "$JOBS" --progress
-  say "evaluating into $out/evaluation/, with the noise floor of 400 held-out throws"
-  "$eval" --library assets/default.flib --classifier assets/default.fcls \
-    --training "$out/default.fobs" --heldout "$out/heldout.fobs" -o "$out/evaluation" \
+  bake_classifier_and_heldout default default heldout
+  say "evaluating into $BAKE_OUT/evaluation/, with the noise floor of 400 held-out throws"
+  evaluate_classifier default default heldout evaluation \
     --noise-floor assets/bake/heldout.json --noise-scenarios 400 --threads "$JOBS"
+}
+
+# The second kind of threat: assets/rock.fcls from the same library, its held-out set, and its
+# evaluation with the ball's classifier scored on the same throws (the choices differ).
+cmd_bake_rock() {
+  cmd_build
+  bake_classifier_and_heldout rock rock heldout_rock
+  say "evaluating the rock's classifier, beside the ball's, into $BAKE_OUT/evaluation_rock/"
+  evaluate_classifier rock rock heldout_rock evaluation_rock --other-kind assets/default.fcls
 }
 
 # --- format -----------------------------------------------------------------------------------------
@@ -290,6 +321,7 @@ main() {
     runtime-only) cmd_runtime_only "$@" ;;
     asan) cmd_asan "$@" ;;
     bake-default) cmd_bake_default ;;
+    bake-rock) cmd_bake_rock ;;
     clean) cmd_clean ;;
     help | -h | --help) usage ;;
     *)

@@ -9,6 +9,9 @@
 // SVM and of the baselines (keep idling, random, k-NN with k = 1 and 5 on the same training
 // data, a region/direction rule), per recognised target region, with the time of one choice.
 //
+// With --other-kind <other.fcls>, the classifier of another kind of threat (a rock's, for the
+// ball's held-out set) is scored on the same throws and compared with this one choice by choice.
+//
 // With --noise-floor <heldout.json> (the config the held-out set was baked from), it also
 // re-simulates the first --noise-scenarios held-out throws (default 200) --noise-samples times
 // (default 8) with the ball moved by 3 mm, 1 cm and 3 cm, on --threads threads, and adds how
@@ -18,6 +21,7 @@
 #include <exception>
 #include <filesystem>
 #include <nlohmann/json.hpp>
+#include <optional>
 #include <string>
 
 #include "editor_tools/lib/bake/bake.h"
@@ -40,7 +44,7 @@ int usage() {
   std::fprintf(stderr,
                "usage: flinch-eval --library <lib.flib> --classifier <model.fcls>\n"
                "                   --training <train.fobs> --heldout <heldout.fobs> -o <dir>\n"
-               "                   [--size-scale S]\n"
+               "                   [--size-scale S] [--other-kind <other.fcls>]\n"
                "                   [--noise-floor <heldout.json> [--noise-scenarios N]\n"
                "                    [--noise-samples N] [--threads N]]\n");
   return 2;
@@ -118,6 +122,7 @@ Result<NoiseFloor> noise_floor(const Library& library, const ResponseModel& mode
 
 int run(int argc, char** argv) {
   std::string library_path, classifier_path, training_path, heldout_path, out, noise_config;
+  std::string other_kind_path;
   NoiseFloorOptions noise;
   EvalOptions eval_options;
   for (int i = 1; i < argc; i += 2) {
@@ -141,6 +146,8 @@ int run(int argc, char** argv) {
           !(eval_options.size_scale <= 5.0f)) {
         return fail("--size-scale '" + value + "': a number within [0.2, 5]");
       }
+    } else if (flag == "--other-kind") {
+      other_kind_path = value;
     } else if (flag == "--noise-floor") {
       noise_config = value;
     } else if (flag == "--noise-scenarios" || flag == "--noise-samples" || flag == "--threads") {
@@ -172,6 +179,15 @@ int run(int argc, char** argv) {
   auto heldout = read_observations(heldout_path);
   if (!heldout.ok()) return fail(heldout.error().message);
 
+  std::optional<ClassifierArchive> other_kind;
+  if (!other_kind_path.empty()) {
+    auto bytes = read_file_bytes(other_kind_path);
+    if (!bytes.ok()) return fail(bytes.error().message);
+    auto archive = load_classifier(*bytes);
+    if (!archive.ok()) return fail(other_kind_path + ": " + archive.error().message);
+    other_kind = std::move(archive).value();
+    eval_options.other_kind = &*other_kind;
+  }
   auto evaluation = evaluate(*library, *checksum, *classifier, *training, *heldout, eval_options);
   if (!evaluation.ok()) return fail(evaluation.error().message);
   std::error_code ec;

@@ -21,6 +21,7 @@
 #include "editor_tools/lib/train/selector_training.h"
 #include "runtime/io/classifier_archive.h"
 #include "runtime/io/library_archive.h"
+#include "tests/support/default_library.h"
 #include "tests/support/require_ok.h"
 
 namespace flinch::tools {
@@ -228,6 +229,34 @@ TEST_SUITE("bake") {
     CHECK(refused.error().message.find("no/such/model.glb") != std::string::npos);
   }
 
+  TEST_CASE(
+      "the rock's committed configs are the rock's classifier's, and it is the ball's physics") {
+    // assets/rock.fcls is baked from assets/bake/rock.json (./flinch.sh bake-rock): its response
+    // model scores with the config's table and brawn; its held-out set draws the same rocks; and
+    // its physics is the default classifier's, so a character may hold both.
+    const auto dir = std::filesystem::path(FLINCH_SOURCE_DIR) / "assets";
+    auto rock = load_bake_config(dir / "bake/rock.json");
+    auto heldout = load_bake_config(dir / "bake/heldout_rock.json");
+    REQUIRE_OK(rock);
+    REQUIRE_OK(heldout);
+    auto archive = load_classifier(testing::read_source_file("assets/rock.fcls"));
+    auto ball = load_classifier(testing::read_source_file("assets/default.fcls"));
+    REQUIRE_OK(archive);
+    REQUIRE_OK(ball);
+    const ResponseModel& model = archive->response_model;
+    CHECK(model.vulnerability.threat_type == "rock");
+    CHECK(model.vulnerability.value == rock->vulnerability.value);
+    CHECK(model.damage.brawn == static_cast<float>(rock->brawn));
+    CHECK(heldout->vulnerability.value == rock->vulnerability.value);
+    CHECK(heldout->seed != rock->seed);
+    CHECK((heldout->mass_kg.lo == rock->mass_kg.lo && heldout->mass_kg.hi == rock->mass_kg.hi));
+    CHECK((heldout->radius_m.lo == rock->radius_m.lo && heldout->radius_m.hi == rock->radius_m.hi));
+    CHECK(physics_difference(model, ball->response_model) == nullptr);
+    CHECK(archive->library_checksum == ball->library_checksum);
+    // Every contact costs: no segment is as cheap as the ball's arms, hands and legs.
+    for (Segment seg : all_segments()) CHECK(model.vulnerability[seg] >= 0.8f);
+  }
+
   TEST_CASE("the mask: keep idling plus the target region and its neighbours") {
     const Library& lib = small().library;
     for (Region target : {Region::kHead, Region::kTrunk, Region::kPelvis, Region::kLegs}) {
@@ -419,6 +448,42 @@ TEST_SUITE("bake") {
       CHECK(sized->selectors[i].regret >= -1e-9);
     }
     options.size_scale = 1.0f;
+
+    // Another kind's classifier is scored on the same throws and compared choice by choice: a
+    // classifier against itself chooses the same everywhere; one with every decision value 0
+    // (each one-vs-one vote goes to the same side) chooses one class for every throw, and differs
+    // from this one at least wherever this one plays another action.
+    options.other_kind = &classifier;
+    auto same = evaluate(s.library, s.checksum, classifier, training, heldout, options);
+    REQUIRE_OK(same);
+    REQUIRE(same->other_kind.has_value());
+    CHECK(same->other_kind->differ == 0);
+    REQUIRE(same->selectors.size() == names.size() + 1);
+    CHECK(same->selectors.back().name ==
+          "svm_of_" + classifier.response_model.vulnerability.threat_type);
+    CHECK(same->selectors.back().mean_damage == doctest::Approx(same->selectors[1].mean_damage));
+    ClassifierArchive constant = classifier;
+    constant.response_model.vulnerability.threat_type = "constant";
+    std::fill(constant.def.coefficients.begin(), constant.def.coefficients.end(), 0.0);
+    std::fill(constant.def.rho.begin(), constant.def.rho.end(), 0.0);
+    options.other_kind = &constant;
+    auto against = evaluate(s.library, s.checksum, classifier, training, heldout, options);
+    REQUIRE_OK(against);
+    const KindComparison& k = *against->other_kind;
+    CHECK(k.kind == "constant");
+    const KindComparison::ActionCounts* only = nullptr;
+    int own_total = 0;
+    for (const KindComparison::ActionCounts& a : k.actions) {
+      if (a.other == e->heldout) only = &a;
+      own_total += a.own;
+    }
+    CHECK(own_total == e->heldout);
+    REQUIRE(only != nullptr);
+    CHECK(k.differ >= e->heldout - only->own);
+    CHECK(evaluation_markdown(*against).find("The classifier of kind 'constant'") !=
+          std::string::npos);
+    CHECK(nlohmann::json::parse(evaluation_json(*against))["other_kind"]["kind"] == "constant");
+    options.other_kind = nullptr;
 
     // Observations from another library are refused.
     ObservationSet foreign = heldout;

@@ -126,6 +126,42 @@ class NearestNeighbours {
   std::vector<std::pair<double, size_t>> order_;
 };
 
+// The action a choice plays: its clip's name before the region ("arm_block_head_front_mild" is
+// an "arm_block"), or "keep_idling".
+std::string action_of(const Library& library, int32_t choice) {
+  if (choice < 0 || choice >= library.clip_count()) return "keep_idling";
+  const std::string name(library.clip(choice).name());
+  for (const char* region : {"_head", "_trunk", "_pelvis", "_legs"}) {
+    const size_t at = name.find(region);
+    if (at != std::string::npos && at > 0) return name.substr(0, at);
+  }
+  return name;
+}
+
+KindComparison compare_kinds(const Library& library, const ObservationSet& heldout,
+                             const Chooser& own, const Chooser& other, std::string own_kind,
+                             std::string other_kind) {
+  KindComparison c;
+  c.kind = std::move(other_kind);
+  c.own_kind = std::move(own_kind);
+  std::map<std::string, KindComparison::ActionCounts> actions;
+  for (const Observation& o : heldout.observations) {
+    const int32_t a = own(o), b = other(o);
+    if (a != b) {
+      ++c.differ;
+      ++c.differ_per_region[static_cast<size_t>(region_slot(o))];
+    }
+    ++actions[action_of(library, o.label)].oracle;
+    ++actions[action_of(library, a)].own;
+    ++actions[action_of(library, b)].other;
+  }
+  for (auto& [name, counts] : actions) {
+    counts.action = name;
+    c.actions.push_back(counts);
+  }
+  return c;
+}
+
 SelectorScore score(const std::string& name, const ObservationSet& heldout, const Chooser& choose,
                     const Evaluation& e, int repeats) {
   SelectorScore s;
@@ -243,6 +279,32 @@ Result<Evaluation> evaluate(const Library& library, uint64_t library_checksum,
       e.selectors.push_back(score(name, heldout, choose, e, options.timing_repeats));
     }
   }
+  std::optional<Classifier> other;
+  std::optional<ClassifierScratch> other_scratch;
+  if (options.other_kind != nullptr) {
+    if (options.other_kind->library_checksum != library_checksum) {
+      return Error{ErrorCode::kInvalidArgument,
+                   "eval: the other kind's classifier was baked from another library (checksum "
+                   "mismatch)"};
+    }
+    auto built = Classifier::build(options.other_kind->def);
+    if (!built.ok())
+      return Error{built.error().code,
+                   "eval: the other kind's classifier: " + built.error().message};
+    other.emplace(std::move(built).value());
+    other_scratch.emplace(other->make_scratch());
+    const Chooser own_choice = [&](const Observation& o) {
+      return svm->predict(o.features, scratch);
+    };
+    const Chooser other_choice = [&](const Observation& o) {
+      return other->predict(o.features, *other_scratch);
+    };
+    const std::string kind = options.other_kind->response_model.vulnerability.threat_type;
+    e.selectors.push_back(
+        score("svm_of_" + kind, heldout, other_choice, e, options.timing_repeats));
+    e.other_kind = compare_kinds(library, heldout, own_choice, other_choice,
+                                 classifier.response_model.vulnerability.threat_type, kind);
+  }
   // Per region, against keeping idling in the same region.
   for (SelectorScore& s : e.selectors) {
     for (RegionScore& region : s.regions) {
@@ -291,6 +353,21 @@ std::string evaluation_markdown(const Evaluation& e) {
   const SelectorScore& svm = e.selectors[1];
   const SelectorScore& knn1 = e.selectors[4];
   const SelectorScore& knn5 = e.selectors[5];
+  if (e.other_kind) {
+    const KindComparison& k = *e.other_kind;
+    add("\n## The classifier of kind '%s' on these throws of kind '%s'\n\n", k.kind.c_str(),
+        k.own_kind.c_str());
+    add("The two classifiers choose differently on %d of %d held-out throws (%.1f %%): head %d, "
+        "trunk %d, pelvis %d, legs %d. Row svm_of_%s above scores the other kind's choices on "
+        "these throws. How often each chose each action:\n\n",
+        k.differ, e.heldout, 100.0 * k.differ / std::max(e.heldout, 1), k.differ_per_region[0],
+        k.differ_per_region[1], k.differ_per_region[2], k.differ_per_region[3], k.kind.c_str());
+    add("| action | oracle (%s) | svm (%s) | svm_of_%s |\n|---|---|---|---|\n", k.own_kind.c_str(),
+        k.own_kind.c_str(), k.kind.c_str());
+    for (const KindComparison::ActionCounts& a : k.actions) {
+      add("| %s | %d | %d | %d |\n", a.action.c_str(), a.oracle, a.own, a.other);
+    }
+  }
   add("\n## Acceptance\n\n");
   add("- The runtime evaluator chose what libsvm's svm_predict chooses on %d of %d held-out "
       "queries: %s\n",
@@ -325,6 +402,21 @@ std::string evaluation_json(const Evaluation& e) {
           {"reduction_vs_keep_idling", s.regions[r].reduction_vs_idle}};
     }
     j["selectors"].push_back(js);
+  }
+  if (e.other_kind) {
+    const KindComparison& k = *e.other_kind;
+    nlohmann::ordered_json jk;
+    jk["kind"] = k.kind;
+    jk["own_kind"] = k.own_kind;
+    jk["choices_differ"] = k.differ;
+    for (size_t r = 0; r < kEvalRegionCount; ++r) {
+      jk["choices_differ_per_region"][std::string(to_string(kRegions[r]))] = k.differ_per_region[r];
+    }
+    for (const KindComparison::ActionCounts& a : k.actions) {
+      jk["actions"].push_back(
+          {{"action", a.action}, {"oracle", a.oracle}, {"own", a.own}, {"other", a.other}});
+    }
+    j["other_kind"] = jk;
   }
   return j.dump(2) + "\n";
 }

@@ -8,6 +8,7 @@
 
 #include <array>
 #include <cstdint>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -37,6 +38,22 @@ struct SelectorScore {
   std::vector<float> damages;  ///< Per held-out scenario, in order (for the plot).
 };
 
+/// The classifier of another kind of threat (EvalOptions::other_kind) on these throws: how its
+/// choices differ from the evaluated classifier's.
+struct KindComparison {
+  std::string kind;      ///< The other classifier's kind (its vulnerability table's threat type).
+  std::string own_kind;  ///< The evaluated classifier's.
+  int differ = 0;        ///< Held-out throws on which the two chose differently.
+  std::array<int, kEvalRegionCount> differ_per_region{};
+  /// Per action (the clip name before its region: "arm_block", "duck", ..., and "keep_idling"),
+  /// how many throws each chose it for: the oracle of these throws, this classifier, the other.
+  struct ActionCounts {
+    std::string action;
+    int oracle = 0, own = 0, other = 0;
+  };
+  std::vector<ActionCounts> actions;
+};
+
 struct Evaluation {
   int heldout = 0;
   int training = 0;
@@ -48,6 +65,8 @@ struct Evaluation {
   /// The oracle first, then the SVM, keep idling, random, k-NN k = 1, k-NN k = 5, the rule, and
   /// for a sized character the SVM on features in other units (EvalOptions::size_scale).
   std::vector<SelectorScore> selectors;
+  /// With EvalOptions::other_kind: its choices, also scored as the selector "svm_of_<kind>".
+  std::optional<KindComparison> other_kind;
 };
 
 struct EvalOptions {
@@ -57,6 +76,10 @@ struct EvalOptions {
   /// When not 1, the SVM is also scored on the features in other units: metres (as a size-blind
   /// classifier reads them), lengths alone divided by the size, or velocities divided by it too.
   float size_scale = 1.0f;
+  /// The classifier baked for another kind of threat on the same library: scored on these throws
+  /// (what a character would do that met this kind with the other kind's classifier) and compared
+  /// choice by choice. Null: none.
+  const ClassifierArchive* other_kind = nullptr;
 };
 
 /// Fails when the classifier, the training set and the held-out set were not all made from the
