@@ -69,6 +69,8 @@ struct ClassifierEntry {
   uint64_t library_checksum = 0;  ///< Of the library it was baked from.
   /// The physics, timing and damage scoring the bake labelled with (the archive's RESP chunk).
   ResponseModel response_model;
+  /// The kind of threat it was baked for (the bake's vulnerability table's threat type).
+  const std::string& kind() const { return response_model.vulnerability.threat_type; }
   /// Heap cells, so that the characters' pointers survive the vector growing.
   std::vector<std::unique_ptr<CharacterBody>> bodies;
   /// Characters built on it: it cannot be destroyed while this is not 0.

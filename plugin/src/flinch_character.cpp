@@ -165,6 +165,8 @@ flinch_result create(Call& call, World& world, const flinch_character_def* def,
   assets.body = &(*body)->body();
   assets.classifier = &classifier->classifier;
   assets.what_if = &(*body)->what_if;
+  // A world full of kinds leaves the character the default kind, which it always takes.
+  assets.kind = world.kind_id(classifier->kind());
   // The scene refuses a character beyond its slots (kOutOfMemory), which is the world's limit.
   const Result<SlotId> id =
       world.scene().add_character(assets, controller, placement, def->idle_phase);
@@ -179,6 +181,54 @@ flinch_result create(Call& call, World& world, const flinch_character_def* def,
     (void)world.scene().remove_character(*id);
     throw;
   }
+  return FLINCH_OK;
+}
+
+flinch_result add_classifier(Call& call, World& world, const flinch_character& handle,
+                             const flinch_classifier& cls) {
+  CharacterEntry* c = find_character(call, world, handle);
+  if (c == nullptr) return FLINCH_ERROR_INVALID_HANDLE;
+  Context& context = call.context();
+  ClassifierEntry* classifier = context.classifiers().find(cls);
+  if (classifier == nullptr) {
+    return call.fail(FLINCH_ERROR_INVALID_HANDLE,
+                     "cls: " + context.classifiers().describe_invalid(cls));
+  }
+  const std::string& kind = classifier->kind();
+  const std::string what = "the classifier of kind '" + kind + "'";
+  bool known = c->classifier->kind() == kind;
+  for (const ClassifierEntry* other : c->kind_classifiers) known = known || other->kind() == kind;
+  if (known) {
+    return call.fail(FLINCH_ERROR_INVALID_ARGUMENT,
+                     "the character has a classifier for threats of kind '" + kind + "' already");
+  }
+  if (const Status fits = check_pair(*classifier, *c->library); !fits.ok()) {
+    return call.fail(FLINCH_ERROR_INVALID_ARGUMENT,
+                     what + " does not fit the character's library: " + fits.error().message);
+  }
+  if (const char* part =
+          physics_difference(classifier->response_model, c->classifier->response_model)) {
+    return call.fail(FLINCH_ERROR_INVALID_ARGUMENT,
+                     what + " was baked with another " + std::string(part) +
+                         " than the character's own classifier (kind '" + c->classifier->kind() +
+                         "'); kinds of threat may differ only in their vulnerability and damage "
+                         "settings: bake both with the same physics");
+  }
+  const uint32_t id = world.kind_id(kind);
+  if (id == 0) {
+    return call.fail(FLINCH_ERROR_OUT_OF_MEMORY,
+                     "the world knows " + std::to_string(World::kMaxThreatKinds) +
+                         " kinds of threat already; '" + kind + "' is not one of them");
+  }
+  c->kind_classifiers.reserve(c->kind_classifiers.size() + 1);
+  const Status added = world.scene().add_threat_kind(
+      c->scene_id, ThreatKindAssets{id, &classifier->classifier, &classifier->response_model});
+  if (!added.ok()) {
+    return call.fail(to_flinch_result(added.error().code),
+                     "cannot add " + what + ": " + added.error().message);
+  }
+  c->kind_classifiers.push_back(classifier);  // reserved: cannot throw
+  ++classifier->users;
   return FLINCH_OK;
 }
 
@@ -536,5 +586,12 @@ flinch_result flinch_character_report_threat_hit(flinch_world world, flinch_char
                                                  const float point[3], const float impulse[3]) {
   return with_world(world, "flinch_character_report_threat_hit", [&](Call& call, World& w) {
     return flinch::capi::report_hit(call, w, character, &threat, host_joint_index, point, impulse);
+  });
+}
+
+flinch_result flinch_character_add_classifier(flinch_world world, flinch_character character,
+                                              flinch_classifier cls) {
+  return with_world(world, "flinch_character_add_classifier", [&](Call& call, World& w) {
+    return flinch::capi::add_classifier(call, w, character, cls);
   });
 }

@@ -214,3 +214,17 @@ flinch_result flinch_classifier_check_library(flinch_context ctx, flinch_classif
     return FLINCH_OK;
   });
 }
+
+flinch_result flinch_classifier_get_kind(flinch_context ctx, flinch_classifier cls,
+                                         const char** out_kind) {
+  return with_context(ctx, "flinch_classifier_get_kind", [&](Call& call) {
+    const flinch::capi::ClassifierEntry* classifier = call.context().classifiers().find(cls);
+    if (classifier == nullptr) {
+      return call.fail(FLINCH_ERROR_INVALID_HANDLE,
+                       call.context().classifiers().describe_invalid(cls));
+    }
+    if (out_kind == nullptr) return call.fail(FLINCH_ERROR_NULL_POINTER, "out_kind is NULL");
+    *out_kind = classifier->kind().c_str();
+    return FLINCH_OK;
+  });
+}

@@ -1,7 +1,10 @@
 // SPDX-License-Identifier: MIT
 // The C ABI's threat functions: balls that Flinch flies in a world, and those the host flies.
+#include <cctype>
+#include <cstring>
 #include <optional>
 #include <string>
+#include <string_view>
 
 #include "abi_call.h"
 #include "axes.h"
@@ -114,6 +117,43 @@ flinch_result update(Call& call, World& world, const flinch_threat& handle, cons
   return FLINCH_OK;
 }
 
+// Longest kind name, in bytes.
+constexpr size_t kMaxKindLength = 63;
+
+flinch_result set_kind(Call& call, World& world, const flinch_threat& handle, const char* kind) {
+  ThreatEntry* t = find_threat(call, world, handle);
+  if (t == nullptr) return FLINCH_ERROR_INVALID_HANDLE;
+  if (kind == nullptr) return call.fail(FLINCH_ERROR_NULL_POINTER, "kind is NULL");
+  const std::string_view name(kind, strnlen(kind, kMaxKindLength + 1));
+  if (name.empty() || name.size() > kMaxKindLength) {
+    return call.fail(FLINCH_ERROR_INVALID_ARGUMENT,
+                     std::string("kind is ") + (name.empty() ? "empty" : "longer than 63 bytes") +
+                         "; a kind is 1 to 63 bytes of letters, digits, '_', '-' and '.'");
+  }
+  for (size_t i = 0; i < name.size(); ++i) {
+    const auto c = static_cast<unsigned char>(name[i]);
+    if (std::isalnum(c) == 0 && c != '_' && c != '-' && c != '.') {
+      return call.fail(FLINCH_ERROR_INVALID_ARGUMENT,
+                       "kind has byte " + std::to_string(c) + " at " + std::to_string(i) +
+                           "; a kind is 1 to 63 bytes of letters, digits, '_', '-' and '.'");
+    }
+  }
+  const uint32_t id = world.kind_id(name);
+  if (id == 0) {
+    return call.fail(FLINCH_ERROR_OUT_OF_MEMORY, "the world knows " +
+                                                     std::to_string(World::kMaxThreatKinds) +
+                                                     " kinds of threat already; '" +
+                                                     std::string(name) + "' is not one of them");
+  }
+  // A ball the scene has retired keeps its kind for the host to read back.
+  if (world.scene().has_threat(t->scene_id)) {
+    const Status s = world.scene().set_threat_kind(t->scene_id, id);
+    if (!s.ok()) return call.fail(to_flinch_result(s.error().code), s.error().message);
+  }
+  t->kind = id;
+  return FLINCH_OK;
+}
+
 }  // namespace
 }  // namespace flinch::capi
 
@@ -188,6 +228,23 @@ flinch_result flinch_threat_get_state(flinch_world world, flinch_threat threat,
     w.axes().to_host(t->last.position, out_state->position);
     w.axes().to_host(t->last.velocity, out_state->velocity);
     out_state->in_flight = t->in_flight ? 1 : 0;
+    return FLINCH_OK;
+  });
+}
+
+flinch_result flinch_threat_set_kind(flinch_world world, flinch_threat threat, const char* kind) {
+  return with_world(world, "flinch_threat_set_kind", [&](Call& call, World& w) {
+    return flinch::capi::set_kind(call, w, threat, kind);
+  });
+}
+
+flinch_result flinch_threat_get_kind(flinch_world world, flinch_threat threat,
+                                     const char** out_kind) {
+  return with_world(world, "flinch_threat_get_kind", [&](Call& call, World& w) {
+    const ThreatEntry* t = flinch::capi::find_threat(call, w, threat);
+    if (t == nullptr) return FLINCH_ERROR_INVALID_HANDLE;
+    if (out_kind == nullptr) return call.fail(FLINCH_ERROR_NULL_POINTER, "out_kind is NULL");
+    *out_kind = w.kind_name(t->kind).c_str();
     return FLINCH_OK;
   });
 }

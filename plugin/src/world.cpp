@@ -21,6 +21,8 @@ flinch_event_type event_type(SceneEvent::Type type) {
       return FLINCH_EVENT_HOST_HIT;
     case SceneEvent::Type::kThreatRecognised:
       return FLINCH_EVENT_THREAT_RECOGNISED;
+    case SceneEvent::Type::kThreatKindUnknown:
+      return FLINCH_EVENT_THREAT_KIND_UNKNOWN;
   }
   return FLINCH_EVENT_NONE;
 }
@@ -34,6 +36,7 @@ CharacterEntry::CharacterEntry(std::pmr::memory_resource* memory, SlotId id, Cha
       library(&lib),
       classifier(&cls),
       body(&sized),
+      kind_classifiers(memory),
       scaled(kRoleCount, memory),
       local(static_cast<size_t>(rig.retargeter.source_joint_count()), memory),
       model(static_cast<size_t>(rig.retargeter.source_joint_count()), memory),
@@ -49,6 +52,7 @@ CharacterEntry::~CharacterEntry() {
   --library->users;
   --classifier->users;
   --body->users;
+  for (ClassifierEntry* kind : kind_classifiers) --kind->users;
 }
 
 void CharacterEntry::host_pose(const Pose& canonical, bool model_space) {
@@ -119,7 +123,23 @@ World::World(std::pmr::memory_resource* memory, const SceneDef& def, const AxesC
       threats_(memory, kThreatNames),
       events_(memory),
       polled_clip_name_(memory),
-      polled_segment_name_(memory) {}
+      polled_segment_name_(memory),
+      kind_names_(memory),
+      default_kind_name_(memory) {}
+
+uint32_t World::kind_id(std::string_view name) {
+  for (size_t i = 0; i < kind_names_.size(); ++i) {
+    if (kind_names_[i] == name) return static_cast<uint32_t>(i + 1);
+  }
+  if (kind_names_.size() >= kMaxThreatKinds) return 0;
+  kind_names_.emplace_back(name);
+  return static_cast<uint32_t>(kind_names_.size());
+}
+
+const String& World::kind_name(uint32_t id) const {
+  if (id == 0 || id > kind_names_.size()) return default_kind_name_;
+  return kind_names_[id - 1];
+}
 
 void World::bind_handle(const flinch_world& handle) {
   const uint32_t slot = handle.index & WorldTable::kSlotMask;

@@ -7,6 +7,7 @@
 #include <cstdint>
 #include <deque>
 #include <memory_resource>
+#include <string_view>
 
 #include "axes.h"
 #include "classifier_table.h"
@@ -61,7 +62,10 @@ struct CharacterEntry {
   CharacterRig rig;
   LibraryEntry* library;  ///< Its users count holds it alive (see LibraryEntry::users).
   ClassifierEntry* classifier;
-  CharacterBody* body;      ///< Its users count holds it alive (ClassifierEntry::body_for).
+  CharacterBody* body;  ///< Its users count holds it alive (ClassifierEntry::body_for).
+  /// The classifiers of the other kinds of threat it anticipates (flinch_character_add_classifier);
+  /// their users counts hold them alive.
+  Vector<ClassifierEntry*> kind_classifiers;
   Pose scaled;              ///< Scratch: a canonical pose with its root moved to the host's frame.
   Vector<Transform> local;  ///< Scratch: host local transforms.
   Vector<Transform> model;  ///< Scratch: host model transforms.
@@ -80,6 +84,7 @@ struct ThreatEntry {
   SlotId scene_id = 0;
   ThreatDef last;         ///< The ball's state after the latest step (scene frame).
   bool in_flight = true;  ///< False once the scene has retired the ball.
+  uint32_t kind = 0;      ///< World::kind_id of its kind; 0, the default kind.
 };
 
 using CharacterTable = SceneHandleTable<CharacterEntry, flinch_character>;
@@ -113,6 +118,14 @@ class World {
   bool pop_event(flinch_event& out);
   size_t queued_events() const { return events_.size(); }
 
+  /// Kinds of threat a world tells apart (flinch_threat_set_kind).
+  static constexpr size_t kMaxThreatKinds = 64;
+  /// The scene's id of the kind named `name` (SceneThreat::kind), from 1; a new name gets the
+  /// next. 0 when the name is new and the world knows kMaxThreatKinds already.
+  uint32_t kind_id(std::string_view name);
+  /// The name of kind `id`; "" for the default kind 0.
+  const String& kind_name(uint32_t id) const;
+
  private:
   struct QueuedEvent {
     flinch_event event;  ///< Names not set yet.
@@ -128,6 +141,8 @@ class World {
   std::pmr::deque<QueuedEvent> events_;
   String polled_clip_name_;
   String polled_segment_name_;
+  Vector<String> kind_names_;  ///< By kind id - 1.
+  String default_kind_name_;   ///< "".
 };
 
 using WorldTable = HandleTable<World, flinch_world>;

@@ -83,7 +83,7 @@ extern "C" {
 /** Major API version: a change here breaks source or binary compatibility. */
 #define FLINCH_API_VERSION_MAJOR 0
 /** Minor API version: grows when functions or def fields are added at the end. */
-#define FLINCH_API_VERSION_MINOR 4
+#define FLINCH_API_VERSION_MINOR 5
 /**
  * The API version this header describes, (major << 16) | minor. Pass it in
  * flinch_context_def.api_version (flinch_default_context_def does). A library accepts a caller
@@ -98,7 +98,7 @@ extern "C" {
 FLINCH_API uint32_t flinch_get_version(void);
 
 /**
- * The library's release version as "major.minor.patch", for instance "0.4.0".
+ * The library's release version as "major.minor.patch", for instance "0.5.0".
  * @return A static string; never NULL.
  */
 FLINCH_API const char* flinch_get_version_string(void);
@@ -631,7 +631,12 @@ typedef enum flinch_event_type {
    *  it will play, or -1 when it keeps idling (the classifier's choice, or a failure to
    *  anticipate); segment_name and point are the predicted target and the ball's predicted
    *  centre there. A FLINCH_EVENT_ANTICIPATION_STARTED follows when a clip was chosen. */
-  FLINCH_EVENT_THREAT_RECOGNISED
+  FLINCH_EVENT_THREAT_RECOGNISED,
+  /** (API 0.5) As FLINCH_EVENT_THREAT_RECOGNISED, for a threat of a kind (flinch_threat_set_kind)
+   *  the character has no classifier for: it does not anticipate it (clip_index -1) and responds
+   *  physically if it is hit. segment_name and point are the predicted target and the ball's
+   *  predicted centre there. Only threats given a kind make it. */
+  FLINCH_EVENT_THREAT_KIND_UNKNOWN
 } flinch_event_type;
 
 /**
@@ -1081,6 +1086,79 @@ FLINCH_API flinch_result flinch_threat_update(flinch_world world, flinch_threat 
 FLINCH_API flinch_result flinch_character_report_threat_hit(
     flinch_world world, flinch_character character, flinch_threat threat, uint32_t host_joint_index,
     const float point[3], const float impulse[3]);
+
+/* ---------------------------------------------------------------------------------------------
+ * Kinds of threat (API 0.5)
+ *
+ * A soft ball, a rock and a bottle call for different choices: a block that costs nothing against
+ * a ball breaks an arm against a rock. A classifier is baked for one kind of threat (its bake
+ * config's vulnerability.threat_type, "ball" for the default classifier), and a character holds
+ * one classifier per kind it anticipates: the def's, and any added with
+ * flinch_character_add_classifier. A threat is of the default kind until the host names one:
+ * every character meets a threat of the default kind with its def's classifier, as before kinds
+ * existed. A threat of a named kind is met with the classifier of that kind; a character with
+ * none for it does not anticipate it (a FLINCH_EVENT_THREAT_KIND_UNKNOWN says so) and still
+ * responds physically when it is hit. A response scores its damage by the vulnerability table of
+ * the kind of the threat that started it (the def's classifier's for the default kind, a kind
+ * the character does not know, and a body of the host's own).
+ *
+ *   flinch_character_add_classifier(world, guard, rock_classifier);   // once
+ *   flinch_threat_spawn_hosted(world, &def, FLINCH_CONTACT_BY_HOST, &stone);
+ *   flinch_threat_set_kind(world, stone, "rock");                     // before the next step
+ *
+ * A kind is a name of 1 to 63 bytes of letters, digits, '_', '-' and '.'; names compare exactly
+ * (case counts). A world knows at most 64 kinds.
+ * ------------------------------------------------------------------------------------------- */
+
+/**
+ * The kind of threat a classifier was baked for: its bake config's vulnerability.threat_type.
+ * @param out_kind [out] A NUL-terminated name, owned by the classifier: valid until it is
+ *                 destroyed.
+ * @return FLINCH_OK, FLINCH_ERROR_INVALID_HANDLE or FLINCH_ERROR_NULL_POINTER.
+ */
+FLINCH_API flinch_result flinch_classifier_get_kind(flinch_context ctx, flinch_classifier cls,
+                                                    const char** out_kind);
+
+/**
+ * The character also anticipates threats of the classifier's kind, choosing with it. The
+ * classifier must be baked from the character's library with the same physics as the def's
+ * classifier (the ragdoll, the blend timing, the step and the contact margins: kinds differ only
+ * in what a hit costs); the character's body, size and features are the def's. The classifier
+ * cannot be destroyed while the character lives.
+ * @return FLINCH_OK;
+ *         FLINCH_ERROR_INVALID_HANDLE for an invalid world or character, or a classifier that is
+ *         not of the world's context;
+ *         FLINCH_ERROR_INVALID_ARGUMENT for a classifier baked from another library (both
+ *         checksums are named), with other physics (the part is named), or of a kind the
+ *         character has a classifier for already (the kind is named); nothing changes then.
+ */
+FLINCH_API flinch_result flinch_character_add_classifier(flinch_world world,
+                                                         flinch_character character,
+                                                         flinch_classifier cls);
+
+/**
+ * Names the threat's kind, which picks the classifier each character meets it with. Set it right
+ * after the spawn, before the next flinch_world_step; a change later makes the characters that
+ * recognised the threat as the old kind recognise it afresh.
+ * @param kind [Limit: 1..63 bytes of letters, digits, '_', '-' and '.'] Copied.
+ * @return FLINCH_OK;
+ *         FLINCH_ERROR_INVALID_HANDLE for an invalid world or threat (destroyed, or of another
+ *         world);
+ *         FLINCH_ERROR_NULL_POINTER when kind is NULL;
+ *         FLINCH_ERROR_INVALID_ARGUMENT for a name out of its limits (the byte is named);
+ *         FLINCH_ERROR_OUT_OF_MEMORY when the world knows 64 kinds and this is another.
+ */
+FLINCH_API flinch_result flinch_threat_set_kind(flinch_world world, flinch_threat threat,
+                                                const char* kind);
+
+/**
+ * The threat's kind.
+ * @param out_kind [out] Its name, "" for the default kind. Owned by the world: valid until the
+ *                 world is destroyed.
+ * @return FLINCH_OK, FLINCH_ERROR_INVALID_HANDLE or FLINCH_ERROR_NULL_POINTER.
+ */
+FLINCH_API flinch_result flinch_threat_get_kind(flinch_world world, flinch_threat threat,
+                                                const char** out_kind);
 
 #ifdef __cplusplus
 } /* extern "C" */
