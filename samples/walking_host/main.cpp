@@ -6,6 +6,8 @@
 // libflinch.so only:
 //   flinch_character_set_placement / set_base_pose   the game's locomotion and animation in;
 //   flinch_threat_spawn_hosted / flinch_threat_update  the game's balls, every frame;
+//   flinch_threat_set_kind / add_classifier            every other throw is a rock, met with
+//                                                      the rock's own classifier;
 //   flinch_character_report_threat_hit                the game's contacts;
 //   flinch_character_get_pose / get_placement          what to show, and where.
 // While the character is not idle the game pauses its walk and keeps the character where Flinch
@@ -55,6 +57,10 @@ constexpr float kCmuMetresPerUnit = 0.056444f;
 constexpr float kBoneRadius = 0.07f;
 constexpr float kHeadRadius = 0.11f;
 constexpr float kBallRestitution = 0.5f;
+// A rock (assets/bake/rock.json draws them alike): small, dense, and it hardly bounces.
+constexpr float kRockRadius = 0.04f;
+constexpr float kRockMass = 0.8f;
+constexpr float kRockRestitution = 0.2f;
 
 struct Options : sample_files::CommonOptions {
   fs::path mocap = "tests/data/mocap/cmu_131_01_start_walk_stop_3dsmax.bvh";
@@ -97,7 +103,7 @@ Rigid inverse(const Rigid& r) {
 // A ball as the game's physics flies it: gravity, a bouncing floor, and the body's shapes.
 struct GameBall {
   Vec3 position, velocity;
-  float radius = 0.11f, mass = 0.45f;
+  float radius = 0.11f, mass = 0.45f, restitution = kBallRestitution;
   bool alive = false;
   float ignore_body_until = -1.0f;  // s: no second contact right after a bounce off the body
   flinch_threat threat{};
@@ -118,6 +124,7 @@ struct Throw {
   float azimuth_deg = 0.0f;  // 0: from ahead of the walk, 90: from its left
   float height = 0.0f;       // [m]
   float speed = 0.0f;        // [m/s]
+  bool rock = false;         // a rock (kind "rock"), else a ball of the default kind
   std::string target = "-", clip = "walk on", contact = "none";
   float damage = 0.0f, idle_damage = 0.0f, contact_time = -1.0f;
 };
@@ -129,7 +136,10 @@ struct Game {
   std::vector<const char*> names;
   std::vector<flinch_transform> bind;
 
-  Walker make_walker(flinch_library lib, flinch_classifier cls, bool anticipate) {
+  // Both walkers hold the rock's classifier: the one that anticipates chooses with it, and both
+  // score a rock's hit with the rock's table.
+  Walker make_walker(flinch_library lib, flinch_classifier cls, flinch_classifier rock_cls,
+                     bool anticipate) {
     Walker w;
     flinch_world_def world_def = flinch_default_world_def();
     check(ctx, flinch_world_create(ctx, &world_def, &w.world), "world");
@@ -142,6 +152,7 @@ struct Game {
     def.bind_pose = bind.data();
     def.anticipate = anticipate ? 1 : 0;
     check(ctx, flinch_character_create(w.world, &def, &w.character), "character");
+    check(ctx, flinch_character_add_classifier(w.world, w.character, rock_cls), "rock classifier");
     hand_walk(w);
     check(ctx,
           flinch_character_set_animation_source(w.world, w.character, FLINCH_ANIMATION_HOST_POSE),
@@ -235,6 +246,9 @@ struct Game {
     b.velocity.y += 0.5f * 9.81f * flight;
     b.alive = true;
     b.ignore_body_until = -1.0f;
+    b.radius = t.rock ? kRockRadius : 0.11f;
+    b.mass = t.rock ? kRockMass : 0.45f;
+    b.restitution = t.rock ? kRockRestitution : kBallRestitution;
     flinch_threat_def def = flinch_default_threat_def();
     def.position[0] = b.position.x;
     def.position[1] = b.position.y;
@@ -246,6 +260,7 @@ struct Game {
     def.mass = b.mass;
     check(ctx, flinch_threat_spawn_hosted(w.world, &def, FLINCH_CONTACT_BY_HOST, &b.threat),
           "throw");
+    if (t.rock) check(ctx, flinch_threat_set_kind(w.world, b.threat, "rock"), "rock");
   }
 
   // The game's physics step for the ball: flight, floor, body. A contact with the body bounces
@@ -257,7 +272,8 @@ struct Game {
     b.position = b.position + kFrame * b.velocity;
     if (b.position.y < b.radius && b.velocity.y < 0.0f) {
       b.position.y = b.radius;
-      b.velocity = Vec3{0.8f * b.velocity.x, -0.6f * b.velocity.y, 0.8f * b.velocity.z};
+      const float bounce = 1.2f * b.restitution;  // the floor's restitution times the ball's
+      b.velocity = Vec3{0.8f * b.velocity.x, -bounce * b.velocity.y, 0.8f * b.velocity.z};
     }
     if (now >= b.ignore_body_until) collide(w, now);
     const float update_p[3] = {b.position.x, b.position.y, b.position.z};
@@ -296,7 +312,7 @@ struct Game {
     normal = n > 1e-6f ? (1.0f / n) * normal : Vec3{0.0f, 1.0f, 0.0f};
     const float closing = sample_files::dot(b.velocity, normal);
     if (closing >= 0.0f) return;
-    const Vec3 dv = (-(1.0f + kBallRestitution) * closing) * normal;
+    const Vec3 dv = (-(1.0f + b.restitution) * closing) * normal;
     b.velocity = b.velocity + dv;
     b.ignore_body_until = now + 0.2f;
     const Vec3 on_body = (-b.mass) * dv;
@@ -344,18 +360,27 @@ std::string direction_name(float azimuth_deg) {
 
 std::string summary_table(const std::vector<Throw>& throws) {
   std::ostringstream s;
-  s << "| throw | from | aimed at | speed | recognised target | chosen clip | contact | damage | "
-       "damage walking on |\n|---|---|---|---|---|---|---|---|---|\n";
+  s << "| throw | kind | from | aimed at | speed | recognised target | chosen clip | contact | "
+       "damage | damage walking on |\n|---|---|---|---|---|---|---|---|---|---|\n";
   float total = 0.0f, total_idle = 0.0f;
+  float rock_total = 0.0f, rock_idle = 0.0f;
   for (size_t i = 0; i < throws.size(); ++i) {
     const Throw& t = throws[i];
-    s << "| " << i + 1 << " | " << direction_name(t.azimuth_deg) << " | " << fixed(t.height, 2)
-      << " m | " << fixed(t.speed, 1) << " m/s | " << t.target << " | " << t.clip << " | "
-      << t.contact << " | " << fixed(t.damage, 2) << " | " << fixed(t.idle_damage, 2) << " |\n";
+    s << "| " << i + 1 << " | " << (t.rock ? "rock" : "ball") << " | "
+      << direction_name(t.azimuth_deg) << " | " << fixed(t.height, 2) << " m | "
+      << fixed(t.speed, 1) << " m/s | " << t.target << " | " << t.clip << " | " << t.contact
+      << " | " << fixed(t.damage, 2) << " | " << fixed(t.idle_damage, 2) << " |\n";
     total += t.damage;
     total_idle += t.idle_damage;
+    if (t.rock) {
+      rock_total += t.damage;
+      rock_idle += t.idle_damage;
+    }
   }
-  s << "| all | | | | | | | " << fixed(total, 2) << " | " << fixed(total_idle, 2) << " |\n";
+  s << "| balls | | | | | | | | " << fixed(total - rock_total, 2) << " | "
+    << fixed(total_idle - rock_idle, 2) << " |\n";
+  s << "| rocks | | | | | | | | " << fixed(rock_total, 2) << " | " << fixed(rock_idle, 2) << " |\n";
+  s << "| all | | | | | | | | " << fixed(total, 2) << " | " << fixed(total_idle, 2) << " |\n";
   return s.str();
 }
 
@@ -379,8 +404,13 @@ int main(int argc, char** argv) {
   const flinch_context ctx = loaded.ctx;
   const flinch_library lib = loaded.lib;
   const flinch_classifier cls = loaded.cls;
-  Walker walker = game.make_walker(lib, cls, true);
-  Walker baseline = game.make_walker(lib, cls, false);
+  const fs::path rock_path = o.assets / "rock.fcls";
+  const std::vector<char> rock_bytes = sample_files::read_bytes(rock_path);
+  flinch_classifier rock_cls{};
+  check(ctx, flinch_classifier_load(ctx, rock_bytes.data(), rock_bytes.size(), &rock_cls),
+        rock_path.string());
+  Walker walker = game.make_walker(lib, cls, rock_cls, true);
+  Walker baseline = game.make_walker(lib, cls, rock_cls, false);
 
   sample_files::SplitMix dice{o.seed};
   std::vector<Throw> throws;
@@ -391,6 +421,7 @@ int main(int argc, char** argv) {
     if (t.azimuth_deg < 0.0f) t.azimuth_deg += 360.0f;
     t.height = static_cast<float>(dice.uniform(0.5, 1.6));
     t.speed = static_cast<float>(dice.uniform(7.0, 12.0));
+    t.rock = i % 2 == 1;
     throws.push_back(t);
   }
 
@@ -439,8 +470,9 @@ int main(int argc, char** argv) {
     if (last <= first) continue;
     sample_files::FilmstripStyle style;
     style.frame_count = 10;
-    style.title = "throw " + std::to_string(i + 1) + ": from " + direction_name(t.azimuth_deg) +
-                  ", at " + fixed(t.height, 2) + " m, " + fixed(t.speed, 1) + " m/s";
+    style.title = std::string(t.rock ? "rock " : "ball ") + std::to_string(i + 1) + ": from " +
+                  direction_name(t.azimuth_deg) + ", at " + fixed(t.height, 2) + " m, " +
+                  fixed(t.speed, 1) + " m/s";
     style.subtitle = "target " + t.target + " -> " + t.clip + "; contact " + t.contact +
                      ", damage " + fixed(t.damage, 2) + " (walking on " + fixed(t.idle_damage, 2) +
                      ")";
