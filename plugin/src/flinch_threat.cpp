@@ -154,6 +154,30 @@ flinch_result set_kind(Call& call, World& world, const flinch_threat& handle, co
   return FLINCH_OK;
 }
 
+flinch_result set_gravity(Call& call, World& world, const flinch_threat& handle, float gravity) {
+  ThreatEntry* t = find_threat(call, world, handle);
+  if (t == nullptr) return FLINCH_ERROR_INVALID_HANDLE;
+  if (auto bad = first_non_finite(&gravity, 1, "gravity")) {
+    return call.fail(FLINCH_ERROR_INVALID_ARGUMENT, *bad);
+  }
+  const AxesConversion& axes = world.axes();
+  const float metres = axes.length_to_flinch(gravity);
+  if (const FieldLimit& limit = ThreatDef::kGravityLimit; !limit.admits(metres)) {
+    return call.fail(
+        FLINCH_ERROR_INVALID_ARGUMENT,
+        "gravity is " + number_text(gravity) + " host units/s² (" + number_text(metres) +
+            " m/s²); it must be within [" + number_text(axes.length_to_host(limit.lowest.value())) +
+            ", " + number_text(axes.length_to_host(limit.highest.value())) + "] host units/s² (" +
+            limit.lowest.text() + " to " + limit.highest.text() + " m/s², downward)");
+  }
+  // A ball the scene has retired no longer flies: nothing to change.
+  if (!world.scene().has_threat(t->scene_id)) return FLINCH_OK;
+  const Status s = world.scene().set_threat_gravity(t->scene_id, metres);
+  if (!s.ok()) return call.fail(to_flinch_result(s.error().code), s.error().message);
+  t->last.gravity = metres;
+  return FLINCH_OK;
+}
+
 }  // namespace
 }  // namespace flinch::capi
 
@@ -246,5 +270,11 @@ flinch_result flinch_threat_get_kind(flinch_world world, flinch_threat threat,
     if (out_kind == nullptr) return call.fail(FLINCH_ERROR_NULL_POINTER, "out_kind is NULL");
     *out_kind = w.kind_name(t->kind).c_str();
     return FLINCH_OK;
+  });
+}
+
+flinch_result flinch_threat_set_gravity(flinch_world world, flinch_threat threat, float gravity) {
+  return with_world(world, "flinch_threat_set_gravity", [&](Call& call, World& w) {
+    return flinch::capi::set_gravity(call, w, threat, gravity);
   });
 }

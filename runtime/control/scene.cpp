@@ -95,6 +95,22 @@ Status Scene::set_threat_kind(SlotId id, uint32_t kind) {
   return {};
 }
 
+Status Scene::set_threat_gravity(SlotId id, float gravity) {
+  SceneThreat* t = threats_.find(id);
+  if (t == nullptr) return no_such("threat", id);
+  if (auto bad = check(gravity, ThreatDef::kGravityLimit)) {
+    return Error{ErrorCode::kInvalidArgument, "scene: threat " + std::to_string(id) + ": " + *bad};
+  }
+  if (t->holder != 0) {
+    return Error{ErrorCode::kInvalidArgument,
+                 "scene: threat " + std::to_string(id) +
+                     " is in contact with a character; its gravity can change once it flies free"};
+  }
+  if (t->ball.gravity != gravity) ++t->path;
+  t->ball.gravity = gravity;
+  return {};
+}
+
 Status Scene::add_threat_kind(SlotId character, const ThreatKindAssets& kind) {
   CharacterController* c = find_character(character);
   if (c == nullptr) return no_such("character", character);

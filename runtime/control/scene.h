@@ -79,6 +79,11 @@ class Scene {
   /// Sets the ball's kind (SceneThreat::kind). A character that recognised the ball as another
   /// kind recognises it again. Fails for an unknown ball.
   Status set_threat_kind(SlotId id, uint32_t kind);
+  /// The ball's downward acceleration from now on (ThreatDef::gravity: a host's own). A
+  /// character that recognised it on its old path recognises it again. Fails for an unknown
+  /// ball, a value outside ThreatDef::kGravityLimit, or a ball a character's physics holds (its
+  /// flight there is that physics'); nothing changes then.
+  Status set_threat_gravity(SlotId id, float gravity);
   /// One more kind of threat the character anticipates, with its classifier
   /// (CharacterController::add_threat_kind says what is refused).
   Status add_threat_kind(SlotId character, const ThreatKindAssets& kind);

@@ -7,8 +7,10 @@
 namespace flinch {
 
 Status ThreatDef::validate() const {
-  const std::pair<float, const FieldLimit&> fields[] = {
-      {mass, kMassLimit}, {radius, kRadiusLimit}, {restitution, kRestitutionLimit}};
+  const std::pair<float, const FieldLimit&> fields[] = {{mass, kMassLimit},
+                                                        {radius, kRadiusLimit},
+                                                        {restitution, kRestitutionLimit},
+                                                        {gravity, kGravityLimit}};
   for (const auto& [value, limit] : fields) {
     if (auto bad = check(value, limit))
       return Error{ErrorCode::kInvalidArgument, "threat: " + *bad};
@@ -20,7 +22,7 @@ Status ThreatDef::validate() const {
 }
 
 bool BallFlight::advance(float dt) {
-  velocity.y() -= kGravity * dt;
+  velocity.y() -= gravity * dt;
   position += velocity * dt;
   if (position.y() < radius && velocity.y() < 0.0f) {
     position.y() = radius;

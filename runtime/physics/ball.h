@@ -23,12 +23,17 @@ struct ThreatDef {
   float restitution = 0.6f;
   Vec3 position = Vec3::Zero();  ///< [Limit: finite]
   Vec3 velocity = Vec3::Zero();  ///< [Limit: finite]
+  /// The ball's downward acceleration: the Earth's by default, a host's own for a projectile of
+  /// its physics (a lobbed grenade at 2 g, a magic bolt at 0). Along -Y only, so that every
+  /// horizontal bound of a flight stays a straight line.
+  static constexpr FieldLimit kGravityLimit{"gravity", {0.0f}, {50.0f}, "m/s²"};
+  float gravity = 9.81f;
 
   /// Rules: the limits above.
   Status validate() const;
 };
 
-inline constexpr float kGravity = 9.81f;
+inline constexpr float kGravity = 9.81f;  ///< ThreatDef::gravity's default. [Units: m/s²]
 /// The floor's restitution (PhysicsWorld); Bullet multiplies it with the ball's.
 inline constexpr float kGroundRestitution = 0.5f;
 
@@ -37,10 +42,11 @@ struct BallFlight {
   Vec3 velocity = Vec3::Zero();
   float radius = 0.1f;
   float restitution = 0.5f;
+  float gravity = kGravity;  ///< Downward. [Units: m/s²]
 
   /// The flight of `ball` from its state now.
   static BallFlight of(const ThreatDef& ball) {
-    return {ball.position, ball.velocity, ball.radius, ball.restitution};
+    return {ball.position, ball.velocity, ball.radius, ball.restitution, ball.gravity};
   }
 
   /// One step: velocity first, then position, as Bullet's integrator; bounces off y = 0.

@@ -88,6 +88,9 @@ Result<int> PhysicsWorld::add_threat(const ThreatDef& def) {
   const int index = static_cast<int>(threats_.size());
   t.body->setUserIndex(kThreatTagBase + index);
   world_->addRigidBody(t.body.get(), kGroupThreat, kGroupGround | kGroupCharacter);
+  // The ball's own gravity (BallFlight's), not the world's, which pulls the ragdoll.
+  t.body->setFlags(t.body->getFlags() | BT_DISABLE_WORLD_GRAVITY);
+  t.body->setGravity(btVector3(0, -def.gravity, 0));
   threats_.push_back(std::move(t));
   return index;
 }

@@ -169,6 +169,91 @@ TEST_SUITE("capi host-flown threats") {
     CHECK(contains(game->error(), "FLINCH_CONTACT_BY_HOST"));
     CHECK(out.generation == 0);
   }
+
+  TEST_CASE("a threat's own gravity: Flinch flies it so, in the host's units") {
+    StageOptions options;
+    options.axes = FLINCH_AXES_UNREAL;  // centimetres, +Z up
+    options.with_character = false;
+    auto s = make_stage(options);
+    flinch_threat_def def = flinch_default_threat_def();
+    def.position[2] = 1000.0f;  // 10 m up
+    def.radius = 11.0f;
+    flinch_threat earth{}, moonish{};
+    REQUIRE(flinch_threat_spawn(s->world, &def, &earth) == FLINCH_OK);
+    REQUIRE(flinch_threat_spawn(s->world, &def, &moonish) == FLINCH_OK);
+    REQUIRE_MESSAGE(flinch_threat_set_gravity(s->world, moonish, 200.0f) == FLINCH_OK, s->error());
+    for (int f = 0; f < 30; ++f) REQUIRE(flinch_world_step(s->world, 1.0f / 60.0f) == FLINCH_OK);
+    flinch_threat_state a{}, b{};
+    REQUIRE(flinch_threat_get_state(s->world, earth, &a) == FLINCH_OK);
+    REQUIRE(flinch_threat_get_state(s->world, moonish, &b) == FLINCH_OK);
+    CHECK(a.velocity[2] == doctest::Approx(-981.0f * 0.5f).epsilon(0.01));
+    CHECK(b.velocity[2] == doctest::Approx(-200.0f * 0.5f).epsilon(0.01));
+
+    // Refused by name, in the host's units, changing nothing.
+    CHECK(flinch_threat_set_gravity(s->world, moonish, std::nanf("")) ==
+          FLINCH_ERROR_INVALID_ARGUMENT);
+    CHECK(contains(s->error(), "gravity is NaN"));
+    CHECK(flinch_threat_set_gravity(s->world, moonish, -10.0f) == FLINCH_ERROR_INVALID_ARGUMENT);
+    CHECK(flinch_threat_set_gravity(s->world, moonish, 6000.0f) == FLINCH_ERROR_INVALID_ARGUMENT);
+    CHECK_MESSAGE(contains(s->error(), "[0, 5000] host units/s²"), s->error());
+    for (int f = 0; f < 30; ++f) REQUIRE(flinch_world_step(s->world, 1.0f / 60.0f) == FLINCH_OK);
+    REQUIRE(flinch_threat_get_state(s->world, moonish, &b) == FLINCH_OK);
+    CHECK(b.velocity[2] == doctest::Approx(-200.0f * 1.0f).epsilon(0.01));
+    REQUIRE(flinch_threat_destroy(s->world, moonish) == FLINCH_OK);
+    CHECK(flinch_threat_set_gravity(s->world, moonish, 200.0f) == FLINCH_ERROR_INVALID_HANDLE);
+  }
+
+  TEST_CASE(
+      "a straight bolt of the host's, with its gravity told, is recognised once, at the head") {
+    // The host flies a bolt with gravity off, straight at the head at 10 m/s. Told its gravity,
+    // Flinch predicts the same flight: one recognition, a head threat, an anticipation. Untold,
+    // each update is 0.16 m/s off the fall Flinch expects, a new path every frame.
+    const auto run = [](bool tell) {
+      auto s = make_stage();
+      ThrowSpec t;
+      t.height = 1.62f;
+      t.distance = 5.0f;
+      t.flight_time = 0.5f;
+      flinch_threat_def def = throw_def(*s, t);
+      def.velocity[1] = 0.0f;  // straight: no arc
+      flinch_threat bolt{};
+      REQUIRE(flinch_threat_spawn_hosted(s->world, &def, FLINCH_CONTACT_BY_FLINCH, &bolt) ==
+              FLINCH_OK);
+      if (tell) REQUIRE(flinch_threat_set_gravity(s->world, bolt, 0.0f) == FLINCH_OK);
+      float p[3] = {def.position[0], def.position[1], def.position[2]};
+      const float v[3] = {def.velocity[0], def.velocity[1], def.velocity[2]};
+      std::vector<EventRecord> events;
+      for (int f = 0; f < 40; ++f) {  // until just before it arrives
+        REQUIRE(flinch_threat_update(s->world, bolt, p, v) == FLINCH_OK);
+        REQUIRE(flinch_world_step(s->world, 1.0f / 60.0f) == FLINCH_OK);
+        for (int k = 0; k < 3; ++k) p[k] += v[k] / 60.0f;
+        for (EventRecord& e : poll_all(s->world)) events.push_back(std::move(e));
+      }
+      return events;
+    };
+    const auto recognitions = [](const std::vector<EventRecord>& events, std::string& segment) {
+      int n = 0;
+      for (const EventRecord& e : events) {
+        if (e.type != FLINCH_EVENT_THREAT_RECOGNISED) continue;
+        ++n;
+        segment = e.segment_name;
+      }
+      return n;
+    };
+    std::string told_segment, untold_segment;
+    const std::vector<EventRecord> told = run(true);
+    const std::vector<EventRecord> untold = run(false);
+    const int told_n = recognitions(told, told_segment);
+    const int untold_n = recognitions(untold, untold_segment);
+    MESSAGE("told: " << told_n << " recognition(s), " << told_segment << "; untold: " << untold_n
+                     << ", " << untold_segment);
+    CHECK(told_n == 1);
+    CHECK(told_segment == "head");
+    bool anticipated = false;
+    for (const EventRecord& e : told) anticipated |= e.type == FLINCH_EVENT_ANTICIPATION_STARTED;
+    CHECK(anticipated);
+    CHECK_FALSE((untold_n == 1 && untold_segment == "head"));
+  }
 }
 
 }  // namespace

@@ -155,7 +155,6 @@ TEST_SUITE("physics") {
     for (float e : {0.0f, 0.5f, 0.9f}) {
       for (float speed : {6.0f, 12.0f, 25.0f}) {
         PhysicsWorld world(kStep);
-        world.bullet().setGravity(btVector3(0, 0, 0));  // the ball flies straight at the wall
         btBoxShape wall(btVector3(0.05f, 1.0f, 1.0f));
         btRigidBody::btRigidBodyConstructionInfo info(0, nullptr, &wall);
         info.m_startWorldTransform.setIdentity();
@@ -170,6 +169,7 @@ TEST_SUITE("physics") {
         ball.restitution = e;
         ball.position = Vec3(-0.6f, 1.2f, 0.0f);
         ball.velocity = Vec3(speed, 0.0f, 0.0f);
+        ball.gravity = 0.0f;  // the ball flies straight at the wall
         REQUIRE(world.add_threat(ball).ok());
         for (int i = 0; i < 240; ++i) world.step();
         world.bullet().removeRigidBody(&body);
@@ -181,6 +181,35 @@ TEST_SUITE("physics") {
         CHECK(world.ledger().total_magnitude() == doctest::Approx(expected).epsilon(0.05));
       }
     }
+  }
+
+  TEST_CASE("a ball's own gravity: Bullet flies it as BallFlight does") {
+    // Every prediction and sweep flies BallFlight; the response's world flies the Bullet body.
+    // They must agree at a host's gravity as at the Earth's.
+    for (const float gravity : {9.81f, 2.0f, 0.0f, 25.0f}) {
+      CAPTURE(gravity);
+      PhysicsWorld world(kStep);
+      ThreatDef ball;
+      ball.position = Vec3(0.0f, 1.5f, 0.0f);
+      ball.velocity = Vec3(3.0f, 2.0f, -1.0f);
+      ball.gravity = gravity;
+      REQUIRE(world.add_threat(ball).ok());
+      BallFlight flight = BallFlight::of(ball);
+      float worst = 0.0f;
+      for (int i = 0; i < 72; ++i) {  // 0.3 s, before any bounce
+        world.step();
+        flight.advance(kStep);
+        worst = std::max(worst, (world.threat_position(0) - flight.position).norm());
+      }
+      CHECK(worst < 1e-4f);
+      CHECK(world.threat_velocity(0).y() ==
+            doctest::Approx(2.0f - gravity * 72.0f * kStep).epsilon(1e-4));
+    }
+    ThreatDef bad;
+    bad.gravity = 60.0f;
+    CHECK_FALSE(bad.validate().ok());
+    bad.gravity = -1.0f;
+    CHECK_FALSE(bad.validate().ok());
   }
 
   TEST_CASE("sanity: a ball that misses and a character with no threat give zero") {

@@ -1031,7 +1031,8 @@ FLINCH_API flinch_result flinch_threat_get_state(flinch_world world, flinch_thre
  * A projectile of the host's own physics (a Unity Rigidbody, a Godot RigidBody, a PhysX, Jolt,
  * Havok or Bullet body): spawn it with flinch_threat_spawn_hosted and hand Flinch its state every
  * frame with flinch_threat_update, before flinch_world_step. Flinch predicts its path from the
- * latest state (with Flinch's gravity, 9.81 m/s² down, and its floor at height 0), recognises and
+ * latest state (with its gravity, 9.81 m/s² down unless flinch_threat_set_gravity says otherwise,
+ * and Flinch's floor at height 0), recognises and
  * anticipates it as one of its own balls, and re-plans when an update puts it on a new path (a
  * deflection: more than 2 cm or 0.1 m/s from where Flinch flew it since the last update). It stays
  * in the world until the host destroys it.
@@ -1159,6 +1160,32 @@ FLINCH_API flinch_result flinch_threat_set_kind(flinch_world world, flinch_threa
  */
 FLINCH_API flinch_result flinch_threat_get_kind(flinch_world world, flinch_threat threat,
                                                 const char** out_kind);
+
+/* ---------------------------------------------------------------------------------------------
+ * A threat's own gravity (API 0.5)
+ * ------------------------------------------------------------------------------------------- */
+
+/**
+ * The threat's gravity: its downward acceleration along the host's up axis, for a projectile
+ * that the host's physics flies with gravity of its own (Unity's Physics.gravity times the body's
+ * gravity scale, Godot's gravity_scale, a bolt with gravity off at 0). Flinch flies, predicts and
+ * sweeps the threat with it, so a host that flies a 2 g grenade or a straight bolt as its physics
+ * does is not seen to deflect it every frame. The classifier reads where the threat is, how it
+ * moves and where it will hit, which mean the same at any gravity, but it was baked on the
+ * Earth's: a flight far from it is a throw it has seen less of. Set it right after the spawn;
+ * a change later makes the characters that recognised the threat recognise it afresh.
+ * @param gravity Downward. [Units: the host's length unit / s²] [Limit: 0..50 m/s², i.e.
+ *                0..5000 for FLINCH_AXES_UNREAL] [Default: 9.81 m/s², i.e. 981 for
+ *                FLINCH_AXES_UNREAL]
+ * @return FLINCH_OK;
+ *         FLINCH_ERROR_INVALID_HANDLE for an invalid world or threat (destroyed, or of another
+ *         world);
+ *         FLINCH_ERROR_INVALID_ARGUMENT for a NaN, infinite or out-of-range value (given in host
+ *         units and m/s²), or a threat touching a character under Flinch's contact physics (set
+ *         it once the threat flies free); nothing changes then.
+ */
+FLINCH_API flinch_result flinch_threat_set_gravity(flinch_world world, flinch_threat threat,
+                                                   float gravity);
 
 #ifdef __cplusplus
 } /* extern "C" */
