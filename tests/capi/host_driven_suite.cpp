@@ -449,8 +449,10 @@ TEST_SUITE("c_abi_host_driven") {
                                                     << " mm, the stepping foot's lift-off "
                                                     << 1000.0f * slide[1 - standing] << " mm");
     // Measured 3.0 mm: the standing foot turns about its middle onto the stance's angle. The
-    // stepping foot turns as it lifts, and its toe slides 43 mm on the floor first: Open in
-    // docs/decisions.md ("Skate on the blend back"); this holds the standing foot.
+    // other's toe slides 43 mm: the ball passes within the sweep margin, the ragdoll takes the
+    // body without a contact, and the walk's swinging foot lands and slides under it (Open in
+    // docs/decisions.md, "skate on the blend back": feet that stay put during a response). This
+    // holds the standing foot.
     CHECK(slide[standing] < 0.0035f);
   }
 }
