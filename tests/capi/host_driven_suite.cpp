@@ -39,6 +39,9 @@ struct WalkStage {
   float time = 0.0f;  // into the walk
   flinch_transform placement{};
   std::vector<flinch_transform> base;  // the last base pose handed in
+  // A ball the host flies (throw_ahead_unreported): updated every frame with the state Flinch
+  // gives back, its contacts never reported.
+  flinch_threat hosted{};
 
   explicit WalkStage(bool follow_host = true) {
     StageOptions options;
@@ -98,6 +101,12 @@ struct WalkStage {
       REQUIRE(flinch_character_set_placement(stage->world, stage->character, &placement) ==
               FLINCH_OK);
     }
+    if (hosted.generation != 0) {
+      flinch_threat_state ball{};
+      REQUIRE(flinch_threat_get_state(stage->world, hosted, &ball) == FLINCH_OK);
+      REQUIRE(flinch_threat_update(stage->world, hosted, ball.position, ball.velocity) ==
+              FLINCH_OK);
+    }
     REQUIRE_MESSAGE(flinch_world_step(stage->world, kDt) == FLINCH_OK, stage->error());
     return poll_all(stage->world);
   }
@@ -105,6 +114,22 @@ struct WalkStage {
   // A ball at `height` from straight ahead of the walk (or from `azimuth_deg` round it, 90 the
   // character's left), aimed where the walk takes the character in `flight` seconds.
   flinch_threat throw_ahead(float height, float flight, float azimuth_deg = 0.0f) {
+    const flinch_threat_def def = throw_ahead_def(height, flight, azimuth_deg);
+    flinch_threat threat{};
+    REQUIRE_MESSAGE(flinch_threat_spawn(stage->world, &def, &threat) == FLINCH_OK, stage->error());
+    return threat;
+  }
+
+  // The same throw flown by the host, which never reports its contacts: the character sees it
+  // coming and anticipates, and no physical response ever takes the body.
+  void throw_ahead_unreported(float height, float flight, float azimuth_deg = 0.0f) {
+    const flinch_threat_def def = throw_ahead_def(height, flight, azimuth_deg);
+    REQUIRE_MESSAGE(flinch_threat_spawn_hosted(stage->world, &def, FLINCH_CONTACT_BY_HOST,
+                                               &hosted) == FLINCH_OK,
+                    stage->error());
+  }
+
+  flinch_threat_def throw_ahead_def(float height, float flight, float azimuth_deg) const {
     const Quatf heading = quat(placement);
     const Vec3f forward = heading * Vec3f::UnitZ();
     const float a = azimuth_deg * std::numbers::pi_v<float> / 180.0f;
@@ -121,9 +146,7 @@ struct WalkStage {
     }
     def.radius = 0.11f;
     def.mass = 0.45f;
-    flinch_threat threat{};
-    REQUIRE_MESSAGE(flinch_threat_spawn(stage->world, &def, &threat) == FLINCH_OK, stage->error());
-    return threat;
+    return def;
   }
 
   std::vector<flinch_transform> pose(flinch_pose_space space) { return pose_of(*stage, space); }
@@ -164,6 +187,80 @@ float largest_difference(const std::vector<flinch_transform>& a,
     worst = std::max(worst, angle_between(quat(a[j]), quat(b[j])));
   }
   return worst;
+}
+
+// One frame of a recorded anticipation: the state, the feet in the world, the local rotations.
+struct RecordedFrame {
+  flinch_character_state state;
+  std::array<Vec3f, 2> foot;     // middle of ankle and toe, world
+  std::array<float, 2> low;      // lower of ankle and toe heights
+  std::array<Vec3f, 4> joints;   // left ankle, left toe, right ankle, right toe, world
+  std::vector<Quatf> rotations;  // local
+};
+
+struct Recording {
+  std::vector<RecordedFrame> frames;
+  std::vector<EventRecord> events;
+  int recovered_at = -1;  // the frame the character was idle again, -1 if it never was
+};
+
+// Frames of the walking stage from now until 30 frames after it recovers (at most 240).
+Recording record_until_recovered(WalkStage& w) {
+  const HostSkeleton& s = w.stage->skeleton;
+  const int feet[2][2] = {{s.find("LeftAnkle"), s.find("LeftToe")},
+                          {s.find("RightAnkle"), s.find("RightToe")}};
+  Recording r;
+  for (int f = 0; f < 240 && (r.recovered_at < 0 || f < r.recovered_at + 30); ++f) {
+    for (EventRecord& e : w.frame()) {
+      if (e.type == FLINCH_EVENT_RECOVERED) r.recovered_at = f;
+      r.events.push_back(e);
+    }
+    RecordedFrame fr;
+    fr.state = w.state();
+    flinch_transform placement{};
+    REQUIRE(flinch_character_get_placement(w.stage->world, w.stage->character, &placement) ==
+            FLINCH_OK);
+    const std::vector<flinch_transform> model = w.pose(FLINCH_POSE_MODEL);
+    const std::vector<flinch_transform> local = w.pose(FLINCH_POSE_LOCAL);
+    for (int side = 0; side < 2; ++side) {
+      const Vec3f a =
+          vec(placement.translation) + quat(placement) * vec(model[feet[side][0]].translation);
+      const Vec3f t =
+          vec(placement.translation) + quat(placement) * vec(model[feet[side][1]].translation);
+      fr.foot[side] = 0.5f * (a + t);
+      fr.low[side] = std::min(a.y(), t.y());
+      fr.joints[static_cast<size_t>(2 * side)] = a;
+      fr.joints[static_cast<size_t>(2 * side + 1)] = t;
+    }
+    for (const flinch_transform& l : local) fr.rotations.push_back(quat(l));
+    r.frames.push_back(fr);
+  }
+  return r;
+}
+
+// How far each foot's joints slide on the floor from frame `from` to `to`: per side, the largest
+// horizontal move of its ankle or toe while that joint is within 1 cm of where it started in
+// height; and whether the side stayed down throughout.
+struct FootSlide {
+  std::array<float, 2> slide{};
+  std::array<bool, 2> stays_down{true, true};
+};
+FootSlide foot_slide(const std::vector<RecordedFrame>& frames, size_t from, size_t to) {
+  FootSlide out;
+  for (size_t j = 0; j < 4; ++j) {
+    const size_t side = j / 2;
+    const Vec3f start = frames[from].joints[j];
+    for (size_t f = from; f <= to; ++f) {
+      const Vec3f now = frames[f].joints[j];
+      if (now.y() > start.y() + 0.01f) {  // off the floor
+        out.stays_down[side] = false;
+        break;
+      }
+      out.slide[side] =
+          std::max(out.slide[side], Vec3f(now.x() - start.x(), 0.0f, now.z() - start.z()).norm());
+    }
+  }
+  return out;
 }
 
 }  // namespace
@@ -323,44 +420,10 @@ TEST_SUITE("c_abi_host_driven") {
     // From the character's right, at its head, aimed where the walk takes it: the anticipation
     // stops the walk, the ball passes in front, and the character returns into its walk.
     w.throw_ahead(1.31f, 0.6f, -90.0f);
-    const HostSkeleton& s = w.stage->skeleton;
-    const int feet[2][2] = {{s.find("LeftAnkle"), s.find("LeftToe")},
-                            {s.find("RightAnkle"), s.find("RightToe")}};
-    struct Frame {
-      flinch_character_state state;
-      std::array<Vec3f, 2> foot;     // middle of ankle and toe, world
-      std::array<float, 2> low;      // lower of ankle and toe heights
-      std::array<Vec3f, 4> joints;   // left ankle, left toe, right ankle, right toe, world
-      std::vector<Quatf> rotations;  // local
-    };
-    std::vector<Frame> frames;
-    std::vector<EventRecord> events;
-    int recovered_at = -1;
-    for (int f = 0; f < 240 && (recovered_at < 0 || f < recovered_at + 30); ++f) {
-      for (EventRecord& e : w.frame()) {
-        if (e.type == FLINCH_EVENT_RECOVERED) recovered_at = f;
-        events.push_back(e);
-      }
-      Frame fr;
-      fr.state = w.state();
-      flinch_transform placement{};
-      REQUIRE(flinch_character_get_placement(w.stage->world, w.stage->character, &placement) ==
-              FLINCH_OK);
-      const std::vector<flinch_transform> model = w.pose(FLINCH_POSE_MODEL);
-      const std::vector<flinch_transform> local = w.pose(FLINCH_POSE_LOCAL);
-      for (int side = 0; side < 2; ++side) {
-        const Vec3f a =
-            vec(placement.translation) + quat(placement) * vec(model[feet[side][0]].translation);
-        const Vec3f t =
-            vec(placement.translation) + quat(placement) * vec(model[feet[side][1]].translation);
-        fr.foot[side] = 0.5f * (a + t);
-        fr.low[side] = std::min(a.y(), t.y());
-        fr.joints[static_cast<size_t>(2 * side)] = a;
-        fr.joints[static_cast<size_t>(2 * side + 1)] = t;
-      }
-      for (const flinch_transform& l : local) fr.rotations.push_back(quat(l));
-      frames.push_back(fr);
-    }
+    const Recording recording = record_until_recovered(w);
+    const std::vector<RecordedFrame>& frames = recording.frames;
+    const std::vector<EventRecord>& events = recording.events;
+    const int recovered_at = recording.recovered_at;
     // The anticipation started from the walk and came back into it.
     const auto started = std::find_if(events.begin(), events.end(), [](const EventRecord& e) {
       return e.type == FLINCH_EVENT_ANTICIPATION_STARTED;
@@ -428,21 +491,9 @@ TEST_SUITE("c_abi_host_driven") {
     size_t back = first;
     while (back < last && frames[back].state != FLINCH_CHARACTER_RECOVERING) ++back;
     REQUIRE(back < last);
-    std::array<float, 2> slide{};
-    std::array<bool, 2> stays_down{true, true};
-    for (size_t j = 0; j < 4; ++j) {
-      const size_t side = j / 2;
-      const Vec3f start = frames[back].joints[j];
-      for (size_t f = back; f <= last; ++f) {
-        const Vec3f now = frames[f].joints[j];
-        if (now.y() > start.y() + 0.01f) {  // off the floor
-          stays_down[side] = false;
-          break;
-        }
-        slide[side] =
-            std::max(slide[side], Vec3f(now.x() - start.x(), 0.0f, now.z() - start.z()).norm());
-      }
-    }
+    const FootSlide back_slide = foot_slide(frames, back, last);
+    const std::array<float, 2>& slide = back_slide.slide;
+    const std::array<bool, 2>& stays_down = back_slide.stays_down;
     REQUIRE(stays_down[0] != stays_down[1]);  // one foot stands, the other steps
     const size_t standing = stays_down[0] ? 0 : 1;
     MESSAGE("blend back: the standing foot slides " << 1000.0f * slide[standing]
@@ -451,8 +502,52 @@ TEST_SUITE("c_abi_host_driven") {
     // Measured 3.0 mm: the standing foot turns about its middle onto the stance's angle. The
     // other's toe slides 43 mm: the ball passes within the sweep margin, the ragdoll takes the
     // body without a contact, and the walk's swinging foot lands and slides under it (Open in
-    // docs/decisions.md, "skate on the blend back": feet that stay put during a response). This
-    // holds the standing foot.
+    // docs/decisions.md, "skate on the blend back": issue 19's feet that stay put during a
+    // response). This holds the standing foot; the return itself is measured without a response
+    // below.
     CHECK(slide[standing] < 0.0035f);
+  }
+
+  TEST_CASE("a return into the walk that no response interrupts keeps the feet put") {
+    // Throws the walker anticipates whose contacts the host never reports, so that no physical
+    // response takes the body and the return into the walk is the synthesis alone. (With
+    // Flinch's own contacts every one of these throws touches the body or passes within the
+    // sweep margin, and the ragdoll's feet slide: issue 19's.)
+    int measured = 0;
+    for (const float azimuth : {-90.0f, 90.0f, 0.0f, -45.0f, 45.0f}) {
+      for (const float height : {1.45f, 1.6f, 1.0f}) {
+        WalkStage w;
+        for (int f = 0; f < 40; ++f) w.frame();
+        w.throw_ahead_unreported(height, 0.6f, azimuth);
+        const Recording r = record_until_recovered(w);
+        const bool anticipated = std::any_of(
+            r.events.begin(), r.events.end(),
+            [](const EventRecord& e) { return e.type == FLINCH_EVENT_ANTICIPATION_STARTED; });
+        const bool responded = std::any_of(
+            r.frames.begin(), r.frames.end(),
+            [](const RecordedFrame& f) { return f.state == FLINCH_CHARACTER_RESPONDING; });
+        if (!anticipated || responded || r.recovered_at < 0) continue;
+        size_t back = 0;
+        while (back < r.frames.size() && r.frames[back].state != FLINCH_CHARACTER_RECOVERING) {
+          ++back;
+        }
+        const auto last = static_cast<size_t>(r.recovered_at);
+        REQUIRE(back < last);
+        const FootSlide slide = foot_slide(r.frames, back, last);
+        CAPTURE(azimuth);
+        CAPTURE(height);
+        for (size_t side = 0; side < 2; ++side) {
+          const std::string foot = side == 0 ? "left" : "right";
+          const std::string does = slide.stays_down[side] ? "stands" : "steps";
+          MESSAGE("from " << azimuth << " deg at " << height << " m: the " << foot << " foot "
+                          << does << ", sliding " << 1000.0f * slide.slide[side]
+                          << " mm on the floor");
+          // Standing or stepping, a foot does not slide while it is on the floor.
+          CHECK(slide.slide[side] <= 0.002f);
+        }
+        ++measured;
+      }
+    }
+    CHECK(measured >= 3);
   }
 }
