@@ -196,24 +196,11 @@ flinch_result add_classifier(Call& call, World& world, const flinch_character& h
   }
   const std::string& kind = classifier->kind();
   const std::string what = "the classifier of kind '" + kind + "'";
-  bool known = c->classifier->kind() == kind;
-  for (const ClassifierEntry* other : c->kind_classifiers) known = known || other->kind() == kind;
-  if (known) {
-    return call.fail(FLINCH_ERROR_INVALID_ARGUMENT,
-                     "the character has a classifier for threats of kind '" + kind + "' already");
-  }
   if (const Status fits = check_pair(*classifier, *c->library); !fits.ok()) {
     return call.fail(FLINCH_ERROR_INVALID_ARGUMENT,
                      what + " does not fit the character's library: " + fits.error().message);
   }
-  if (const char* part =
-          physics_difference(classifier->response_model, c->classifier->response_model)) {
-    return call.fail(FLINCH_ERROR_INVALID_ARGUMENT,
-                     what + " was baked with another " + std::string(part) +
-                         " than the character's own classifier (kind '" + c->classifier->kind() +
-                         "'); kinds of threat may differ only in their vulnerability and damage "
-                         "settings: bake both with the same physics");
-  }
+  // The controller refuses a kind it has and a physics that is not its own, naming them.
   const uint32_t id = world.kind_id(kind);
   if (id == 0) {
     return call.fail(FLINCH_ERROR_OUT_OF_MEMORY,
@@ -225,7 +212,8 @@ flinch_result add_classifier(Call& call, World& world, const flinch_character& h
       c->scene_id, ThreatKindAssets{id, &classifier->classifier, &classifier->response_model});
   if (!added.ok()) {
     return call.fail(to_flinch_result(added.error().code),
-                     "cannot add " + what + ": " + added.error().message);
+                     "cannot add " + what + " to the character (its own is of kind '" +
+                         c->classifier->kind() + "'): " + added.error().message);
   }
   c->kind_classifiers.push_back(classifier);  // reserved: cannot throw
   ++classifier->users;

@@ -1072,7 +1072,7 @@ Status CharacterController::add_threat_kind(const ThreatKindAssets& kind) {
   }
   if (kind.kind == 0 || kind_choice(kind.kind)) {
     return Error{ErrorCode::kInvalidArgument,
-                 who + ": the character already has a classifier for this kind"};
+                 who + ": the character has a classifier for this kind already"};
   }
   if (Status s = classifier_fits(*kind.classifier, *assets_.library, who.c_str()); !s.ok()) {
     return s;

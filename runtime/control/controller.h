@@ -220,7 +220,6 @@ class CharacterController {
   const Pose& pose() const { return pose_; }  ///< Model frame.
   const Transform& placement() const { return placement_; }
   const BodyModel* body() const { return assets_.body; }
-  const Classifier* classifier() const { return assets_.classifier; }
   /// The clip being anticipated or returned from, -1 for none.
   int active_clip() const { return active_clip_; }
   bool responding() const { return response_ != nullptr; }

@@ -245,11 +245,13 @@ TEST_SUITE("threat kinds") {
     // The def's own kind.
     CHECK(flinch_character_add_classifier(stage->world, stage->character, stage->cls) ==
           FLINCH_ERROR_INVALID_ARGUMENT);
-    CHECK_MESSAGE(contains(stage->error(), "kind 'ball' already"), stage->error());
+    CHECK_MESSAGE(contains(stage->error(), "of kind 'ball'"), stage->error());
+    CHECK(contains(stage->error(), "for this kind already"));
     REQUIRE(flinch_character_add_classifier(stage->world, stage->character, rock) == FLINCH_OK);
     CHECK(flinch_character_add_classifier(stage->world, stage->character, rock) ==
           FLINCH_ERROR_INVALID_ARGUMENT);
-    CHECK(contains(stage->error(), "kind 'rock' already"));
+    CHECK(contains(stage->error(), "of kind 'rock'"));
+    CHECK(contains(stage->error(), "for this kind already"));
     CHECK(flinch_character_add_classifier(stage->world, stage->character, flinch_classifier{}) ==
           FLINCH_ERROR_INVALID_HANDLE);
     CHECK(flinch_character_add_classifier(stage->world, flinch_character{}, rock) ==

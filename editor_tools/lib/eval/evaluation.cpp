@@ -138,15 +138,17 @@ std::string action_of(const Library& library, int32_t choice) {
   return name;
 }
 
+// `own` and `other` scored on `heldout` (their choices, throw by throw).
 KindComparison compare_kinds(const Library& library, const ObservationSet& heldout,
-                             const Chooser& own, const Chooser& other, std::string own_kind,
-                             std::string other_kind) {
+                             const SelectorScore& own, const SelectorScore& other,
+                             std::string own_kind, std::string other_kind) {
   KindComparison c;
   c.kind = std::move(other_kind);
   c.own_kind = std::move(own_kind);
   std::map<std::string, KindComparison::ActionCounts> actions;
-  for (const Observation& o : heldout.observations) {
-    const int32_t a = own(o), b = other(o);
+  for (size_t i = 0; i < heldout.observations.size(); ++i) {
+    const Observation& o = heldout.observations[i];
+    const int32_t a = own.choices[i], b = other.choices[i];
     if (a != b) {
       ++c.differ;
       ++c.differ_per_region[static_cast<size_t>(region_slot(o))];
@@ -182,6 +184,7 @@ SelectorScore score(const std::string& name, const ObservationSet& heldout, cons
   for (size_t i = 0; i < obs.size(); ++i) {
     const double d = damage_for(obs[i], choices[i]);
     s.damages.push_back(static_cast<float>(d));
+    s.choices.push_back(choices[i]);
     s.mean_damage += d;
     agree += choices[i] == obs[i].label ? 1.0 : 0.0;
     RegionScore& r = s.regions[static_cast<size_t>(region_slot(obs[i]))];
@@ -279,8 +282,6 @@ Result<Evaluation> evaluate(const Library& library, uint64_t library_checksum,
       e.selectors.push_back(score(name, heldout, choose, e, options.timing_repeats));
     }
   }
-  std::optional<Classifier> other;
-  std::optional<ClassifierScratch> other_scratch;
   if (options.other_kind != nullptr) {
     if (options.other_kind->library_checksum != library_checksum) {
       return Error{ErrorCode::kInvalidArgument,
@@ -291,18 +292,14 @@ Result<Evaluation> evaluate(const Library& library, uint64_t library_checksum,
     if (!built.ok())
       return Error{built.error().code,
                    "eval: the other kind's classifier: " + built.error().message};
-    other.emplace(std::move(built).value());
-    other_scratch.emplace(other->make_scratch());
-    const Chooser own_choice = [&](const Observation& o) {
-      return svm->predict(o.features, scratch);
-    };
+    ClassifierScratch other_scratch = built->make_scratch();
     const Chooser other_choice = [&](const Observation& o) {
-      return other->predict(o.features, *other_scratch);
+      return built->predict(o.features, other_scratch);
     };
     const std::string kind = options.other_kind->response_model.vulnerability.threat_type;
     e.selectors.push_back(
         score("svm_of_" + kind, heldout, other_choice, e, options.timing_repeats));
-    e.other_kind = compare_kinds(library, heldout, own_choice, other_choice,
+    e.other_kind = compare_kinds(library, heldout, e.selectors[1], e.selectors.back(),
                                  classifier.response_model.vulnerability.threat_type, kind);
   }
   // Per region, against keeping idling in the same region.

@@ -35,7 +35,8 @@ struct SelectorScore {
   double reduction_vs_idle = 0.0;  ///< 1 - mean damage / keep idling's mean damage.
   double predict_ns = 0.0;         ///< Median time of one choice. [Units: ns]
   std::array<RegionScore, kEvalRegionCount> regions{};
-  std::vector<float> damages;  ///< Per held-out scenario, in order (for the plot).
+  std::vector<float> damages;    ///< Per held-out scenario, in order (for the plot).
+  std::vector<int32_t> choices;  ///< Per held-out scenario, in order: the candidate chosen.
 };
 
 /// The classifier of another kind of threat (EvalOptions::other_kind) on these throws: how its
