@@ -304,6 +304,7 @@ void CharacterController::run_steps(int64_t step0, int steps, const ThreatMap& t
                                                  : kSolverIterations);
       animate(s, work_pose_);
       local_to_model(skeleton, work_pose_, work_model_);
+      carry_host_walk(s, work_model_);
       response_->step(work_model_);
     }
     // A ball claimed for this step joins the world as it stands at the step's end (a response
@@ -356,9 +357,46 @@ CharacterController::FramedPrediction CharacterController::predict_in_playback_f
   const std::vector<Transform>& model = model_now();
   for (size_t j = 0; j < model.size(); ++j) work_model_[j] = inv * model[j];
   out.ball = to_frame(to_model(relative_to_frame(threat.ball)), out.frame);
+  // A walking host's pose plays on along its cycle; any other is taken to stand still.
+  if (passing_through() &&
+      host_history_.find_cycle(time_of(host_pose_step_), host_pose_, placement_)) {
+    // The body moves on as its cycle does: the ball as it flies, not relative to the frame.
+    out.prediction =
+        predict_along_host_cycle(now, out.frame, to_frame(to_model(threat.ball), out.frame));
+    return out;
+  }
   out.prediction = predict_threat(*assets_.body, work_model_, out.ball, def_.recognition_horizon_s,
                                   model_def_->step);
   return out;
+}
+
+// The body is placed afresh every kForeseenBodyStep: a walk's limbs move a centimetre or two in
+// that time, and the sweep's 240 Hz steps between share it.
+constexpr float kForeseenBodyStep = 1.0f / 60.0f;  // [s]
+
+ThreatPrediction CharacterController::predict_along_host_cycle(int64_t now, const Transform& frame,
+                                                               const ThreatDef& ball) {
+  const Transform inv = frame.inverse();
+  const float since_pose = time_of(now) - time_of(host_pose_step_);
+  const float step = model_def_->step;
+  foreseen_model_.resize(model_.size());
+  int placed = -1;
+  Transform moved;
+  return predict_threat_moving(
+      ball, def_.recognition_horizon_s, step, [&](int k) -> const PlacedCapsules& {
+        const int bucket =
+            static_cast<int>(std::lround(static_cast<float>(k) * step / kForeseenBodyStep));
+        if (bucket != placed) {
+          host_history_.predict(since_pose + static_cast<float>(bucket) * kForeseenBodyStep,
+                                foreseen_pose_, moved);
+          local_to_model(*rig_.skeleton, foreseen_pose_, foreseen_model_);
+          const Transform to_frame = inv * moved;
+          for (Transform& t : foreseen_model_) t = to_frame * t;
+          foreseen_capsules_ = place_capsules(*assets_.body, foreseen_model_);
+          placed = bucket;
+        }
+        return foreseen_capsules_;
+      });
 }
 
 void CharacterController::recognise(int64_t now_step, const ThreatMap& threats,
@@ -753,12 +791,27 @@ bool CharacterController::begin_response(int64_t s, const ResponseModel& model) 
   response_ = std::move(begun).value();
   held_.clear();
   response_start_ = s;
+  response_walk_ = Transform::identity();
   last_contact_ = -1.0f;
   ledger_total_ = 0.0f;
   first_threat_ = 0;
   settling_ = false;
   state_ = ControllerState::kRespond;
   return true;
+}
+
+// A response the claim began before any contact holds a body still walking: until the first
+// contact the body walks on at the speed the host's placements last moved it (the frame itself
+// stays put: the balls are held in it), so that it meets the ball where the walk takes it, as
+// the prediction foresaw. From the contact on, it stays where the walk had taken it.
+void CharacterController::carry_host_walk(int64_t s, std::vector<Transform>& model) {
+  const bool untouched = last_contact_ < 0.0f && response_->ledger().total_magnitude() == 0.0f;
+  if (follow_host_ && !transition_ && untouched) {
+    const float walked = static_cast<float>(s - response_start_) * step_;
+    response_walk_.translation = placement_.rotation.conjugate() * (walked * frame_velocity_);
+  }
+  if (response_walk_.translation.isZero()) return;
+  for (Transform& t : model) t.translation += response_walk_.translation;
 }
 
 // Whether a held ball, flying free from where it is now, could touch the body (as it stands now)
@@ -809,7 +862,11 @@ void CharacterController::end_response(int64_t now_step, std::vector<ThreatHando
     if (h.threat == active_threat_) active_threat_ = 0;
   }
   give_back_threats(handovers);
+  // The frame moves to where the walk took the body (carry_host_walk).
+  placement_ = placement_ * response_walk_;
   fade_from_ = pose_;
+  reframe(response_walk_.inverse(), fade_from_);
+  response_walk_ = Transform::identity();
   fade_start_ = time_of(now_step);
   fade_length_ = def_.return_blend_s;
   if (host_threat_ != 0 && host_threat_ == active_threat_) active_threat_ = 0;
@@ -978,6 +1035,7 @@ void CharacterController::teleport(int64_t now_step, const Transform& placement,
   velocity_step_ = -1;
   feet_step_ = feet_before_step_ = -1;
   host_pose_steps_ = 0;
+  host_history_.reset();
   motion_changed();
   animate(now_step, pose_);
   model_valid_ = false;
@@ -1004,6 +1062,7 @@ void CharacterController::set_host_pose(const Pose& canonical) {
   host_pose_whole_ = true;
   host_pose_ = canonical;
   host_pose_step_ = now_step_;
+  host_history_.record(time_of(now_step_), canonical, placement_);
   has_host_pose_ = true;
   if (passing_through()) {
     pose_ = host_pose_;

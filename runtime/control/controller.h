@@ -30,6 +30,7 @@
 #include "runtime/anim/pose.h"
 #include "runtime/body/body_model.h"
 #include "runtime/body/capsule_distance.h"
+#include "runtime/control/host_motion.h"
 #include "runtime/control/scene_records.h"
 #include "runtime/core/limits.h"
 #include "runtime/core/random.h"
@@ -194,7 +195,8 @@ class CharacterController {
   /// Whether the next host pose must come whole (set_host_pose): Flinch plays something, a threat
   /// is tracked, or one came near in the last step.
   bool needs_host_rotations() const {
-    return !passing_through() || !tracked_.empty() || threats_near_ || !has_host_pose_;
+    return !passing_through() || !tracked_.empty() || threats_near_ || !has_host_pose_ ||
+           host_history_.wants_sample(time_of(now_step_));
   }
   bool has_host_pose() const { return has_host_pose_; }
   /// True: the character shows the host's pose (set_host_pose) wherever the idle would play, and
@@ -278,6 +280,10 @@ class CharacterController {
   };
   // Relative to the character's frame, which moves at frame_velocity() (a walk).
   FramedPrediction predict_in_playback_frame(int64_t now, const SceneThreat& threat);
+  // The sweep against the host's motion played on along its cycle (host_history_), from `now`;
+  // `ball` in the playback's frame, as it flies (not relative to the moving frame).
+  ThreatPrediction predict_along_host_cycle(int64_t now, const Transform& frame,
+                                            const ThreatDef& ball);
   ThreatDef relative_to_frame(const ThreatDef& scene_ball) const;
   int planted_foot_side() const;
   int capture_stance(bool coasting);
@@ -379,6 +385,9 @@ class CharacterController {
   bool settling_ = false;  ///< See settling(); decided at the end of each update.
   SlotId first_threat_ = 0;
   SlotId host_threat_ = 0;  ///< The first scene ball the host reported a hit of, this response.
+  // Where the host's walk has taken the body since the response began, in its frame.
+  Transform response_walk_;
+  void carry_host_walk(int64_t s, std::vector<Transform>& model);
 
   // The host's animation (follow_host_pose) and placements.
   bool follow_host_ = false;
@@ -389,6 +398,11 @@ class CharacterController {
   int64_t host_pose_steps_ = 0;   ///< 0: no earlier pose to take a velocity from.
   bool host_pose_whole_ = false;  ///< host_pose_ came whole (not only its root) last frame.
   bool threats_near_ = false;     ///< The last update had broadphase candidates.
+  // The host's recent poses, and the body they foresee (predict_along_host_cycle).
+  HostMotionHistory host_history_;
+  Pose foreseen_pose_;
+  std::vector<Transform> foreseen_model_;
+  PlacedCapsules foreseen_capsules_;
   // The host's pose frozen where an anticipation starts from it or a return goes into it: two
   // one-pose clips, so that a transition can start from one while the other is rebuilt.
   std::array<std::optional<Clip>, 2> stances_;

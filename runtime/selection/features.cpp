@@ -29,16 +29,16 @@ Region region_of(Segment s) {
   }
 }
 
-ThreatPrediction predict_threat(const BodyModel& body, std::span<const Transform> joint_model,
-                                const ThreatDef& ball, float horizon, float step) {
-  // The exact contact (no margin, no widening), else the closest approach; the pose stands still.
+SweepQuery prediction_query(float horizon, float step) {
   SweepQuery query;
   query.last = static_cast<int>(std::ceil(horizon / step));
   query.step = step;
   query.conservative = false;
   query.track_closest = true;
-  const SweepResult sweep =
-      sweep_threat_at_rest(BallFlight::of(ball), query, place_capsules(body, joint_model));
+  return query;
+}
+
+ThreatPrediction prediction_from(const SweepResult& sweep, float step) {
   ThreatPrediction p;
   p.will_hit = sweep.touches();
   p.time = static_cast<float>(sweep.closest_step) * step;
@@ -47,6 +47,14 @@ ThreatPrediction predict_threat(const BodyModel& body, std::span<const Transform
   p.point = sweep.closest_point;
   p.miss_distance = p.will_hit ? 0.0f : sweep.closest_clearance;
   return p;
+}
+
+ThreatPrediction predict_threat(const BodyModel& body, std::span<const Transform> joint_model,
+                                const ThreatDef& ball, float horizon, float step) {
+  // The pose stands still.
+  const SweepResult sweep = sweep_threat_at_rest(
+      BallFlight::of(ball), prediction_query(horizon, step), place_capsules(body, joint_model));
+  return prediction_from(sweep, step);
 }
 
 const std::array<std::string_view, kFeatureCount>& feature_names() {

@@ -10,11 +10,13 @@
 #include <cstddef>
 #include <span>
 #include <string_view>
+#include <utility>
 
 #include "runtime/anim/clip_tags.h"
 #include "runtime/anim/math.h"
 #include "runtime/body/body_model.h"
 #include "runtime/physics/ball.h"
+#include "runtime/response/threat_sweep.h"
 
 namespace flinch {
 
@@ -32,6 +34,22 @@ struct ThreatPrediction {
 ThreatPrediction predict_threat(const BodyModel& body, std::span<const Transform> joint_model,
                                 const ThreatDef& ball, float horizon = 2.0f,
                                 float step = 1.0f / 240.0f);
+
+/// The sweep recognition asks for: the exact contact (no margin, no widening), else the closest
+/// approach, over `horizon` seconds at `step`.
+SweepQuery prediction_query(float horizon, float step);
+/// A prediction read from that sweep.
+ThreatPrediction prediction_from(const SweepResult& sweep, float step);
+
+/// As predict_threat, against a body that moves: `capsules_at(k)` gives its placed capsules at
+/// step k (a `const PlacedCapsules&`, valid until the next call), asked for every step in turn.
+template <typename CapsulesAt>
+ThreatPrediction predict_threat_moving(const ThreatDef& ball, float horizon, float step,
+                                       CapsulesAt&& capsules_at) {
+  return prediction_from(sweep_threat(BallFlight::of(ball), prediction_query(horizon, step),
+                                      std::forward<CapsulesAt>(capsules_at)),
+                         step);
+}
 
 /// The region a body part belongs to.
 Region region_of(Segment s);

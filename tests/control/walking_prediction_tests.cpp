@@ -18,6 +18,7 @@
 #include "runtime/anim/joint_aliases.h"
 #include "runtime/anim/retarget.h"
 #include "runtime/body/sized_body.h"
+#include "runtime/control/host_motion.h"
 #include "runtime/core/random.h"
 #include "runtime/selection/features.h"
 #include "tests/support/default_character.h"
@@ -26,6 +27,7 @@ namespace flinch {
 namespace {
 
 constexpr float kFrame = 1.0f / 60.0f;
+constexpr float kWalkBefore = 2.0f;  // [s]
 
 Transform transform(const sample_files::Rigid& r) {
   return {Quat(r.rotation.w, r.rotation.x, r.rotation.y, r.rotation.z).normalized(),
@@ -99,10 +101,33 @@ struct Outcome {
   bool recognised = false, hit = false;
   float predicted_time = 0.0f, contact_time = 0.0f;
   Region predicted = Region::kNone, touched = Region::kNone;
+  // The region a sweep against the walk as it really goes on touches (-1: none): what a
+  // perfect foresight of the host's motion would predict.
+  int hindsight_segment = -1;
 };
 
-// One throw at the walking character, `start` s into the walk, from `azimuth` round its heading
-// at `height`, `speed` m/s, aimed where the walk takes it.
+// The segment a sweep of `ball` (thrown at walk time `t0`) against the walk as it goes on
+// touches first, -1 for none.
+int hindsight_contact(WalkingHost& host, const ThreatDef& ball, float t0) {
+  const Skeleton& skeleton = host.sized->library.skeleton();
+  std::vector<Transform> model(static_cast<size_t>(skeleton.joint_count()));
+  PlacedCapsules capsules;
+  Transform placement;
+  Pose pose(kRoleCount);
+  constexpr float kStep = 1.0f / 240.0f;
+  const ThreatPrediction p =
+      predict_threat_moving(ball, 1.6f, kStep, [&](int k) -> const PlacedCapsules& {
+        host.at(t0 + static_cast<float>(k) * kStep, placement, pose);
+        local_to_model(skeleton, pose, model);
+        for (Transform& m : model) m = placement * m;
+        capsules = place_capsules(host.sized->body, model);
+        return capsules;
+      });
+  return p.will_hit ? index_of(p.target) : -1;
+}
+
+// One throw at the walking character, kWalkBefore s after it set off `start` s into the walk, from
+// `azimuth` round its heading at `height`, `speed` m/s, aimed where the walk takes it.
 Outcome throw_at_walker(WalkingHost& host, float start, float azimuth_deg, float height,
                         float speed) {
   Scene scene;
@@ -110,10 +135,20 @@ Outcome throw_at_walker(WalkingHost& host, float start, float azimuth_deg, float
   def.failure_rate = 1.0f;  // recognise and predict, never anticipate: it walks on
   Transform placement;
   Pose pose(kRoleCount);
-  host.at(start, placement, pose);
+  // The character has walked for a while when the ball comes, as in a game: long enough for
+  // the history of its motion to hold a cycle.
+  float t = start;
+  host.at(t, placement, pose);
   const SlotId id = *scene.add_character(host.assets, def, placement, 0.0f);
   REQUIRE(scene.set_character_host_pose(id, pose).ok());
   REQUIRE(scene.set_character_follows_host(id, true).ok());
+  while (t < start + kWalkBefore - 0.5f * kFrame) {
+    REQUIRE(scene.step(kFrame).ok());
+    t += kFrame;
+    host.at(t, placement, pose);
+    REQUIRE(scene.set_character_placement(id, placement).ok());
+    REQUIRE(scene.set_character_host_pose(id, pose).ok());
+  }
   const float flight = 5.0f / speed;
   const Vec3 forward = placement.rotation * Vec3::UnitZ();
   const Vec3 ahead = placement.translation + host.walk.speed() * flight * forward;
@@ -126,15 +161,14 @@ Outcome throw_at_walker(WalkingHost& host, float start, float azimuth_deg, float
   ball.velocity.y() += 0.5f * 9.81f * flight;
   REQUIRE(scene.spawn_threat(ball).ok());
   Outcome out;
-  float t = start;
+  out.hindsight_segment = hindsight_contact(host, ball, t);
   for (int f = 0; f < 180; ++f) {
-    const CharacterController& controller = *scene.character(id);
-    if (!controller.acting()) {
-      t += kFrame;
-      host.at(t, placement, pose);
-      REQUIRE(scene.set_character_placement(id, placement).ok());
-      REQUIRE(scene.set_character_host_pose(id, pose).ok());
-    }
+    // As a game's animation system does, the host walks on whatever Flinch does; the placement
+    // is Flinch's while a response holds the body.
+    t += kFrame;
+    host.at(t, placement, pose);
+    REQUIRE(scene.set_character_placement(id, placement).ok());
+    REQUIRE(scene.set_character_host_pose(id, pose).ok());
     REQUIRE(scene.step(kFrame).ok());
     for (const SceneEvent& e : scene.take_events()) {
       if (e.type == SceneEvent::Type::kThreatRecognised && !out.recognised) {
@@ -165,7 +199,9 @@ TEST_SUITE("walking_prediction") {
     const int throws = 200;
 #endif
     SplitMix64 rng(1616);
-    int hits = 0, on_time = 0, right_region = 0;
+    // hindsight_right: the perfect foresight's region is the one touched; foreseen: the
+    // prediction's region is the perfect foresight's.
+    int hits = 0, on_time = 0, right_region = 0, hindsight_right = 0, foreseen = 0;
     std::vector<float> errors;
     for (int i = 0; i < throws; ++i) {
       const auto start = static_cast<float>(rng.uniform(0.5, 2.0));
@@ -180,6 +216,11 @@ TEST_SUITE("walking_prediction") {
       errors.push_back(error);
       if (error <= 0.020f) ++on_time;
       if (o.predicted == o.touched) ++right_region;
+      if (o.hindsight_segment >= 0) {
+        const Region hindsight = region_of(segment_at(o.hindsight_segment));
+        if (hindsight == o.touched) ++hindsight_right;
+        if (hindsight == o.predicted) ++foreseen;
+      }
     }
     std::sort(errors.begin(), errors.end());
     REQUIRE(hits > throws / 2);
@@ -187,13 +228,56 @@ TEST_SUITE("walking_prediction") {
     const float p90 = errors[errors.size() * 9 / 10];
     MESSAGE(hits << " of " << throws << " throws hit; time within 20 ms in " << on_time
                  << ", median error " << 1000.0f * median << " ms, 90th percentile "
-                 << 1000.0f * p90 << " ms; region right in " << right_region);
+                 << 1000.0f * p90 << " ms; region right in " << right_region
+                 << "; a perfect foresight of the walk would be right in " << hindsight_right
+                 << ", and the prediction is the same as it in " << foreseen);
     CHECK(median <= 0.020f);
-    // Measured: 75 % over the 200 throws, 71 % over the first 60. The issue asks for 90 %, which
-    // a prediction from the pose at the choice does not reach on a walk: the misses are adjacent
-    // regions (trunk and pelvis, head and trunk) touched first by a swinging arm or a hip that
-    // moved on by the contact. Open, docs/decisions.md; this holds what there is.
-    CHECK(3 * right_region >= 2 * hits);
+    // Measured (docs/decisions.md, "Prediction for a walking character"): over the 200 throws,
+    // the time within 20 ms in 96 % and the region right in 85 %; a perfect foresight of the
+    // walk is right in 90 %, and the prediction names its region in 94 %. The rest is the
+    // ragdoll's, which holds the body from the claim on and meets the ball a little apart from
+    // the walk. (Over the first 60: 97 %, 85 %, 93 % and 92 %.)
+    CHECK(10 * on_time >= 9 * hits);
+    CHECK(5 * right_region >= 4 * hits);
+    CHECK(10 * foreseen >= 9 * hits);
+  }
+}
+
+}  // namespace flinch
+
+namespace flinch {
+TEST_SUITE("walking_prediction") {
+  TEST_CASE("the history of a walk foresees its pose and where it takes the character") {
+    const testing::DefaultCharacter& c = testing::shared_default_character();
+    WalkingHost host(c);
+    HostMotionHistory history;
+    Transform placement;
+    Pose pose(kRoleCount);
+    float t = 0.3f;
+    for (; t < 2.5f; t += kFrame) {
+      host.at(t, placement, pose);
+      history.record(t, pose, placement);
+    }
+    host.at(t, placement, pose);
+    REQUIRE(history.find_cycle(t, pose, placement));
+    CHECK(std::abs(history.cycle() - host.walk.period()) < 0.01f);
+    // Ahead as far as a ball flies from recognition to contact. Measured: the placement within
+    // 2.3 mm, every joint within 0.11 rad (a foot turning 4 rad/s, interpolated between poses
+    // kept 50 ms apart), the root within 1.1 mm.
+    for (const float ahead : {0.1f, 0.3f, 0.5f, 0.7f}) {
+      CAPTURE(ahead);
+      Transform truth_placement, moved;
+      Pose truth(kRoleCount), foreseen(kRoleCount);
+      host.at(t + ahead, truth_placement, truth);
+      history.predict(ahead, foreseen, moved);
+      float worst = 0.0f;
+      for (size_t j = 0; j < truth.rotations.size(); ++j) {
+        worst = std::max(worst, truth.rotations[j].angularDistance(foreseen.rotations[j]));
+      }
+      CHECK(((placement * moved).translation - truth_placement.translation).norm() < 0.005f);
+      CHECK(worst < 0.15f);
+      CHECK((truth.root_translation - foreseen.root_translation).norm() < 0.003f);
+    }
   }
 }
 

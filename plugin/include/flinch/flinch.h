@@ -871,7 +871,9 @@ FLINCH_API flinch_result flinch_character_get_placement(flinch_world world,
  * - While it anticipates, responds or recovers, its motion owns the placement, as root motion
  *   does: the body stays where its feet stand (a side step moves it), the placement is not
  *   applied, and flinch_character_get_placement says where the character is. Move the game's
- *   character there, and pause its locomotion, until the state is IDLE again.
+ *   character there, and pause its locomotion, until the state is IDLE again. A response that
+ *   takes the ball just before it touches (the body is handed to the physics a few hundredths
+ *   of a second early) walks the body on at the placements' last speed until the contact.
  * - Teleport: a placement more than 1 m (in the world's length unit, converted) from the last
  *   drops whatever played at once. A response reports its contact (FLINCH_EVENT_CONTACT) and its
  *   balls fly on; threats are forgotten and recognised afresh; the character stands at the new
@@ -895,7 +897,9 @@ FLINCH_API flinch_result flinch_character_set_placement(flinch_world world,
  * def's skeleton in its parent's frame (a root's in the character's frame), in the world's axes
  * and units, exactly as flinch_character_get_pose(FLINCH_POSE_LOCAL) gives them out. Call it
  * every frame before flinch_world_step. It is used once the character follows the host
- * (flinch_character_set_animation_source); until then it is only kept.
+ * (flinch_character_set_animation_source); until then it is only kept. Twenty times a second
+ * the pose is also kept in a history of the last 1.7 s: a motion that repeats itself (a walk, a
+ * run) is played on along its cycle to foresee where a ball will meet the body.
  * @param joints      joint_count transforms. Read during the call only.
  * @param joint_count [Limit: the def's joint count]
  * @return FLINCH_OK;
