@@ -165,8 +165,10 @@ flinch_result create(Call& call, World& world, const flinch_character_def* def,
   assets.body = &(*body)->body();
   assets.classifier = &classifier->classifier;
   assets.what_if = &(*body)->what_if;
-  // A world full of kinds leaves the character the default kind, which it always takes.
-  assets.kind = world.kind_id(classifier->kind());
+  // A world full of kinds leaves the character the default kind, which it always takes. The
+  // name is kept once the character is.
+  NewKind kind(world, classifier->kind());
+  assets.kind = kind.id();
   // The scene refuses a character beyond its slots (kOutOfMemory), which is the world's limit.
   const Result<SlotId> id =
       world.scene().add_character(assets, controller, placement, def->idle_phase);
@@ -181,6 +183,7 @@ flinch_result create(Call& call, World& world, const flinch_character_def* def,
     (void)world.scene().remove_character(*id);
     throw;
   }
+  kind.keep();
   return FLINCH_OK;
 }
 
@@ -201,7 +204,8 @@ flinch_result add_classifier(Call& call, World& world, const flinch_character& h
                      what + " does not fit the character's library: " + fits.error().message);
   }
   // The controller refuses a kind it has and a physics that is not its own, naming them.
-  const uint32_t id = world.kind_id(kind);
+  NewKind kept(world, kind);
+  const uint32_t id = kept.id();
   if (id == 0) {
     return call.fail(FLINCH_ERROR_OUT_OF_MEMORY,
                      "the world knows " + std::to_string(World::kMaxThreatKinds) +
@@ -217,6 +221,7 @@ flinch_result add_classifier(Call& call, World& world, const flinch_character& h
   }
   c->kind_classifiers.push_back(classifier);  // reserved: cannot throw
   ++classifier->users;
+  kept.keep();
   return FLINCH_OK;
 }
 

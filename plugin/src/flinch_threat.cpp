@@ -138,7 +138,8 @@ flinch_result set_kind(Call& call, World& world, const flinch_threat& handle, co
                            "; a kind is 1 to 63 bytes of letters, digits, '_', '-' and '.'");
     }
   }
-  const uint32_t id = world.kind_id(name);
+  NewKind kept(world, name);
+  const uint32_t id = kept.id();
   if (id == 0) {
     return call.fail(FLINCH_ERROR_OUT_OF_MEMORY, "the world knows " +
                                                      std::to_string(World::kMaxThreatKinds) +
@@ -151,6 +152,7 @@ flinch_result set_kind(Call& call, World& world, const flinch_threat& handle, co
     if (!s.ok()) return call.fail(to_flinch_result(s.error().code), s.error().message);
   }
   t->kind = id;
+  kept.keep();
   return FLINCH_OK;
 }
 

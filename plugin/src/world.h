@@ -123,6 +123,11 @@ class World {
   /// The scene's id of the kind named `name` (SceneThreat::kind), from 1; a new name gets the
   /// next. 0 when the name is new and the world knows kMaxThreatKinds already.
   uint32_t kind_id(std::string_view name);
+  /// The id kind_id(name) would give, without keeping a new name.
+  uint32_t peek_kind_id(std::string_view name) const;
+  /// Forgets the newest kind name (NewKind's undo).
+  void forget_newest_kind() { kind_names_.pop_back(); }
+  size_t kind_count() const { return kind_names_.size(); }
   /// The name of kind `id`; "" for the default kind 0.
   const String& kind_name(uint32_t id) const;
 
@@ -149,5 +154,29 @@ using WorldTable = HandleTable<World, flinch_world>;
 inline constexpr WorldTable::Names kWorldNames{"world", "context", "created"};
 /// Worlds per context: a character or threat handle keeps its world's slot in 8 bits.
 inline constexpr uint32_t kMaxWorldsPerContext = 256;
+
+/// A kind name kept for a call that may still be refused: the name is kept now (which may
+/// throw, before anything else changes) and forgotten again unless the call succeeds (keep()).
+class NewKind {
+ public:
+  NewKind(World& world, std::string_view name)
+      : world_(world),
+        is_new_(world.peek_kind_id(name) > world.kind_count()),
+        id_(world.kind_id(name)) {}
+  ~NewKind() {
+    if (is_new_ && id_ != 0 && !kept_) world_.forget_newest_kind();
+  }
+  NewKind(const NewKind&) = delete;
+  NewKind& operator=(const NewKind&) = delete;
+  /// 0 when the world knows World::kMaxThreatKinds other kinds already.
+  uint32_t id() const { return id_; }
+  void keep() { kept_ = true; }
+
+ private:
+  World& world_;
+  bool is_new_;
+  uint32_t id_;
+  bool kept_ = false;
+};
 
 }  // namespace flinch::capi

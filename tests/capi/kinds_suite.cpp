@@ -279,4 +279,25 @@ TEST_SUITE("threat kinds") {
     CHECK(flinch_classifier_destroy(stage->ctx, rock) == FLINCH_OK);
     CHECK(flinch_classifier_destroy(stage->ctx, bottle) == FLINCH_OK);
   }
+
+  TEST_CASE("a refused classifier leaves the world's kinds as they were") {
+    auto stage = make_stage();  // its character knows 'ball'
+    auto archive = flinch::load_classifier(rock_fcls());
+    REQUIRE_OK(archive);
+    archive->response_model.ragdoll.root_force *= 2.0f;
+    archive->response_model.vulnerability.threat_type = "bottle";
+    const flinch_classifier bottle =
+        load_classifier_bytes(*stage, flinch::save_classifier(*archive));
+    REQUIRE(flinch_character_add_classifier(stage->world, stage->character, bottle) ==
+            FLINCH_ERROR_INVALID_ARGUMENT);
+    // 'ball' and 63 more fill the world: the refused 'bottle' took no place among them.
+    const flinch_threat threat = throw_ball(*stage, rock_throw(1.6f, 0.0f));
+    for (int k = 0; k < 63; ++k) {
+      const std::string name = "kind_" + std::to_string(k);
+      REQUIRE_MESSAGE(flinch_threat_set_kind(stage->world, threat, name.c_str()) == FLINCH_OK,
+                      stage->error());
+    }
+    CHECK(flinch_threat_set_kind(stage->world, threat, "bottle") == FLINCH_ERROR_OUT_OF_MEMORY);
+    CHECK(flinch_threat_set_kind(stage->world, threat, "ball") == FLINCH_OK);
+  }
 }
