@@ -296,7 +296,10 @@ std::string normalize_joint_name(std::string_view name) {
       break;
     }
   }
-  return n;
+  // Separators go: an engine's importer rewrites them (Godot's glTF import turns
+  // "Skeleton_arm_joint_L__4_" into "skeleton_arm_joint_l_4_" and "FootL" into "foot_l").
+  std::erase_if(n, [](char c) { return c == '_' || c == ' ' || c == '-' || c == '.'; });
+  return n.empty() ? lower(name) : n;
 }
 
 std::vector<std::string_view> naming_conventions() {

@@ -22,7 +22,8 @@
 namespace flinch {
 
 /// Lower-case, without namespace prefixes: the text after the last ':' or '|', then without a
-/// leading "bip01 " / "bip001 " / "bip01_" / "mixamorig_".
+/// leading "bip01 " / "bip001 " / "bip01_" / "mixamorig_", and without the separators '_', ' ',
+/// '-' and '.' (which engines' importers rewrite).
 std::string normalize_joint_name(std::string_view name);
 
 /// Ids of the built-in conventions, in table order: "cmu_motionbuilder", "cmu_3dsmax", "mixamo",

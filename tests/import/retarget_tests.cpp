@@ -339,6 +339,15 @@ TEST_SUITE("import") {
     CHECK(flinch::normalize_joint_name("Bip01 Spine1") == "spine1");
     CHECK(flinch::normalize_joint_name("mixamorig_Neck") == "neck");
     CHECK(flinch::normalize_joint_name("Lefthand") == "lefthand");
+    // Separators are dropped: Godot's glTF import renames CesiumMan's and RobotExpressive's
+    // bones so, and the conventions still know them.
+    CHECK(flinch::normalize_joint_name("skeleton_arm_joint_l_4_") ==
+          flinch::normalize_joint_name("Skeleton_arm_joint_L__4_"));
+    CHECK(flinch::normalize_joint_name("foot_l") == flinch::normalize_joint_name("FootL"));
+    CHECK(flinch::normalize_joint_name("LowerLeg.L_end") ==
+          "lowerlegl"
+          "end");
+    CHECK(flinch::normalize_joint_name("_") == "_");  // nothing but separators: kept
     CHECK(flinch::naming_conventions().size() == 8);
     CHECK(flinch::naming_convention_label("cmu_3dsmax") == "CMU 3ds Max BVH");
   }
