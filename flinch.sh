@@ -21,6 +21,7 @@ REQUIRED_PACKAGES=(
   libbullet-dev libsvm-dev libsvm-tools libeigen3-dev libassimp-dev doctest-dev
   liblbfgspp-dev nlohmann-json3-dev libcxxopts-dev libcairo2-dev libbenchmark-dev libtbb-dev
   libopenmpi-dev openmpi-bin binutils file ccache clang-format
+  mono-mcs mono-runtime
 )
 
 say() { printf 'flinch: %s\n' "$*"; }
