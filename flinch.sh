@@ -22,7 +22,15 @@ REQUIRED_PACKAGES=(
   liblbfgspp-dev nlohmann-json3-dev libcxxopts-dev libcairo2-dev libbenchmark-dev libtbb-dev
   libopenmpi-dev openmpi-bin binutils file ccache clang-format
   mono-mcs mono-runtime
+  godot3-server python3
 )
+
+# The GDNative headers the Godot plugin builds against are in no Debian binary package: setup
+# takes them from Debian's godot3 source package (and generates gdnative_api_struct.gen.h with
+# the package's own generator), into this directory, which CMake looks in.
+GODOT_DEPS_DIR="build-deps/godot3"
+GODOT_SOURCE_PACKAGE="godot3"
+GODOT_SOURCE_SUITE="bookworm"
 
 say() { printf 'flinch: %s\n' "$*"; }
 die() {
@@ -74,6 +82,11 @@ missing_packages() {
 }
 
 cmd_setup() {
+  install_packages
+  fetch_godot_headers
+}
+
+install_packages() {
   command -v dpkg-query >/dev/null 2>&1 || die "dpkg-query not found: setup supports Debian 12 only"
   local missing=()
   mapfile -t missing < <(missing_packages)
@@ -98,6 +111,58 @@ cmd_setup() {
   mapfile -t missing < <(missing_packages)
   ((${#missing[@]} == 0)) || die "still missing after apt-get install: ${missing[*]}"
   say "setup done"
+}
+
+# The Debian mirror the machine uses (deb.debian.org when none is configured).
+debian_mirror() {
+  local uri
+  uri="$(grep -hoE '^URIs: *http[^ ]*/debian/?$' /etc/apt/sources.list.d/*.sources 2>/dev/null |
+    head -n1 | sed -E 's/^URIs: *//')"
+  [[ -n "$uri" ]] || uri="$(grep -hoE '^deb +http[^ ]*/debian/? ' /etc/apt/sources.list 2>/dev/null |
+    head -n1 | awk '{print $2}')"
+  printf '%s\n' "${uri:-http://deb.debian.org/debian}"
+}
+
+# Downloads the godot3 source package with apt, through a sources list and state of its own so
+# that the machine's apt configuration is left as it was, and keeps its GDNative headers.
+fetch_godot_headers() {
+  local target="$ROOT/$GODOT_DEPS_DIR/include"
+  [[ -f "$target/gdnative_api_struct.gen.h" ]] && return 0
+  local work="$ROOT/$GODOT_DEPS_DIR/download"
+  rm -rf "$work" "$target"
+  mkdir -p "$work/lists/partial" "$work/cache/archives/partial"
+  printf 'deb-src %s %s main\n' "$(debian_mirror)" "$GODOT_SOURCE_SUITE" >"$work/sources.list"
+  local private=(-o "Dir::Etc::SourceList=$work/sources.list" -o "Dir::Etc::SourceParts=/dev/null"
+    -o "Dir::State::Lists=$work/lists" -o "Dir::Cache=$work/cache")
+  # As root apt would hand the download to its _apt user, who cannot write into this tree.
+  ((EUID != 0)) || private+=(-o "APT::Sandbox::User=root")
+  say "fetching Debian's $GODOT_SOURCE_PACKAGE source package for the GDNative headers (about 22 MB)"
+  apt-get "${private[@]}" -qq update || die "apt-get update of the deb-src list failed"
+  (cd "$work" && apt-get "${private[@]}" -qq source --download-only "$GODOT_SOURCE_PACKAGE") ||
+    die "apt-get source --download-only $GODOT_SOURCE_PACKAGE failed"
+  local tarball
+  tarball="$(compgen -G "$work/*.orig.tar.*" | head -n1)" ||
+    die "the $GODOT_SOURCE_PACKAGE source package has no orig tarball in $work"
+  local top
+  # (tar stops on the closed pipe once head has its line: not a failure.)
+  top="$({ tar -tf "$tarball" || true; } | head -n1 | cut -d/ -f1)"
+  tar -xf "$tarball" -C "$work" "$top/modules/gdnative/include" \
+    "$top/modules/gdnative/gdnative_builders.py" "$top/modules/gdnative/gdnative_api.json" \
+    "$top/platform_methods.py"
+  mkdir -p "$target"
+  cp -r "$work/$top/modules/gdnative/include/." "$target/"
+  # The generator the package's SCons build runs, run alone (it needs nothing of SCons).
+  python3 - "$work/$top" "$target" <<'PY' || die "generating gdnative_api_struct.gen.h failed"
+import sys
+root, target = sys.argv[1], sys.argv[2]
+sys.path[:0] = [root, root + "/modules/gdnative"]
+import gdnative_builders
+gdnative_builders.build_gdnative_api_struct(
+    [target + "/gdnative_api_struct.gen.h", target + "/gdnative_api_struct.gen.cpp"],
+    [root + "/modules/gdnative/gdnative_api.json"], None)
+PY
+  rm -rf "$work"
+  say "GDNative headers in $GODOT_DEPS_DIR/include"
 }
 
 # --- build ------------------------------------------------------------------------------------------

@@ -19,3 +19,5 @@ set_target_properties(flinch PROPERTIES
   VERSION ${PROJECT_VERSION} SOVERSION ${PROJECT_VERSION_MAJOR}
   LINK_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/flinch.map)
 flinch_set_warnings(flinch)
+
+add_subdirectory(godot)  # the Godot plugin, when its headers are given

@@ -1,0 +1,178 @@
+# SPDX-License-Identifier: MIT
+# The Godot plugin, headless: CesiumMan (glTF, skinned) stands in a FlinchWorld with a
+# FlinchCharacter on its Skeleton. Balls are thrown at its head and chest from around it; the
+# test asserts that the signals came and that the skeleton's bones moved away from the idle and
+# came back. Scenarios (the first user argument, after "--"):
+#   anticipate  Flinch plays its idle (follow_animation off) and the character anticipates.
+#   animation   the character follows its AnimationPlayer's walk in place, and anticipates.
+#   bad_input   a missing library, a Skeleton Flinch cannot map: clear errors, no crash.
+# Prints "FLINCH_GODOT_TEST PASS <scenario>" and exits 0, or names what failed and exits 1.
+extends SceneTree
+
+const FRAMES_PER_THROW = 150
+const THROWS = 3
+
+var scenario = "anticipate"
+var world
+var character
+var skeleton
+var player
+var events = []
+var frame = 0
+var idle_pose = []
+var farthest = 0.0
+var back_within = 1e9
+var failures = []
+
+func record(a, b, name):
+	events.append([name, a, b, frame])
+
+func record_recovered(name):
+	events.append([name, null, null, frame])
+
+func check(condition, what):
+	if not condition:
+		failures.append(what)
+
+func bone_origin(b):
+	return skeleton.global_transform.xform(skeleton.get_bone_global_pose(b).origin)
+
+func make_world(library, classifier):
+	var w = Node.new()
+	w.set_script(load("res://addons/flinch/FlinchWorld.gdns"))
+	w.library = library
+	w.classifier = classifier
+	get_root().add_child(w)
+	return w
+
+func make_character(parent_skeleton, follow):
+	var c = Node.new()
+	c.set_script(load("res://addons/flinch/FlinchCharacter.gdns"))
+	c.follow_animation = follow
+	parent_skeleton.add_child(c)
+	c.connect("threat_recognised", self, "record", ["threat_recognised"])
+	c.connect("anticipation_started", self, "record", ["anticipation_started"])
+	c.connect("contact", self, "record", ["contact"])
+	c.connect("recovered", self, "record_recovered", ["recovered"])
+	return c
+
+func _init():
+	var args = OS.get_cmdline_args()
+	for i in range(args.size()):
+		if args[i] == "--scenario" and i + 1 < args.size():
+			scenario = args[i + 1]
+	if scenario == "bad_input":
+		bad_input()
+		return
+	world = make_world("res://flinch/default.flib", "res://flinch/default.fcls")
+	var man = load("res://CesiumMan.glb").instance()
+	world.add_child(man)
+	skeleton = man.find_node("Skeleton", true, false)
+	player = man.find_node("AnimationPlayer", true, false)
+	if scenario == "animation":
+		var names = player.get_animation_list()
+		player.get_animation(names[0]).loop = true
+		player.playback_process_mode = AnimationPlayer.ANIMATION_PROCESS_PHYSICS
+		player.play(names[0])
+	character = make_character(skeleton, scenario == "animation")
+
+# The error paths: each must print a Godot error and leave the scene running.
+func bad_input():
+	var w = make_world("res://flinch/missing.flib", "res://flinch/default.fcls")
+	check(not w.is_ready(), "a world with a missing library is not ready")
+	var w2 = make_world("res://flinch/default.flib", "res://flinch/default.fcls")
+	var skel = Skeleton.new()
+	skel.add_bone("root")
+	skel.add_bone("tip")
+	skel.set_bone_parent(1, 0)
+	skel.set_bone_rest(1, Transform(Basis(), Vector3(0, 1, 0)))
+	var holder = Spatial.new()
+	holder.add_child(skel)
+	w2.add_child(holder)
+	character = make_character(skel, false)
+	skeleton = skel
+
+func _idle(_delta):
+	frame += 1
+	if scenario == "bad_input":
+		if frame == 20:
+			check(character.state() == -1, "a character on an unmappable skeleton is not created")
+			finish()
+		return
+	if frame == 20:
+		check(world.is_ready(), "the world loaded its library and classifier")
+		check(character.state() == 0, "the character was created and is idle")
+		for b in range(skeleton.get_bone_count()):
+			idle_pose.append(bone_origin(b))
+	var t = frame - 30
+	if t >= 0 and t % FRAMES_PER_THROW == 0 and t / FRAMES_PER_THROW < THROWS:
+		throw(t / FRAMES_PER_THROW)
+	if frame > 30 and idle_pose.size() > 0:
+		measure()
+	if frame == 30 + THROWS * FRAMES_PER_THROW:
+		finish()
+
+# Throw k: at the head, then the chest, from the front, the right and the left, 5 m away at
+# 9 m/s, aimed against gravity.
+func throw(k):
+	var head = bone_origin(skeleton.find_bone("skeleton_neck_joint_2"))
+	var chest = bone_origin(skeleton.find_bone("torso_joint_3"))
+	var target = head if k % 2 == 0 else chest
+	var from_dir = [Vector3(0, 0, 1), Vector3(1, 0, 0), Vector3(-1, 0, 0)][k % 3]
+	var flight = 5.0 / 9.0
+	var velocity = -from_dir * 9.0 + Vector3(0, 0.5 * 9.81 * flight, 0)
+	check(world.throw_ball(target + from_dir * 5.0, velocity) >= 0, "throw %d was thrown" % k)
+
+# The skeleton's own pose of bone b, as its animation sets it (without Flinch's overrides).
+func animated_origin(b, cache):
+	if cache.has(b):
+		return cache[b]
+	var local = skeleton.get_bone_rest(b) * skeleton.get_bone_pose(b)
+	var parent = skeleton.get_bone_parent(b)
+	var g = local if parent < 0 else animated_transform(parent, cache) * local
+	cache[b] = g
+	return g
+
+func animated_transform(b, cache):
+	return animated_origin(b, cache)
+
+# How far the bones are from what the character shows without Flinch (its idle, or its own
+# animation this frame): the most over the run, and the most at the end of each throw's time.
+func measure():
+	var most = 0.0
+	var cache = {}
+	for b in range(skeleton.get_bone_count()):
+		var reference = idle_pose[b]
+		if scenario == "animation":
+			reference = skeleton.global_transform.xform(animated_origin(b, cache).origin)
+		most = max(most, bone_origin(b).distance_to(reference))
+	farthest = max(farthest, most)
+	var t = frame - 30
+	if t % FRAMES_PER_THROW == FRAMES_PER_THROW - 1:
+		back_within = most if back_within >= 1e9 else max(back_within, most)
+
+func count(name):
+	var n = 0
+	for e in events:
+		if e[0] == name:
+			n += 1
+	return n
+
+func finish():
+	if scenario != "bad_input":
+		var timing = world.timing()
+		print("frame cost over %d frames: median %.1f us in FlinchWorld._physics_process, %.1f us of it in flinch_* calls" % [timing[0], timing[1], timing[2]])
+		print("events: ", events)
+		check(count("threat_recognised") >= THROWS, "every throw was recognised")
+		check(count("anticipation_started") >= 1, "the character anticipated")
+		check(count("recovered") >= 1, "the character recovered")
+		print("bones moved up to ", farthest, " m from the character's own motion; back within ",
+				back_within, " m at the end of each throw")
+		check(farthest > 0.15, "the bones moved away from the character's own motion")
+		check(back_within < 0.05, "the bones came back to the character's own motion")
+	if failures.empty():
+		print("FLINCH_GODOT_TEST PASS ", scenario)
+	else:
+		print("FLINCH_GODOT_TEST FAIL ", scenario, ": ", failures)
+		OS.exit_code = 1
+	quit()

@@ -1,0 +1,49 @@
+#!/usr/bin/env bash
+# SPDX-License-Identifier: MIT
+# Runs the Godot plugin's headless test: assembles the test project in <work> from the addon
+# the build made, CesiumMan and Flinch's default assets, imports the glTF with the editor (which
+# never exits by itself: it is stopped once the import is written), and runs one scenario of
+# arena_test.gd in godot3-server, as fast as it goes (--fixed-fps).
+# usage: run_arena.sh <addon dir> <source dir> <work dir> <scenario>
+set -euo pipefail
+addon="$1" source="$2" work="$3" scenario="$4"
+godot="$(command -v godot3-server)" || { echo "godot3-server is not installed" >&2; exit 1; }
+
+mkdir -p "$work/addons" "$work/flinch"
+cp "$source/tests/godot/arena/project.godot" "$source/tests/godot/arena/arena_test.gd" "$work/"
+rm -rf "$work/addons/flinch"
+cp -r "$addon" "$work/addons/flinch"
+cp "$source/tests/data/models/CesiumMan.glb" "$work/"
+cp "$source/assets/default.flib" "$source/assets/default.fcls" "$work/flinch/"
+
+# The import: a scene file and its checksum in .import/ once the editor has written them.
+imported() { compgen -G "$work/.import/CesiumMan.glb-*.md5" >/dev/null; }
+if ! imported; then
+  "$godot" --path "$work" --editor --quit >"$work/import.log" 2>&1 &
+  editor=$!
+  for _ in $(seq 1 180); do
+    imported && break
+    sleep 0.5
+  done
+  sleep 1  # let it finish the files it is writing
+  kill "$editor" 2>/dev/null || true
+  wait "$editor" 2>/dev/null || true
+  imported || { echo "the editor did not import CesiumMan.glb (see $work/import.log)" >&2; exit 1; }
+fi
+
+log="$work/$scenario.log"
+status=0
+timeout 300 "$godot" --path "$work" --fixed-fps 60 -s arena_test.gd --scenario "$scenario" \
+  >"$log" 2>&1 || status=$?
+grep -v -e "free_static" -e "At: core/os/memory" "$log" | grep -e "FLINCH" -e "Flinch" -e "events" \
+  -e "bones" -e "SCRIPT ERROR" -e "crash" || true
+grep -q "FLINCH_GODOT_TEST PASS $scenario" "$log" || { echo "FAILED: $scenario (status $status, log $log)"; exit 1; }
+if [[ "$scenario" == bad_input ]]; then
+  # Each bad input is named in a Godot error.
+  for message in "cannot read the clip library 'res://flinch/missing.flib'" \
+                 "creating the character from the Skeleton failed" "lacks"; do
+    grep -q "$message" "$log" || { echo "FAILED: no Godot error says: $message"; exit 1; }
+  done
+fi
+grep -q "handle_crash" "$log" && { echo "FAILED: Godot crashed"; exit 1; }
+echo "passed: $scenario"
