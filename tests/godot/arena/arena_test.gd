@@ -23,6 +23,13 @@ var idle_pose = []
 var farthest = 0.0
 var back_within = 1e9
 var failures = []
+var man
+var first_throw = 30
+# The animation scenario: the walk in place is moved along at its own speed, as a game moves a
+# character whose walk has no root motion (standing still, its stance foot would slide back).
+var walk_velocity = Vector3()
+var stance_samples = 0
+var last_feet = []
 
 func record(a, b, name):
 	events.append([name, a, b, frame])
@@ -65,11 +72,12 @@ func _init():
 		bad_input()
 		return
 	world = make_world("res://flinch/default.flib", "res://flinch/default.fcls")
-	var man = load("res://CesiumMan.glb").instance()
+	man = load("res://CesiumMan.glb").instance()
 	world.add_child(man)
 	skeleton = man.find_node("Skeleton", true, false)
 	player = man.find_node("AnimationPlayer", true, false)
 	if scenario == "animation":
+		first_throw = 160
 		var names = player.get_animation_list()
 		player.get_animation(names[0]).loop = true
 		player.playback_process_mode = AnimationPlayer.ANIMATION_PROCESS_PHYSICS
@@ -104,13 +112,35 @@ func _idle(_delta):
 		check(character.state() == 0, "the character was created and is idle")
 		for b in range(skeleton.get_bone_count()):
 			idle_pose.append(bone_origin(b))
-	var t = frame - 30
+	if scenario == "animation":
+		walk_along()
+	var t = frame - first_throw
 	if t >= 0 and t % FRAMES_PER_THROW == 0 and t / FRAMES_PER_THROW < THROWS:
 		throw(t / FRAMES_PER_THROW)
-	if frame > 30 and idle_pose.size() > 0:
+	if frame > first_throw and idle_pose.size() > 0:
 		measure()
-	if frame == 30 + THROWS * FRAMES_PER_THROW:
+	if frame == first_throw + THROWS * FRAMES_PER_THROW:
 		finish()
+
+# Frames 20 to 140 measure how fast the stance foot slides back in the character's own frame
+# (the lower foot); from then on the character is moved forward at that speed while it is idle
+# (while Flinch acts, the plugin moves it).
+func walk_along():
+	var feet = []
+	var to_root = man.global_transform.affine_inverse()
+	for name in ["leg_joint_l_3", "leg_joint_r_3"]:
+		feet.append(to_root.xform(bone_origin(skeleton.find_bone(name))))
+	if frame > 20 and frame <= 140 and last_feet.size() == 2:
+		var stance = 0 if feet[0].y < feet[1].y else 1
+		var slide = feet[stance] - last_feet[stance]
+		walk_velocity -= Vector3(slide.x, 0, slide.z) * 60.0
+		stance_samples += 1
+	if frame == 140:
+		walk_velocity /= max(stance_samples, 1)
+		print("the walk in place moves at ", walk_velocity.length(), " m/s")
+	last_feet = feet
+	if frame > 140 and character.state() == 0:
+		man.global_translate(man.global_transform.basis.xform(walk_velocity) / 60.0)
 
 # Throw k: at the head, then the chest, from the front, the right and the left, 5 m away at
 # 9 m/s, aimed against gravity.
@@ -147,7 +177,7 @@ func measure():
 			reference = skeleton.global_transform.xform(animated_origin(b, cache).origin)
 		most = max(most, bone_origin(b).distance_to(reference))
 	farthest = max(farthest, most)
-	var t = frame - 30
+	var t = frame - first_throw
 	if t % FRAMES_PER_THROW == FRAMES_PER_THROW - 1:
 		back_within = most if back_within >= 1e9 else max(back_within, most)
 
