@@ -332,7 +332,9 @@ typedef struct character {
   godot_object* owner;
   godot_object* skeleton; /* the parent Skeleton, or NULL when it is not one */
   godot_node_path root_path;
+  godot_object* default_root; /* the scene root above the skeleton, found once (it outlives us) */
   int follow_animation;
+  int following; /* the animation source Flinch was last given: 1 the host's pose */
   world* host;
   flinch_character handle;
   uint32_t bone_count;
@@ -726,16 +728,20 @@ static godot_object* character_root(character* c) {
   godot_object* root = NULL;
   api->godot_string_destroy(&path);
   if (length > 0) {
+    /* A path may name any node, which may go: looked up each time. */
     const void* args[1] = {&c->root_path};
     api->godot_method_bind_ptrcall(mb.get_node, c->owner, args, &root);
     return root;
   }
-  /* The topmost Spatial above the skeleton below the world. */
-  for (godot_object* n = c->skeleton; n != NULL; n = node_parent(n)) {
-    if (ns11->godot_nativescript_get_type_tag(n) == &world_type_tag) break;
-    if (object_is_class(n, "Spatial")) root = n;
+  /* The topmost Spatial above the skeleton below the world: an ancestor of this node, so it
+   * lives as long as this node does. */
+  if (c->default_root == NULL) {
+    for (godot_object* n = c->skeleton; n != NULL; n = node_parent(n)) {
+      if (ns11->godot_nativescript_get_type_tag(n) == &world_type_tag) break;
+      if (object_is_class(n, "Spatial")) c->default_root = n;
+    }
   }
-  return root;
+  return c->default_root;
 }
 
 static rigid bone_pose_in_parent(character* c, uint32_t bone) {
@@ -840,6 +846,8 @@ static int character_start(character* c) {
   return 1;
 }
 
+static void set_base_pose(character* c);
+
 static void character_before_step(character* c) {
   world* w = c->host;
   godot_object* root = character_root(c);
@@ -851,7 +859,21 @@ static void character_before_step(character* c) {
     const flinch_transform f = to_flinch(&placement);
     TIMED(flinch_character_set_placement(w->world, c->handle, &f));
   }
-  if (!c->follow_animation) return;
+  if (c->follow_animation != c->following) {
+    /* The base pose is set first: following the host needs one. */
+    if (c->follow_animation) set_base_pose(c);
+    c->following = c->follow_animation;
+    TIMED(flinch_character_set_animation_source(
+        w->world, c->handle,
+        c->following ? FLINCH_ANIMATION_HOST_POSE : FLINCH_ANIMATION_FLINCH_IDLE));
+    return;
+  }
+  if (c->follow_animation) set_base_pose(c);
+}
+
+/* The skeleton's animated pose as the host's base pose. */
+static void set_base_pose(character* c) {
+  world* w = c->host;
   for (uint32_t b = 0; b < c->bone_count; ++b) {
     const rigid local = bone_pose_in_parent(c, b);
     /* A root is in the skeleton's frame; Flinch's is the placement's. */
@@ -861,11 +883,6 @@ static void character_before_step(character* c) {
   if (TIMED(flinch_character_set_base_pose(w->world, c->handle, c->pose, c->bone_count)) !=
       FLINCH_OK) {
     print_error("FlinchCharacter", flinch_context_last_error(w->ctx));
-    return;
-  }
-  {
-    static const flinch_animation_source host = FLINCH_ANIMATION_HOST_POSE;
-    TIMED(flinch_character_set_animation_source(w->world, c->handle, host));
   }
 }
 

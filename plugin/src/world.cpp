@@ -127,18 +127,13 @@ World::World(std::pmr::memory_resource* memory, const SceneDef& def, const AxesC
       kind_names_(memory),
       default_kind_name_(memory) {}
 
-uint32_t World::peek_kind_id(std::string_view name) const {
+uint32_t World::kind_id(std::string_view name) {
   for (size_t i = 0; i < kind_names_.size(); ++i) {
     if (kind_names_[i] == name) return static_cast<uint32_t>(i + 1);
   }
   if (kind_names_.size() >= kMaxThreatKinds) return 0;
-  return static_cast<uint32_t>(kind_names_.size() + 1);
-}
-
-uint32_t World::kind_id(std::string_view name) {
-  const uint32_t id = peek_kind_id(name);
-  if (id > kind_names_.size()) kind_names_.emplace_back(name);
-  return id;
+  kind_names_.emplace_back(name);
+  return static_cast<uint32_t>(kind_names_.size());
 }
 
 const String& World::kind_name(uint32_t id) const {

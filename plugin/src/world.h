@@ -123,8 +123,6 @@ class World {
   /// The scene's id of the kind named `name` (SceneThreat::kind), from 1; a new name gets the
   /// next. 0 when the name is new and the world knows kMaxThreatKinds already.
   uint32_t kind_id(std::string_view name);
-  /// The id kind_id(name) would give, without keeping a new name.
-  uint32_t peek_kind_id(std::string_view name) const;
   /// Forgets the newest kind name (NewKind's undo).
   void forget_newest_kind() { kind_names_.pop_back(); }
   size_t kind_count() const { return kind_names_.size(); }
@@ -160,11 +158,9 @@ inline constexpr uint32_t kMaxWorldsPerContext = 256;
 class NewKind {
  public:
   NewKind(World& world, std::string_view name)
-      : world_(world),
-        is_new_(world.peek_kind_id(name) > world.kind_count()),
-        id_(world.kind_id(name)) {}
+      : world_(world), kinds_before_(world.kind_count()), id_(world.kind_id(name)) {}
   ~NewKind() {
-    if (is_new_ && id_ != 0 && !kept_) world_.forget_newest_kind();
+    if (!kept_ && world_.kind_count() > kinds_before_) world_.forget_newest_kind();
   }
   NewKind(const NewKind&) = delete;
   NewKind& operator=(const NewKind&) = delete;
@@ -174,7 +170,7 @@ class NewKind {
 
  private:
   World& world_;
-  bool is_new_;
+  size_t kinds_before_;
   uint32_t id_;
   bool kept_ = false;
 };

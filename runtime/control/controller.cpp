@@ -353,9 +353,6 @@ CharacterController::FramedPrediction CharacterController::predict_in_playback_f
     int64_t now, const SceneThreat& threat) {
   FramedPrediction out;
   out.frame = source_at(now).placement;
-  const Transform inv = out.frame.inverse();
-  const std::vector<Transform>& model = model_now();
-  for (size_t j = 0; j < model.size(); ++j) work_model_[j] = inv * model[j];
   out.ball = to_frame(to_model(relative_to_frame(threat.ball)), out.frame);
   // A walking host's pose plays on along its cycle; any other is taken to stand still.
   if (passing_through() &&
@@ -365,6 +362,9 @@ CharacterController::FramedPrediction CharacterController::predict_in_playback_f
         predict_along_host_cycle(now, out.frame, to_frame(to_model(threat.ball), out.frame));
     return out;
   }
+  const Transform inv = out.frame.inverse();
+  const std::vector<Transform>& model = model_now();
+  for (size_t j = 0; j < model.size(); ++j) work_model_[j] = inv * model[j];
   out.prediction = predict_threat(*assets_.body, work_model_, out.ball, def_.recognition_horizon_s,
                                   model_def_->step);
   return out;

@@ -20,9 +20,11 @@ constexpr float kReturnRatio = 4.0f;
 constexpr float kStill = 1e-4f;
 // Each centimetre of the root counts as much as about 2.3 degrees of one joint.
 constexpr float kRootWeight = 4.0f;  // [1/m²]
-constexpr size_t kCapacity = static_cast<size_t>((HostMotionHistory::kLongestCycle + 0.2f) /
-                                                 HostMotionHistory::kSampleInterval) +
-                             3;
+// The longest cycle and the stretch matched, with a sample to spare at each end.
+constexpr size_t kCapacity =
+    static_cast<size_t>((HostMotionHistory::kLongestCycle + kWindow.back()) /
+                        HostMotionHistory::kSampleInterval) +
+    3;
 
 void nlerp_poses(const Pose& a, const Pose& b, float t, Pose& out) {
   out.root_translation = a.root_translation + t * (b.root_translation - a.root_translation);
@@ -48,6 +50,7 @@ void HostMotionHistory::reset() {
   count_ = 0;
   next_ = 0;
   cycle_ = 0.0f;
+  searched_ = false;
 }
 
 bool HostMotionHistory::wants_sample(float time) const {
@@ -64,6 +67,7 @@ void HostMotionHistory::record(float time, const Pose& pose, const Transform& pl
   s.placement = placement;
   next_ = (next_ + 1) % ring_.size();
   count_ = std::min(count_ + 1, ring_.size());
+  ++recorded_;
 }
 
 const HostMotionHistory::Sample& HostMotionHistory::sample(size_t i) const {
@@ -99,6 +103,19 @@ Transform HostMotionHistory::placement_at(float time) const {
       k.a->placement.translation + k.t * (k.b->placement.translation - k.a->placement.translation)};
 }
 
+bool HostMotionHistory::same_moment(const Pose& pose, const Transform& placement) const {
+  if (pose.root_translation != now_.pose.root_translation ||
+      placement.translation != now_.placement.translation ||
+      placement.rotation.coeffs() != now_.placement.rotation.coeffs() ||
+      pose.rotations.size() != now_.pose.rotations.size()) {
+    return false;
+  }
+  for (size_t j = 0; j < pose.rotations.size(); ++j) {
+    if (pose.rotations[j].coeffs() != now_.pose.rotations[j].coeffs()) return false;
+  }
+  return true;
+}
+
 float HostMotionHistory::distance_at_lag(float now, float lag) const {
   float d = 0.0f;
   for (size_t w = 0; w < kWindow.size(); ++w) {
@@ -110,6 +127,13 @@ float HostMotionHistory::distance_at_lag(float now, float lag) const {
 
 bool HostMotionHistory::find_cycle(float now, const Pose& now_pose,
                                    const Transform& now_placement) {
+  // Every threat recognised at one host pose asks again: the answer is the same.
+  if (searched_ && now == now_.time && recorded_ == searched_recorded_ &&
+      same_moment(now_pose, now_placement)) {
+    return cycle_ > 0.0f;
+  }
+  searched_ = true;
+  searched_recorded_ = recorded_;
   cycle_ = 0.0f;
   now_.time = now;
   now_.pose.root_translation = now_pose.root_translation;

@@ -34,7 +34,8 @@ class HostMotionHistory {
 
   /// Looks for the cycle the motion ending in `now_pose` at `now` (placed at `now_placement`)
   /// repeats. True when one is found; predict() then plays it on. Allocates nothing after the
-  /// first call.
+  /// first call. Asked again at the same `now` with no sample recorded since, it gives the last
+  /// answer without searching (the pose and placement of that moment are the same).
   bool find_cycle(float now, const Pose& now_pose, const Transform& now_placement);
   float cycle() const { return cycle_; }
   /// The pose `ahead` seconds after the last find_cycle()'s `now`, as the cycle repeats, and
@@ -62,6 +63,8 @@ class HostMotionHistory {
   void pose_at(float time, Pose& out) const;
   Transform placement_at(float time) const;
   float oldest_time() const;
+  // Whether `pose` and `placement` are the last search's moment's, exactly.
+  bool same_moment(const Pose& pose, const Transform& placement) const;
   // How far the stretch ending at `now` is from the one `lag` seconds before it.
   float distance_at_lag(float now, float lag) const;
 
@@ -71,6 +74,11 @@ class HostMotionHistory {
   // The last find_cycle(): its moment, its pose, and the cycle found (0: none).
   Sample now_;
   float cycle_ = 0.0f;
+  // Samples ever recorded, and that count at the last search: a search at the same moment with
+  // no new sample gives the last answer.
+  size_t recorded_ = 0;
+  size_t searched_recorded_ = 0;
+  bool searched_ = false;
   // Working poses of the match.
   std::vector<Pose> window_;
   mutable Pose earlier_;
