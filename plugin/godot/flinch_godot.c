@@ -32,6 +32,7 @@
 static const godot_gdnative_core_api_struct* api = NULL;
 static const godot_gdnative_ext_nativescript_api_struct* nsapi = NULL;
 static const godot_gdnative_ext_nativescript_1_1_api_struct* ns11 = NULL; /* type tags */
+static const godot_gdnative_core_1_2_api_struct* core12 = NULL; /* objects by instance id */
 static int world_type_tag; /* its address tags FlinchWorld instances */
 
 /* ---- Godot method binds, looked up once ------------------------------------------------------ */
@@ -54,6 +55,18 @@ static struct {
   godot_method_bind* file_len;
   godot_method_bind* file_buffer;
   godot_method_bind* file_close;
+  godot_method_bind* bone_global_pose;
+  godot_method_bind* instance_id;
+  godot_method_bind* child_count;
+  godot_method_bind* child;
+  godot_method_bind* shape;
+  godot_method_bind* sphere_radius;
+  godot_method_bind* linear_velocity;
+  godot_method_bind* mass;
+  godot_method_bind* set_contact_monitor;
+  godot_method_bind* get_max_contacts;
+  godot_method_bind* set_max_contacts;
+  godot_method_bind* colliding_bodies;
 } mb;
 
 static void bind_methods(void) {
@@ -75,6 +88,18 @@ static void bind_methods(void) {
   mb.file_len = api->godot_method_bind_get_method("_File", "get_len");
   mb.file_buffer = api->godot_method_bind_get_method("_File", "get_buffer");
   mb.file_close = api->godot_method_bind_get_method("_File", "close");
+  mb.bone_global_pose = api->godot_method_bind_get_method("Skeleton", "get_bone_global_pose");
+  mb.instance_id = api->godot_method_bind_get_method("Object", "get_instance_id");
+  mb.child_count = api->godot_method_bind_get_method("Node", "get_child_count");
+  mb.child = api->godot_method_bind_get_method("Node", "get_child");
+  mb.shape = api->godot_method_bind_get_method("CollisionShape", "get_shape");
+  mb.sphere_radius = api->godot_method_bind_get_method("SphereShape", "get_radius");
+  mb.linear_velocity = api->godot_method_bind_get_method("RigidBody", "get_linear_velocity");
+  mb.mass = api->godot_method_bind_get_method("RigidBody", "get_mass");
+  mb.set_contact_monitor = api->godot_method_bind_get_method("RigidBody", "set_contact_monitor");
+  mb.get_max_contacts = api->godot_method_bind_get_method("RigidBody", "get_max_contacts_reported");
+  mb.set_max_contacts = api->godot_method_bind_get_method("RigidBody", "set_max_contacts_reported");
+  mb.colliding_bodies = api->godot_method_bind_get_method("RigidBody", "get_colliding_bodies");
 }
 
 /* ---- the frame's cost: all of FlinchWorld._physics_process, and the flinch_* calls in it ---- */
@@ -309,6 +334,15 @@ static rigid placement_of(const rigid* frame) {
 
 struct character;
 
+/* A RigidBody the game's physics flies, seen by Flinch as a host-flown threat. */
+typedef struct tracked_body {
+  uint64_t instance_id; /* the body, looked up each frame: it may be freed at any time */
+  flinch_threat threat;
+  float mass, radius;
+  float last_velocity[3]; /* at the last frame: a contact's impulse is what it took away */
+  uint64_t touching;      /* a bit per character whose colliders it touched last frame */
+} tracked_body;
+
 typedef struct world {
   godot_object* owner;
   godot_string library_path;
@@ -323,6 +357,8 @@ typedef struct world {
   int character_count;
   flinch_threat balls[kMaxBalls];
   int ball_count;
+  tracked_body bodies[kMaxBalls];
+  int body_count;
   float frame_us[kTimedFrames]; /* each frame's whole _physics_process, the first kTimedFrames */
   float abi_us[kTimedFrames];   /* and the flinch_* calls in it */
   int timed_frames;
@@ -482,6 +518,7 @@ static int character_start(character* c);
 static void character_before_step(character* c);
 static void character_after_step(character* c);
 static void character_event(character* c, const flinch_event* e);
+static void update_tracked_bodies(world* w);
 
 static godot_variant world_physics_process(godot_object* instance, void* method_data,
                                            void* user_data, int argc, godot_variant** argv) {
@@ -496,6 +533,7 @@ static godot_variant world_physics_process(godot_object* instance, void* method_
     character* c = w->characters[i];
     if (character_start(c)) character_before_step(c);
   }
+  update_tracked_bodies(w);
   if ((r = TIMED(flinch_world_step(w->world, dt))) != FLINCH_OK) {
     print_flinch_error("FlinchWorld", w->ctx, "stepping the world", r);
     return nil_variant();
@@ -614,6 +652,261 @@ static godot_variant world_is_ready(godot_object* instance, void* method_data, v
   godot_variant out;
   (void)instance, (void)method_data, (void)argc, (void)argv;
   api->godot_variant_new_bool(&out, world_start(user_data));
+  return out;
+}
+
+/* ---- RigidBody threats: the game's physics flies the ball, Flinch sees it coming ----------- */
+
+static godot_object* character_root(character* c);
+
+/* The Variant a method returns, called by name (for returns a ptrcall cannot hold, as Ref). */
+static godot_variant call_method(godot_object* object, godot_method_bind* method) {
+  godot_variant_call_error error;
+  return api->godot_method_bind_call(method, object, NULL, 0, &error);
+}
+
+static void vector3_to_array(const godot_vector3* v, float out[3]) {
+  for (int i = 0; i < 3; ++i) out[i] = api->godot_vector3_get_axis(v, i);
+}
+
+static void body_state(godot_object* body, float position[3], float velocity[3]) {
+  godot_transform t = global_transform(body);
+  godot_vector3 origin = api->godot_transform_get_origin(&t), v;
+  api->godot_method_bind_ptrcall(mb.linear_velocity, body, NULL, &v);
+  vector3_to_array(&origin, position);
+  vector3_to_array(&v, velocity);
+}
+
+/* The radius of the body's first SphereShape child, or 0 when it has none. */
+static float body_sphere_radius(godot_object* body) {
+  int64_t count = 0;
+  float radius = 0.0f;
+  api->godot_method_bind_ptrcall(mb.child_count, body, NULL, &count);
+  for (int64_t i = 0; i < count && radius == 0.0f; ++i) {
+    godot_object* child = NULL;
+    const void* args[1] = {&i};
+    api->godot_method_bind_ptrcall(mb.child, body, args, &child);
+    if (child == NULL || !object_is_class(child, "CollisionShape")) continue;
+    {
+      godot_variant shape_variant = call_method(child, mb.shape);
+      godot_object* shape = api->godot_variant_as_object(&shape_variant);
+      if (shape != NULL && object_is_class(shape, "SphereShape")) {
+        double r = 0.0;
+        api->godot_method_bind_ptrcall(mb.sphere_radius, shape, NULL, &r);
+        radius = (float)r;
+      }
+      api->godot_variant_destroy(&shape_variant);
+    }
+  }
+  return radius;
+}
+
+/* The character whose nodes hold `node` (its skeleton's subtree, or its root's), or NULL. */
+static character* character_holding(world* w, godot_object* node) {
+  for (godot_object* n = node; n != NULL; n = node_parent(n)) {
+    for (int i = 0; i < w->character_count; ++i) {
+      character* c = w->characters[i];
+      if (c->handle.generation != 0 && (n == c->skeleton || n == character_root(c))) return c;
+    }
+  }
+  return NULL;
+}
+
+/* Where bone b is in the world, as the skeleton shows it (with Flinch's overrides). */
+static void bone_world_origin(character* c, uint32_t b, float out[3]) {
+  godot_transform s = global_transform(c->skeleton), pose;
+  int64_t index = b;
+  const void* args[1] = {&index};
+  godot_vector3 local, at;
+  api->godot_method_bind_ptrcall(mb.bone_global_pose, c->skeleton, args, &pose);
+  local = api->godot_transform_get_origin(&pose);
+  at = api->godot_transform_xform_vector3(&s, &local);
+  vector3_to_array(&at, out);
+}
+
+/* The skeleton bone nearest a point in the world. */
+static uint32_t nearest_bone(character* c, const float point[3]) {
+  uint32_t best = 0;
+  float best_distance = 1e30f;
+  for (uint32_t b = 0; b < c->bone_count; ++b) {
+    float at[3], d = 0.0f;
+    bone_world_origin(c, b, at);
+    for (int k = 0; k < 3; ++k) d += (at[k] - point[k]) * (at[k] - point[k]);
+    if (d < best_distance) best_distance = d, best = b;
+  }
+  return best;
+}
+
+/* Reports the contacts the game's physics found between a ball and characters' colliders, once
+ * per contact: the impulse is what the contact took from the ball, the point its surface
+ * toward the nearest bone. */
+static void report_body_contacts(world* w, tracked_body* t, godot_object* body,
+                                 const float position[3], const float velocity[3]) {
+  godot_variant colliders_variant = call_method(body, mb.colliding_bodies);
+  godot_array colliders = api->godot_variant_as_array(&colliders_variant);
+  const godot_int count = api->godot_array_size(&colliders);
+  uint64_t touching = 0;
+  for (godot_int i = 0; i < count; ++i) {
+    godot_variant item = api->godot_array_get(&colliders, i);
+    godot_object* collider = api->godot_variant_as_object(&item);
+    character* c = collider != NULL ? character_holding(w, collider) : NULL;
+    api->godot_variant_destroy(&item);
+    if (c == NULL) continue;
+    for (int k = 0; k < w->character_count; ++k) {
+      if (w->characters[k] != c) continue;
+      touching |= (uint64_t)1 << k;
+      if (t->touching & ((uint64_t)1 << k)) break; /* reported when it began */
+      {
+        float impulse[3], point[3], toward[3], length = 0.0f;
+        const uint32_t bone = nearest_bone(c, position);
+        bone_world_origin(c, bone, toward);
+        for (int a = 0; a < 3; ++a) {
+          impulse[a] = t->mass * (t->last_velocity[a] - velocity[a]);
+          toward[a] -= position[a];
+          length += toward[a] * toward[a];
+        }
+        length = sqrtf(length);
+        for (int a = 0; a < 3; ++a) {
+          point[a] = position[a] + (length > 1e-6f ? toward[a] / length * t->radius : 0.0f);
+        }
+        if (flinch_character_report_threat_hit(w->world, c->handle, t->threat, bone, point,
+                                               impulse) != FLINCH_OK) {
+          print_error("FlinchWorld", flinch_context_last_error(w->ctx));
+        }
+      }
+      break;
+    }
+  }
+  t->touching = touching;
+  api->godot_array_destroy(&colliders);
+  api->godot_variant_destroy(&colliders_variant);
+}
+
+/* Hands Flinch every tracked body's state and contacts; forgets the bodies that were freed. */
+static void update_tracked_bodies(world* w) {
+  for (int i = 0; i < w->body_count;) {
+    tracked_body* t = &w->bodies[i];
+    /* NULL once the body is freed: the id is never reused for another object. */
+    godot_object* body = core12->godot_instance_from_id((godot_int)t->instance_id);
+    float position[3], velocity[3];
+    if (body == NULL) {
+      TIMED(flinch_threat_destroy(w->world, t->threat));
+      *t = w->bodies[--w->body_count];
+      continue;
+    }
+    body_state(body, position, velocity);
+    report_body_contacts(w, t, body, position, velocity);
+    if (TIMED(flinch_threat_update(w->world, t->threat, position, velocity)) != FLINCH_OK) {
+      print_error("FlinchWorld", flinch_context_last_error(w->ctx));
+    }
+    memcpy(t->last_velocity, velocity, sizeof t->last_velocity);
+    ++i;
+  }
+}
+
+/* Spawns the Flinch threat of a body and keeps it; 0 after a Godot error naming what failed. */
+static int start_tracking(world* w, godot_object* body, const godot_variant* kind) {
+  tracked_body t;
+  flinch_threat_def def = flinch_default_threat_def();
+  flinch_result r;
+  double mass = 0.0;
+  memset(&t, 0, sizeof t);
+  api->godot_method_bind_ptrcall(mb.instance_id, body, NULL, &t.instance_id);
+  for (int i = 0; i < w->body_count; ++i) {
+    if (w->bodies[i].instance_id == t.instance_id) return 1; /* tracked already */
+  }
+  body_state(body, def.position, def.velocity);
+  api->godot_method_bind_ptrcall(mb.mass, body, NULL, &mass);
+  def.mass = (float)mass;
+  def.radius = body_sphere_radius(body);
+  if (def.radius <= 0.0f) {
+    api->godot_print_warning(
+        "Flinch: FlinchWorld: track_body: the body has no SphereShape child; "
+        "Flinch sees it as a ball of 0.11 m",
+        "FlinchWorld", __FILE__, __LINE__);
+    def.radius = 0.11f;
+  }
+  if ((r = flinch_threat_spawn_hosted(w->world, &def, FLINCH_CONTACT_BY_HOST, &t.threat)) !=
+      FLINCH_OK) {
+    print_flinch_error("FlinchWorld", w->ctx, "track_body", r);
+    return 0;
+  }
+  if (kind != NULL && api->godot_variant_get_type(kind) == GODOT_VARIANT_TYPE_STRING) {
+    godot_string name = api->godot_variant_as_string(kind);
+    char text[128];
+    string_to_utf8(&name, text, sizeof text);
+    api->godot_string_destroy(&name);
+    if (text[0] != '\0' && (r = flinch_threat_set_kind(w->world, t.threat, text)) != FLINCH_OK) {
+      print_flinch_error("FlinchWorld", w->ctx, "track_body's kind", r);
+      flinch_threat_destroy(w->world, t.threat);
+      return 0;
+    }
+  }
+  {
+    /* The game's physics reports the body's contacts only when asked to. */
+    godot_bool yes = 1;
+    int64_t reported = 0;
+    const void* monitor_args[1] = {&yes};
+    api->godot_method_bind_ptrcall(mb.set_contact_monitor, body, monitor_args, NULL);
+    api->godot_method_bind_ptrcall(mb.get_max_contacts, body, NULL, &reported);
+    if (reported < 4) {
+      const void* reported_args[1] = {&reported};
+      reported = 4;
+      api->godot_method_bind_ptrcall(mb.set_max_contacts, body, reported_args, NULL);
+    }
+  }
+  t.mass = def.mass;
+  t.radius = def.radius;
+  memcpy(t.last_velocity, def.velocity, sizeof t.last_velocity);
+  w->bodies[w->body_count++] = t;
+  return 1;
+}
+
+/* track_body(body: RigidBody, kind: String = "") -> bool: the characters anticipate a ball the
+ * game's physics flies. Its state goes to Flinch every physics frame and its contacts with a
+ * character's colliders (any PhysicsBody under the character's skeleton or root) are reported
+ * as hits; it is forgotten when it is freed or untracked. Its radius is its SphereShape's. */
+static godot_variant world_track_body(godot_object* instance, void* method_data, void* user_data,
+                                      int argc, godot_variant** argv) {
+  world* w = user_data;
+  godot_object* body = argc > 0 ? api->godot_variant_as_object(argv[0]) : NULL;
+  godot_variant out;
+  int tracked = 0;
+  (void)instance, (void)method_data;
+  if (body == NULL || !object_is_class(body, "RigidBody")) {
+    print_error("FlinchWorld", "track_body(body, kind) takes a RigidBody");
+  } else if (core12 == NULL) {
+    print_error("FlinchWorld", "track_body needs Godot 3.2's GDNative core API 1.2");
+  } else if (!world_start(w)) {
+    /* the world's error is said */
+  } else if (w->body_count >= kMaxBalls) {
+    print_error("FlinchWorld", "track_body: 64 bodies are tracked already");
+  } else {
+    tracked = start_tracking(w, body, argc > 1 ? argv[1] : NULL);
+  }
+  api->godot_variant_new_bool(&out, tracked);
+  return out;
+}
+
+/* untrack_body(body: RigidBody) -> bool: Flinch forgets the body (false: it was not tracked). */
+static godot_variant world_untrack_body(godot_object* instance, void* method_data, void* user_data,
+                                        int argc, godot_variant** argv) {
+  world* w = user_data;
+  godot_object* body = argc > 0 ? api->godot_variant_as_object(argv[0]) : NULL;
+  godot_variant out;
+  int found = 0;
+  (void)instance, (void)method_data;
+  if (body != NULL) {
+    uint64_t id = 0;
+    api->godot_method_bind_ptrcall(mb.instance_id, body, NULL, &id);
+    for (int i = 0; i < w->body_count && !found; ++i) {
+      if (w->bodies[i].instance_id != id) continue;
+      flinch_threat_destroy(w->world, w->bodies[i].threat);
+      w->bodies[i] = w->bodies[--w->body_count];
+      found = 1;
+    }
+  }
+  api->godot_variant_new_bool(&out, found);
   return out;
 }
 
@@ -990,11 +1283,14 @@ static void character_event(character* c, const flinch_event* e) {
       args[argc++] = string_variant(e->clip_name);
       args[argc++] = string_variant(e->segment_name);
       break;
-    case FLINCH_EVENT_CONTACT:
-    case FLINCH_EVENT_HOST_HIT:
+    case FLINCH_EVENT_CONTACT: /* once per response, when it ends: the damage it took */
       signal = "contact";
       args[argc++] = string_variant(e->segment_name);
       api->godot_variant_new_real(&args[argc++], e->damage);
+      break;
+    case FLINCH_EVENT_HOST_HIT: /* the game's physics reported a hit (track_body's contacts) */
+      signal = "host_hit";
+      args[argc++] = string_variant(e->segment_name);
       break;
     case FLINCH_EVENT_RECOVERED:
       signal = "recovered";
@@ -1046,6 +1342,11 @@ static godot_variant character_get_follow(godot_object* o, void* m, void* user_d
 
 FLINCH_GODOT_ENTRY void godot_gdnative_init(godot_gdnative_init_options* options) {
   api = options->api_struct;
+  for (const godot_gdnative_api_struct* next = api->next; next != NULL; next = next->next) {
+    if (next->version.major == 1 && next->version.minor == 2) {
+      core12 = (const godot_gdnative_core_1_2_api_struct*)next;
+    }
+  }
   for (unsigned i = 0; i < api->num_extensions; ++i) {
     if (api->extensions[i]->type == GDNATIVE_EXT_NATIVESCRIPT) {
       nsapi = (const godot_gdnative_ext_nativescript_api_struct*)api->extensions[i];
@@ -1138,6 +1439,8 @@ FLINCH_GODOT_ENTRY void godot_nativescript_init(void* handle) {
   add_method(handle, "FlinchWorld", "throw_ball", world_throw_ball);
   add_method(handle, "FlinchWorld", "ball_position", world_ball_position);
   add_method(handle, "FlinchWorld", "is_ready", world_is_ready);
+  add_method(handle, "FlinchWorld", "track_body", world_track_body);
+  add_method(handle, "FlinchWorld", "untrack_body", world_untrack_body);
   add_method(handle, "FlinchWorld", "timing", world_timing);
   add_property(handle, "FlinchWorld", "library", GODOT_VARIANT_TYPE_STRING, empty_string,
                world_set_library, world_get_library);
@@ -1160,11 +1463,13 @@ FLINCH_GODOT_ENTRY void godot_nativescript_init(void* handle) {
   {
     static const char* const two_names[] = {"clip", "segment"};
     static const char* const contact_names[] = {"segment", "damage"};
+    static const char* const segment_name[] = {"segment"};
     const godot_variant_type strings[] = {GODOT_VARIANT_TYPE_STRING, GODOT_VARIANT_TYPE_STRING};
     const godot_variant_type contact_types[] = {GODOT_VARIANT_TYPE_STRING, GODOT_VARIANT_TYPE_REAL};
     add_signal(handle, "threat_recognised", 2, two_names, strings);
     add_signal(handle, "anticipation_started", 2, two_names, strings);
     add_signal(handle, "contact", 2, contact_names, contact_types);
+    add_signal(handle, "host_hit", 1, segment_name, strings);
     add_signal(handle, "recovered", 0, NULL, NULL);
   }
   api->godot_variant_destroy(&no_path);

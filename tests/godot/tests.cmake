@@ -2,6 +2,8 @@
 # The Godot plugin (plugin/godot), in Godot itself:
 #   godot_arena_anticipate  CesiumMan in a FlinchWorld, three throws: the signals come, the bones
 #                           move away from the idle and come back (run_arena.sh, headless)
+#   godot_arena_rigid_body  the balls are RigidBodies of Godot's physics (FlinchWorld.track_body),
+#                           their contacts with bone colliders reported as hits
 #   godot_arena_bad_input   a missing library and an unmappable Skeleton: Godot errors name them,
 #                           nothing crashes
 #   godot_plugin_abi        the library needs libflinch.so's flinch_* symbols and libc/libm only
@@ -10,7 +12,7 @@ if(NOT TARGET flinch_godot OR FLINCH_SANITIZE)
   return()
 endif()
 find_program(FLINCH_GODOT3_SERVER godot3-server REQUIRED)
-foreach(scenario anticipate bad_input)
+foreach(scenario anticipate rigid_body bad_input)
   add_test(NAME godot_arena_${scenario}
     COMMAND ${CMAKE_CURRENT_LIST_DIR}/run_arena.sh ${FLINCH_GODOT_ADDON} ${PROJECT_SOURCE_DIR}
             ${CMAKE_BINARY_DIR}/godot/arena_test ${scenario})

@@ -5,6 +5,10 @@
 # came back. Scenarios (the first user argument, after "--"):
 #   anticipate  Flinch plays its idle (follow_animation off) and the character anticipates.
 #   animation   the character follows its AnimationPlayer's walk in place, and anticipates.
+#   rigid_body  the balls are RigidBodies that Godot's physics flies (FlinchWorld.track_body),
+#               bouncing off colliders on the bones (hitboxes.gd): the character anticipates
+#               them, and their contacts reach Flinch as hits. A ball freed in flight is
+#               forgotten.
 #   bad_input   a missing library, a Skeleton Flinch cannot map: clear errors, no crash.
 # Prints "FLINCH_GODOT_TEST PASS <scenario>" and exits 0, or names what failed and exits 1.
 extends SceneTree
@@ -30,9 +34,14 @@ var first_throw = 30
 var walk_velocity = Vector3()
 var stance_samples = 0
 var last_feet = []
+var balls = []
+var freed_in_flight
 
 func record(a, b, name):
 	events.append([name, a, b, frame])
+
+func record_hit(segment, name):
+	events.append([name, segment, null, frame])
 
 func record_recovered(name):
 	events.append([name, null, null, frame])
@@ -60,6 +69,7 @@ func make_character(parent_skeleton, follow):
 	c.connect("threat_recognised", self, "record", ["threat_recognised"])
 	c.connect("anticipation_started", self, "record", ["anticipation_started"])
 	c.connect("contact", self, "record", ["contact"])
+	c.connect("host_hit", self, "record_hit", ["host_hit"])
 	c.connect("recovered", self, "record_recovered", ["recovered"])
 	return c
 
@@ -83,6 +93,30 @@ func _init():
 		player.playback_process_mode = AnimationPlayer.ANIMATION_PROCESS_PHYSICS
 		player.play(names[0])
 	character = make_character(skeleton, scenario == "animation")
+	if scenario == "rigid_body":
+		add_floor()
+		preload("res://addons/flinch/hitboxes.gd").add_to(skeleton)
+
+func add_floor():
+	var floor_body = StaticBody.new()
+	var shape = CollisionShape.new()
+	shape.shape = PlaneShape.new()
+	floor_body.add_child(shape)
+	get_root().add_child(floor_body)
+
+# A ball of Godot's physics that the world tracks.
+func rigid_ball(at, velocity):
+	var ball = RigidBody.new()
+	ball.mass = 0.45
+	var shape = CollisionShape.new()
+	shape.shape = SphereShape.new()
+	shape.shape.radius = 0.11
+	ball.add_child(shape)
+	ball.translation = at
+	ball.linear_velocity = velocity
+	get_root().add_child(ball)
+	check(world.track_body(ball), "the world tracks the ball")
+	return ball
 
 # The error paths: each must print a Godot error and leave the scene running.
 func bad_input():
@@ -119,6 +153,8 @@ func _idle(_delta):
 		throw(t / FRAMES_PER_THROW)
 	if frame > first_throw and idle_pose.size() > 0:
 		measure()
+	if scenario == "rigid_body":
+		free_one_in_flight()
 	if frame == first_throw + THROWS * FRAMES_PER_THROW:
 		finish()
 
@@ -151,7 +187,24 @@ func throw(k):
 	var from_dir = [Vector3(0, 0, 1), Vector3(1, 0, 0), Vector3(-1, 0, 0)][k % 3]
 	var flight = 5.0 / 9.0
 	var velocity = -from_dir * 9.0 + Vector3(0, 0.5 * 9.81 * flight, 0)
+	if scenario == "rigid_body":
+		balls.append(rigid_ball(target + from_dir * 5.0, velocity))
+		return
 	check(world.throw_ball(target + from_dir * 5.0, velocity) >= 0, "throw %d was thrown" % k)
+
+# In the rigid_body scenario, one more ball, freed in flight before it arrives: the world must
+# forget it (no crash, no anticipation left hanging); and untrack_body forgets a live one.
+func free_one_in_flight():
+	var end = first_throw + THROWS * FRAMES_PER_THROW
+	if frame == end - 40:
+		freed_in_flight = rigid_ball(Vector3(0, 1.5, 6), Vector3(0, 2.7, -9))
+	if frame == end - 35:
+		freed_in_flight.queue_free()
+	if frame == end - 30:
+		var live = rigid_ball(Vector3(6, 1.5, 0), Vector3(-9, 2.7, 0))
+		check(world.untrack_body(live), "untrack_body forgets a tracked ball")
+		check(not world.untrack_body(live), "untrack_body says when a ball is not tracked")
+		live.queue_free()
 
 # The skeleton's own pose of bone b, as its animation sets it (without Flinch's overrides).
 func animated_origin(b, cache):
@@ -196,6 +249,9 @@ func finish():
 		check(count("threat_recognised") >= THROWS, "every throw was recognised")
 		check(count("anticipation_started") >= 1, "the character anticipated")
 		check(count("recovered") >= 1, "the character recovered")
+		if scenario == "rigid_body":
+			check(count("host_hit") >= 1, "a ball's contact with the colliders reached Flinch")
+			check(count("contact") >= 1, "the response to it reported its damage")
 		print("bones moved up to ", farthest, " m from the character's own motion; back within ",
 				back_within, " m at the end of each throw")
 		check(farthest > 0.15, "the bones moved away from the character's own motion")
