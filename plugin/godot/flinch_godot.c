@@ -67,6 +67,8 @@ static struct {
   godot_method_bind* get_max_contacts;
   godot_method_bind* set_max_contacts;
   godot_method_bind* colliding_bodies;
+  godot_method_bind* gravity_scale;
+  godot_method_bind* get_setting;
 } mb;
 
 static void bind_methods(void) {
@@ -100,6 +102,8 @@ static void bind_methods(void) {
   mb.get_max_contacts = api->godot_method_bind_get_method("RigidBody", "get_max_contacts_reported");
   mb.set_max_contacts = api->godot_method_bind_get_method("RigidBody", "set_max_contacts_reported");
   mb.colliding_bodies = api->godot_method_bind_get_method("RigidBody", "get_colliding_bodies");
+  mb.gravity_scale = api->godot_method_bind_get_method("RigidBody", "get_gravity_scale");
+  mb.get_setting = api->godot_method_bind_get_method("ProjectSettings", "get_setting");
 }
 
 /* ---- the frame's cost: all of FlinchWorld._physics_process, and the flinch_* calls in it ---- */
@@ -140,6 +144,16 @@ static void print_flinch_error(const char* node, flinch_context ctx, const char*
 static godot_variant nil_variant(void) {
   godot_variant v;
   api->godot_variant_new_nil(&v);
+  return v;
+}
+
+static godot_variant string_variant(const char* text) {
+  godot_variant v;
+  godot_string s;
+  api->godot_string_new(&s);
+  api->godot_string_parse_utf8(&s, text != NULL ? text : "");
+  api->godot_variant_new_string(&v, &s);
+  api->godot_string_destroy(&s);
   return v;
 }
 
@@ -804,6 +818,26 @@ static void update_tracked_bodies(world* w) {
   }
 }
 
+/* The downward pull Godot's physics gives a body: the project's 3D gravity (a Vector3 area
+ * default of 9.8 m/s² down unless the project says otherwise) times its gravity scale. */
+static float body_gravity(godot_object* body) {
+  godot_object* settings = api->godot_global_get_singleton("ProjectSettings");
+  godot_variant name = string_variant("physics/3d/default_gravity"), value;
+  const godot_variant* args[1] = {&name};
+  godot_variant_call_error error;
+  double scale = 1.0, gravity = 9.8;
+  value = api->godot_method_bind_call(mb.get_setting, settings, args, 1, &error);
+  if (error.error == GODOT_CALL_ERROR_CALL_OK &&
+      (api->godot_variant_get_type(&value) == GODOT_VARIANT_TYPE_REAL ||
+       api->godot_variant_get_type(&value) == GODOT_VARIANT_TYPE_INT)) {
+    gravity = api->godot_variant_as_real(&value);
+  }
+  api->godot_variant_destroy(&value);
+  api->godot_variant_destroy(&name);
+  api->godot_method_bind_ptrcall(mb.gravity_scale, body, NULL, &scale);
+  return (float)(gravity * scale);
+}
+
 /* Spawns the Flinch threat of a body and keeps it; 0 after a Godot error naming what failed. */
 static int start_tracking(world* w, godot_object* body, const godot_variant* kind) {
   tracked_body t;
@@ -829,6 +863,11 @@ static int start_tracking(world* w, godot_object* body, const godot_variant* kin
   if ((r = flinch_threat_spawn_hosted(w->world, &def, FLINCH_CONTACT_BY_HOST, &t.threat)) !=
       FLINCH_OK) {
     print_flinch_error("FlinchWorld", w->ctx, "track_body", r);
+    return 0;
+  }
+  if ((r = flinch_threat_set_gravity(w->world, t.threat, body_gravity(body))) != FLINCH_OK) {
+    print_flinch_error("FlinchWorld", w->ctx, "track_body's gravity", r);
+    flinch_threat_destroy(w->world, t.threat);
     return 0;
   }
   if (kind != NULL && api->godot_variant_get_type(kind) == GODOT_VARIANT_TYPE_STRING) {
@@ -1255,16 +1294,6 @@ static void emit(character* c, const char* signal, int argc, godot_variant* args
   api->godot_variant_destroy(&result);
   api->godot_variant_destroy(&name);
   api->godot_string_destroy(&s);
-}
-
-static godot_variant string_variant(const char* text) {
-  godot_variant v;
-  godot_string s;
-  api->godot_string_new(&s);
-  api->godot_string_parse_utf8(&s, text != NULL ? text : "");
-  api->godot_variant_new_string(&v, &s);
-  api->godot_string_destroy(&s);
-  return v;
 }
 
 static void character_event(character* c, const flinch_event* e) {
