@@ -23,6 +23,7 @@ REQUIRED_PACKAGES=(
   libopenmpi-dev openmpi-bin binutils file ccache clang-format
   mono-mcs mono-runtime
   godot3-server python3
+  godot3 xvfb xauth libgl1-mesa-dri ffmpeg
 )
 
 # The GDNative headers the Godot plugin builds against are in no Debian binary package: setup
@@ -46,6 +47,7 @@ usage: ./flinch.sh <command> [args]
   build   setup, then configure build/ (Ninja, Release) if needed and build it
   test    setup + build, then run every test with ctest (extra args go to ctest)
   demo    setup + build, then run the demo (idle_host into out/demo, walking_host into out/walking)
+          and render the Godot arena into out/demo/arena.mp4 and arena_contact_sheet.png
   bench   setup + build, then run the benchmark programs (extra args go to each program)
   runtime-only
           setup, then configure build-runtime/ with the editor tools off and every tools-only
@@ -277,7 +279,26 @@ run_demo() {
   [[ -x "$walking" ]] || die "$walking was not built"
   say "running $walking"
   "$walking" --headless --out out/walking
+  render_godot_arena
 }
+
+# The Godot arena (samples/godot_arena) played in Godot under Xvfb, recorded, and encoded.
+ARENA_THROWS=6
+ARENA_FRAMES=500 # at 30 fps: the six throws, 2.6 s apart from 1 s on, and the last one settling
+render_godot_arena() {
+  local addon="$BUILD_DIR/godot/addons/flinch" frames="$BUILD_DIR/godot/arena_frames"
+  [[ -d "$addon" ]] || die "$addon was not built (are the GDNative headers in $GODOT_DEPS_DIR?)"
+  say "rendering the Godot arena ($ARENA_THROWS throws, $ARENA_FRAMES frames at 640x360; about 2 minutes)"
+  samples/godot_arena/render.sh "$addon" "$ROOT" "$BUILD_DIR/godot/arena" "$frames" \
+    "$ARENA_FRAMES" 640x360 "$(arena_model)" "$ARENA_THROWS"
+  ffmpeg -loglevel error -y -framerate 30 -i "$frames/frame_%05d.png" -c:v libx264 \
+    -pix_fmt yuv420p -crf 22 out/demo/arena.mp4 || die "ffmpeg could not encode out/demo/arena.mp4"
+  [[ -f "$frames/contact_sheet.png" ]] || die "the arena recorded no anticipation (see $frames/godot.log)"
+  cp "$frames/contact_sheet.png" out/demo/arena_contact_sheet.png
+  say "wrote out/demo/arena.mp4 and out/demo/arena_contact_sheet.png"
+}
+
+arena_model() { printf '%s' "tests/data/models/CesiumMan.glb"; }
 
 cmd_demo() {
   cmd_build

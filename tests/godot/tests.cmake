@@ -6,6 +6,9 @@
 #                           their contacts with bone colliders reported as hits
 #   godot_arena_bad_input   a missing library and an unmappable Skeleton: Godot errors name them,
 #                           nothing crashes
+#   godot_arena_render      samples/godot_arena rendered in Godot (GLES3 under Xvfb) for two
+#                           throws: frames of each anticipation differ from the idle frame where
+#                           the character is (render_check.gd)
 #   godot_plugin_abi        the library needs libflinch.so's flinch_* symbols and libc/libm only
 # Not under the sanitizers: godot3-server is not instrumented, and cannot load a library that is.
 if(NOT TARGET flinch_godot OR FLINCH_SANITIZE)
@@ -20,6 +23,12 @@ foreach(scenario anticipate rigid_body bad_input)
   set_tests_properties(godot_arena_${scenario} PROPERTIES LABELS godot
                        RESOURCE_LOCK godot_arena_project TIMEOUT 600)
 endforeach()
+find_program(FLINCH_GODOT3 godot3 REQUIRED)
+find_program(FLINCH_XVFB_RUN xvfb-run REQUIRED)
+add_test(NAME godot_arena_render
+  COMMAND ${CMAKE_CURRENT_LIST_DIR}/run_render.sh ${FLINCH_GODOT_ADDON} ${PROJECT_SOURCE_DIR}
+          ${CMAKE_BINARY_DIR}/godot/arena_render)
+set_tests_properties(godot_arena_render PROPERTIES LABELS godot TIMEOUT 600)
 add_test(NAME godot_plugin_abi
   COMMAND ${CMAKE_COMMAND} -DLIBRARY=$<TARGET_FILE:flinch_godot>
           -P ${CMAKE_CURRENT_LIST_DIR}/check_plugin_abi.cmake)
