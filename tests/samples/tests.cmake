@@ -49,3 +49,16 @@ if(TARGET hello_flinch)
       sample_walking_host_abi_only PROPERTIES LABELS "sample")
   endif()
 endif()
+
+# sample_files_tests: the samples' own file code (JSON, the glTF reader, the skinned glTF writer)
+# against libflinch.so, as the samples use it. The sources are named *_suite.cpp so that the
+# */*_tests.cpp glob of flinch-tests does not pick them up.
+if(TARGET flinch_sample_files)
+  file(GLOB FLINCH_SAMPLE_SUITES CONFIGURE_DEPENDS ${CMAKE_CURRENT_LIST_DIR}/*_suite.cpp)
+  add_executable(flinch-sample-tests ${CMAKE_CURRENT_LIST_DIR}/../main.cpp ${FLINCH_SAMPLE_SUITES})
+  target_link_libraries(flinch-sample-tests PRIVATE flinch flinch_sample_files doctest::doctest)
+  target_compile_definitions(flinch-sample-tests PRIVATE FLINCH_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+  flinch_set_warnings(flinch-sample-tests)
+  add_test(NAME sample_files_tests COMMAND flinch-sample-tests --force-colors=0)
+  set_tests_properties(sample_files_tests PROPERTIES LABELS "sample")
+endif()
