@@ -13,6 +13,9 @@
 #include <sstream>
 #include <vector>
 
+#include "common/base64.h"
+#include "common/flat_mesh.h"
+
 namespace sample_files {
 namespace {
 
@@ -63,22 +66,6 @@ std::string join(const std::vector<std::string>& items) {
   std::string out = "[";
   for (size_t i = 0; i < items.size(); ++i) out += (i ? "," : "") + items[i];
   return out + "]";
-}
-
-/// RFC 4648 base64: each 3 bytes (zero-padded at the end) as 4 digits of 6 bits, then the digits
-/// that stand only for padding turned into '='.
-std::string base64(const std::vector<unsigned char>& bytes) {
-  static constexpr char kDigits[] =
-      "ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789+/";
-  const auto byte_at = [&bytes](size_t i) -> uint32_t { return i < bytes.size() ? bytes[i] : 0u; };
-  std::string out;
-  for (size_t i = 0; i < bytes.size(); i += 3) {
-    const uint32_t group = byte_at(i) << 16 | byte_at(i + 1) << 8 | byte_at(i + 2);
-    for (int shift = 18; shift >= 0; shift -= 6) out += kDigits[(group >> shift) & 0x3Fu];
-  }
-  const size_t padding = (3 - bytes.size() % 3) % 3;
-  out.replace(out.size() - padding, padding, padding, '=');
-  return out;
 }
 
 /// One accessor over its own bufferView: the document lists them in the order they were added.
@@ -156,69 +143,9 @@ struct Buffer {
     }
     return "\"accessors\":" + join(list) + ",\"bufferViews\":" + join(views) +
            ",\"buffers\":[{\"byteLength\":" + std::to_string(bytes.size()) +
-           ",\"uri\":\"data:application/octet-stream;base64," + base64(bytes) + "\"}]";
+           ",\"uri\":\"data:application/octet-stream;base64," + base64_encode(bytes) + "\"}]";
   }
 };
-
-/// A convex triangle mesh with flat faces: each triangle has vertices of its own carrying the
-/// face normal, wound counter-clockwise seen from outside.
-struct FlatMesh {
-  std::vector<float> positions, normals;
-  std::vector<uint16_t> indices;
-
-  /// Adds triangle a b c, turned to face away from `inside` (a point inside the convex shape).
-  void triangle(Vec3 a, Vec3 b, Vec3 c, const Vec3& inside) {
-    Vec3 n = cross(b - a, c - a);
-    if (dot(n, (1.0f / 3.0f) * (a + b + c) - inside) < 0.0f) std::swap(b, c), n = -1.0f * n;
-    n = (1.0f / length(n)) * n;
-    for (const Vec3& p : {a, b, c}) {
-      indices.push_back(static_cast<uint16_t>(positions.size() / 3));
-      positions.insert(positions.end(), {p.x, p.y, p.z});
-      normals.insert(normals.end(), {n.x, n.y, n.z});
-    }
-  }
-};
-
-/// The bone glyph animation packages draw: a double pyramid from the joint (y = 0) to the child
-/// (y = 1), widest (1 across) a fifth of the way along. Scaled by (width, length, width).
-FlatMesh bone_glyph() {
-  const Vec3 joint{0.0f, 0.0f, 0.0f}, child{0.0f, 1.0f, 0.0f}, inside{0.0f, 0.3f, 0.0f};
-  const Vec3 ring[4] = {
-      {0.5f, 0.2f, 0.0f}, {0.0f, 0.2f, 0.5f}, {-0.5f, 0.2f, 0.0f}, {0.0f, 0.2f, -0.5f}};
-  FlatMesh mesh;
-  for (int i = 0; i < 4; ++i) {
-    mesh.triangle(joint, ring[i], ring[(i + 1) % 4], inside);
-    mesh.triangle(child, ring[i], ring[(i + 1) % 4], inside);
-  }
-  return mesh;
-}
-
-/// A ball of radius 1: an icosahedron with every face split in four and pushed onto the sphere
-/// (80 faces), enough to read as round at the size of a head or a thrown ball.
-FlatMesh unit_ball() {
-  const float t = (1.0f + std::sqrt(5.0f)) / 2.0f;
-  const Vec3 corners[12] = {{-1, t, 0}, {1, t, 0}, {-1, -t, 0}, {1, -t, 0},
-                            {0, -1, t}, {0, 1, t}, {0, -1, -t}, {0, 1, -t},
-                            {t, 0, -1}, {t, 0, 1}, {-t, 0, -1}, {-t, 0, 1}};
-  static constexpr int kFaces[20][3] = {
-      {0, 11, 5},  {0, 5, 1},  {0, 1, 7},  {0, 7, 10}, {0, 10, 11}, {1, 5, 9}, {5, 11, 4},
-      {11, 10, 2}, {10, 7, 6}, {7, 1, 8},  {3, 9, 4},  {3, 4, 2},   {3, 2, 6}, {3, 6, 8},
-      {3, 8, 9},   {4, 9, 5},  {2, 4, 11}, {6, 2, 10}, {8, 6, 7},   {9, 8, 1}};
-  const auto on_sphere = [](const Vec3& p) { return (1.0f / length(p)) * p; };
-  FlatMesh mesh;
-  for (const auto& f : kFaces) {
-    const Vec3 a = on_sphere(corners[f[0]]), b = on_sphere(corners[f[1]]),
-               c = on_sphere(corners[f[2]]);
-    const Vec3 ab = on_sphere(0.5f * (a + b)), bc = on_sphere(0.5f * (b + c)),
-               ca = on_sphere(0.5f * (c + a));
-    const Vec3 centre{};
-    mesh.triangle(a, ab, ca, centre);
-    mesh.triangle(ab, b, bc, centre);
-    mesh.triangle(ca, bc, c, centre);
-    mesh.triangle(ab, bc, ca, centre);
-  }
-  return mesh;
-}
 
 /// Materials, in order.
 enum Material { kLeftMaterial, kRightMaterial, kCentreMaterial, kBallMaterial };
@@ -374,12 +301,7 @@ std::string animation_json(const Take& take, int ball_node, Buffer& buffer) {
     std::vector<float> rotations(4 * frames);
     Quat previous = take.frames[0][j].rotation;
     for (size_t f = 0; f < frames; ++f) {
-      Quat q = normalized(take.frames[f][j].rotation);
-      // q and -q are one rotation; keep neighbours in one hemisphere so a viewer's linear
-      // interpolation takes the short way.
-      if (q.x * previous.x + q.y * previous.y + q.z * previous.z + q.w * previous.w < 0.0f) {
-        q = {-q.x, -q.y, -q.z, -q.w};
-      }
+      const Quat q = same_hemisphere(normalized(take.frames[f][j].rotation), previous);
       previous = q;
       rotations[4 * f] = q.x, rotations[4 * f + 1] = q.y;
       rotations[4 * f + 2] = q.z, rotations[4 * f + 3] = q.w;

@@ -19,8 +19,11 @@
 #include "common/bvh_writer.h"
 #include "common/file_output.h"
 #include "common/filmstrip.h"
+#include "common/gltf_model.h"
 #include "common/gltf_writer.h"
 #include "common/png_image.h"
+#include "common/rigid_math.h"
+#include "common/skinned_gltf.h"
 #include "common/take.h"
 
 namespace sample_files {
@@ -90,6 +93,89 @@ inline void write_output(const std::filesystem::path& path, const std::string& b
   if (const std::string problem = write_file(path, bytes); !problem.empty()) die(problem);
 }
 
+inline flinch_transform to_flinch(const Rigid& r) {
+  flinch_transform t{};
+  write_transform(r, t.translation, t.rotation);
+  return t;
+}
+inline Rigid from_flinch(const flinch_transform& t) {
+  return {normalized({t.rotation[0], t.rotation[1], t.rotation[2], t.rotation[3]}),
+          {t.translation[0], t.translation[1], t.translation[2]}};
+}
+
+/// A host's skeleton in the arrays flinch_character_def points at.
+struct HostSkeleton {
+  std::vector<std::string> names;
+  std::vector<int32_t> parents;
+  std::vector<flinch_transform> bind_pose;
+  std::vector<const char*> name_pointers() const {
+    std::vector<const char*> out;
+    for (const std::string& n : names) out.push_back(n.c_str());
+    return out;
+  }
+};
+inline HostSkeleton host_skeleton(const TakeSkeleton& s) {
+  HostSkeleton out{s.names, s.parents, {}};
+  for (const Rigid& b : s.bind_local) out.bind_pose.push_back(to_flinch(b));
+  return out;
+}
+
+/// A def for a character on `skeleton`, driven by the loaded library and classifier. It points
+/// into `skeleton` and `names` (skeleton.name_pointers()), which must outlive the create call.
+inline flinch_character_def character_def(const LoadedAssets& assets, const HostSkeleton& skeleton,
+                                          const std::vector<const char*>& names) {
+  flinch_character_def def = flinch_default_character_def();
+  def.library = assets.lib;
+  def.classifier = assets.cls;
+  def.joint_count = static_cast<uint32_t>(names.size());
+  def.joint_names = names.data();
+  def.joint_parents = skeleton.parents.data();
+  def.bind_pose = skeleton.bind_pose.data();
+  return def;
+}
+
+/// A skinned model and its first skin as a host skeleton (the rig a game would hand Flinch).
+struct SkinnedModel {
+  GltfModel model;
+  SkinRig rig;
+};
+inline SkinnedModel load_skinned_model(const std::filesystem::path& path) {
+  SkinnedModel out;
+  if (std::string e = read_gltf_file(path, out.model); !e.empty()) die(e);
+  if (std::string e = skin_rig(out.model, 0, out.rig); !e.empty()) die(path.string() + ": " + e);
+  return out;
+}
+
+/// The character's FLINCH_POSE_LOCAL pose with its placement applied to the root, so that the
+/// root sits in the scene: a take's frame, a PosedAnimation's key.
+inline std::vector<Rigid> scene_pose(flinch_context ctx, flinch_world world,
+                                     flinch_character character, size_t joints) {
+  std::vector<flinch_transform> local(joints);
+  check(ctx,
+        flinch_character_get_pose(world, character, FLINCH_POSE_LOCAL, local.data(),
+                                  static_cast<uint32_t>(joints), nullptr),
+        "pose");
+  flinch_transform placement;
+  check(ctx, flinch_character_get_placement(world, character, &placement), "placement");
+  std::vector<Rigid> pose;
+  for (const flinch_transform& t : local) pose.push_back(from_flinch(t));
+  pose[0] = compose(from_flinch(placement), pose[0]);
+  return pose;
+}
+
+/// Writes `model` with `animations` to `path` (.glb for a .glb name, else .gltf).
+inline void write_skinned_model(const std::filesystem::path& path, const SkinnedModel& model,
+                                const std::vector<PosedAnimation>& animations,
+                                const SkinnedExport& options) {
+  std::string bytes;
+  const bool glb = path.extension() == ".glb";
+  if (std::string e = write_skinned_gltf(model.model, model.rig, animations, options, glb, bytes);
+      !e.empty()) {
+    die("cannot write " + path.string() + ": " + e);
+  }
+  write_output(path, bytes);
+}
+
 /// What every sample takes on its command line: the assets, the output folder, how many throws
 /// and their seed. A program sets its own defaults and adds flags of its own.
 struct CommonOptions {
@@ -127,16 +213,17 @@ void parse_arguments(int argc, char** argv, CommonOptions& o, Extra extra) {
   if (o.throws < 1 || o.throws > 99) die("--throws must be within 1..99");
 }
 
-/// Writes `take` as `stem`.gltf and `stem`.bvh into `out`, which is made if missing.
-inline void write_take(const std::filesystem::path& out, const Take& take,
-                       const std::string& stem) {
+/// Writes `take` as `gltf_stem`.gltf (the skeleton's mannequin; `stem` when empty) and
+/// `stem`.bvh into `out`, which is made if missing.
+inline void write_take(const std::filesystem::path& out, const Take& take, const std::string& stem,
+                       const std::string& gltf_stem = {}) {
   if (const std::string problem = take_problem(take); !problem.empty()) {
     die("the recorded take cannot be written: " + problem);
   }
   std::error_code ec;
   std::filesystem::create_directories(out, ec);
   if (ec) die("cannot create " + out.string() + ": " + ec.message());
-  write_output(out / (stem + ".gltf"), gltf_document(take));
+  write_output(out / ((gltf_stem.empty() ? stem : gltf_stem) + ".gltf"), gltf_document(take));
   write_output(out / (stem + ".bvh"), bvh_document(take));
 }
 

@@ -56,6 +56,13 @@ inline Quat rotation_between(const Vec3& from, const Vec3& to) {
   return normalized(Quat{a.x, a.y, a.z, 1.0f + c});
 }
 
+/// `q` or `-q` (one rotation), whichever lies in `previous`'s hemisphere: keyframes kept so take
+/// the short way under a viewer's linear interpolation.
+inline Quat same_hemisphere(const Quat& q, const Quat& previous) {
+  if (q.x * previous.x + q.y * previous.y + q.z * previous.z + q.w * previous.w >= 0.0f) return q;
+  return {-q.x, -q.y, -q.z, -q.w};
+}
+
 /// Rotate, then translate: the convention of flinch_transform.
 struct Rigid {
   Quat rotation;
@@ -78,6 +85,12 @@ inline void write_transform(const Rigid& r, float translation[3], float rotation
 inline Rigid compose(const Rigid& parent, const Rigid& child) {
   return {normalized(parent.rotation * child.rotation),
           parent.translation + rotate(parent.rotation, child.translation)};
+}
+
+/// The transform that undoes `r`.
+inline Rigid inverse(const Rigid& r) {
+  const Quat back = conjugate(r.rotation);
+  return {back, -1.0f * rotate(back, r.translation)};
 }
 
 }  // namespace sample_files

@@ -19,11 +19,6 @@ Quat nlerp(const Quat& a, const Quat& b, float w) {
                          a.z + w * (sign * b.z - a.z), a.w + w * (sign * b.w - a.w)});
 }
 
-Rigid inverse(const Rigid& r) {
-  const Quat q = conjugate(r.rotation);
-  return {q, rotate(q, Vec3{-r.translation.x, -r.translation.y, -r.translation.z})};
-}
-
 Quat yaw(float angle) { return Quat{0.0f, std::sin(0.5f * angle), 0.0f, std::cos(0.5f * angle)}; }
 
 }  // namespace

@@ -86,19 +86,9 @@ Options parse(int argc, char** argv) {
   return o;
 }
 
-flinch_transform to_c(const Rigid& r) {
-  flinch_transform t{};
-  sample_files::write_transform(r, t.translation, t.rotation);
-  return t;
-}
-Rigid from_c(const flinch_transform& t) {
-  return {sample_files::normalized({t.rotation[0], t.rotation[1], t.rotation[2], t.rotation[3]}),
-          {t.translation[0], t.translation[1], t.translation[2]}};
-}
-Rigid inverse(const Rigid& r) {
-  const Quat q = sample_files::conjugate(r.rotation);
-  return {q, sample_files::rotate(q, Vec3{-r.translation.x, -r.translation.y, -r.translation.z})};
-}
+using sample_files::from_flinch;
+using sample_files::inverse;
+using sample_files::to_flinch;
 
 // A ball as the game's physics flies it: gravity, a bouncing floor, and the body's shapes.
 struct GameBall {
@@ -174,8 +164,8 @@ struct Game {
       w.placement = at;
     }
     w.base.clear();
-    for (const Rigid& r : local) w.base.push_back(to_c(r));
-    const flinch_transform p = to_c(w.placement);
+    for (const Rigid& r : local) w.base.push_back(to_flinch(r));
+    const flinch_transform p = to_flinch(w.placement);
     check(ctx, flinch_character_set_placement(w.world, w.character, &p), "placement");
     check(ctx,
           flinch_character_set_base_pose(w.world, w.character, w.base.data(),
@@ -199,7 +189,7 @@ struct Game {
     }
     flinch_transform p{};
     check(ctx, flinch_character_get_placement(w.world, w.character, &p), "placement");
-    w.placement = from_c(p);
+    w.placement = from_flinch(p);
     check(ctx, flinch_character_set_placement(w.world, w.character, &p), "placement");
     check(ctx,
           flinch_character_set_base_pose(w.world, w.character, w.base.data(),
@@ -216,9 +206,9 @@ struct Game {
           "pose");
     flinch_transform p{};
     check(ctx, flinch_character_get_placement(w.world, w.character, &p), "placement");
-    placement = from_c(p);
+    placement = from_flinch(p);
     std::vector<Rigid> out;
-    for (const flinch_transform& j : joints) out.push_back(from_c(j));
+    for (const flinch_transform& j : joints) out.push_back(from_flinch(j));
     return out;
   }
 
@@ -397,7 +387,7 @@ int main(int argc, char** argv) {
   if (!game.walk.cut(take, 4.3f, 6.2f)) die(o.mocap.string() + ": no walk cycle in 4.3..6.2 s");
   game.take = &take;
   for (const std::string& n : take.skeleton.names) game.names.push_back(n.c_str());
-  for (const Rigid& r : take.skeleton.bind_local) game.bind.push_back(to_c(r));
+  for (const Rigid& r : take.skeleton.bind_local) game.bind.push_back(to_flinch(r));
 
   const sample_files::LoadedAssets loaded = sample_files::load_assets(o.assets);
   game.ctx = loaded.ctx;
