@@ -265,9 +265,10 @@ cmd_runtime_only() {
 
 # --- demo -------------------------------------------------------------------------------------------
 
-# The demo: the idle-character sample. It throws a seeded sequence of balls at an idle character
-# through the C ABI and writes out/demo/: demo.gltf, demo.bvh, a filmstrip per throw and the
-# summary table (extra arguments go to it, e.g. --throws 12 --seed 3).
+# The demo: the idle-character sample. It throws a seeded sequence of balls at an idle CesiumMan
+# through the C ABI and writes out/demo/: demo.gltf (the skinned model), demo_skeleton.gltf,
+# demo.bvh, a filmstrip per throw and the summary table (extra arguments go to it, e.g.
+# --throws 12 --seed 3).
 run_demo() {
   local host="$BUILD_DIR/samples/idle_host"
   [[ -x "$host" ]] || die "$host was not built"

@@ -1,6 +1,6 @@
 # SPDX-License-Identifier: MIT
 # Hosts that use Flinch through its C ABI only: flinch.h and libflinch.so, nothing of the runtime
-# or the editor tools. idle_host writes its glTF, BVH and PNG files with flinch_sample_files
+# or the editor tools. idle_host writes its glTF (the skinned model it reads, too), BVH and PNG files with flinch_sample_files
 # (samples/common), which works on the plain numbers the ABI hands out and has no dependency of
 # its own (it encodes PNG itself), so the samples build wherever libflinch.so does, the
 # runtime-only configuration (FLINCH_BUILD_TOOLS=OFF) included.

@@ -8,11 +8,22 @@
 // A second world holds the same character with anticipation off and receives the same throws, so
 // the summary can say what each throw would have done had the character kept idling.
 //
+// The character is a skinned model's, as a game's would be: its skin's joints are the host
+// skeleton of flinch_character_def (CesiumMan by default), and the poses Flinch gives back on
+// those joints animate the model's own mesh in demo.gltf.
+//
 // usage: idle_host [--headless] [--frames N] [--throws N] [--seed N] [--assets DIR] [--out DIR]
-// Writes to --out (default out/demo): demo.gltf (skeleton and balls, for Blender or any glTF
-// viewer), demo.bvh, throw_NN.png (a filmstrip per throw), summary.md (the table, also printed).
+//                  [--model FILE.glb|FILE.gltf|none]
+// --model: the skinned model (default tests/data/models/CesiumMan.glb, from the working
+// directory, as --assets is; the repository root for ./flinch.sh demo and CTest); "none" puts the
+// character on the library's own skeleton, with no mesh.
+// Writes to --out (default out/demo): demo.gltf (the model ducking and blocking, and the balls,
+// for Blender or any glTF viewer; with --model none the skeleton's mannequin), demo_skeleton.gltf
+// (the mannequin of the same take: bones and balls, the diagnostic view), demo.bvh,
+// throw_NN.png (a filmstrip per throw), summary.md (the table, also printed).
 #include <flinch/flinch.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdint>
 #include <cstdio>
@@ -40,9 +51,13 @@ constexpr float kFrame = 1.0f / 60.0f;
 constexpr float kFirstThrow = 1.0f;     // s of idling before the first ball
 constexpr float kThrowInterval = 3.0f;  // s between throws: time to respond and recover
 constexpr float kPi = 3.14159265f;
+constexpr const char* kCesiumManCredit =
+    "Cesium Man: CC BY 4.0, (c) 2017 Cesium (Khronos glTF sample models); motion by Flinch";
 
 struct Options : sample_files::CommonOptions {
-  int frames = -1;  // -1: until the last throw has played out
+  int frames = -1;                                     // -1: until the last throw has played out
+  fs::path model = "tests/data/models/CesiumMan.glb";  // empty: the library's skeleton
+  std::string model_credit = kCesiumManCredit;         // asset.copyright of demo.gltf
   Options() {
     out = "out/demo";
     throws = 8;
@@ -58,8 +73,15 @@ using sample_files::write_output;
 Options parse(int argc, char** argv) {
   Options o;
   sample_files::parse_arguments(argc, argv, o, [&](const std::string& flag, auto value) {
-    if (flag != "--frames") return false;
-    o.frames = std::stoi(value());
+    if (flag == "--frames") {
+      o.frames = std::stoi(value());
+    } else if (flag == "--model") {
+      const std::string path = value();
+      o.model = path == "none" ? fs::path() : fs::path(path);
+      o.model_credit.clear();  // another model carries its own credit, if any
+    } else {
+      return false;
+    }
     return true;
   });
   return o;
@@ -86,14 +108,16 @@ std::string direction_name(float azimuth_deg) {
   return names[sector];
 }
 
-std::vector<Throw> plan_throws(const Options& o) {
+// `size`: the character's height over the library skeleton's, by which the aimed heights scale,
+// so that a throw at a child's head is at its head and not over it.
+std::vector<Throw> plan_throws(const Options& o, float size) {
   sample_files::SplitMix rng{o.seed};
   std::vector<Throw> throws;
   for (int i = 0; i < o.throws; ++i) {
     Throw t;
     t.time = kFirstThrow + kThrowInterval * static_cast<float>(i);
     t.azimuth_deg = static_cast<float>(rng.uniform(0.0, 360.0));
-    t.height = static_cast<float>(rng.uniform(0.3, 1.75));
+    t.height = size * static_cast<float>(rng.uniform(0.3, 1.75));
     t.speed = static_cast<float>(rng.uniform(6.0, 14.0));
     t.wide = i % 4 == 3;  // every fourth throw misses
     const float distance = static_cast<float>(rng.uniform(3.5, 6.0));
@@ -121,14 +145,10 @@ struct HostWorld {
   flinch_character character{};
 };
 
-struct Rig {
-  std::vector<std::string> names;
-  std::vector<int32_t> parents;
-  std::vector<flinch_transform> bind_pose;
-};
+using sample_files::HostSkeleton;
 
-Rig library_rig(flinch_context ctx, flinch_library lib) {
-  Rig rig;
+HostSkeleton library_rig(flinch_context ctx, flinch_library lib) {
+  HostSkeleton rig;
   uint32_t count = 0;
   check(ctx, flinch_library_skeleton(ctx, lib, FLINCH_AXES_FLINCH, nullptr, nullptr, 0, &count),
         "skeleton");
@@ -150,23 +170,16 @@ Rig library_rig(flinch_context ctx, flinch_library lib) {
   return rig;
 }
 
-HostWorld make_world(flinch_context ctx, flinch_library lib, flinch_classifier cls, const Rig& rig,
+HostWorld make_world(const sample_files::LoadedAssets& assets, const HostSkeleton& rig,
                      bool anticipate) {
   HostWorld w;
   flinch_world_def world_def = flinch_default_world_def();
-  check(ctx, flinch_world_create(ctx, &world_def, &w.world), "world");
-  std::vector<const char*> names;
-  for (const std::string& n : rig.names) names.push_back(n.c_str());
-  flinch_character_def def = flinch_default_character_def();
-  def.library = lib;
-  def.classifier = cls;
-  def.joint_count = static_cast<uint32_t>(rig.names.size());
-  def.joint_names = names.data();
-  def.joint_parents = rig.parents.data();
-  def.bind_pose = rig.bind_pose.data();
+  check(assets.ctx, flinch_world_create(assets.ctx, &world_def, &w.world), "world");
+  const std::vector<const char*> names = rig.name_pointers();
+  flinch_character_def def = sample_files::character_def(assets, rig, names);
   def.idle_phase = 0.4f;
   def.anticipate = anticipate ? 1 : 0;
-  check(ctx, flinch_character_create(w.world, &def, &w.character), "character");
+  check(assets.ctx, flinch_character_create(w.world, &def, &w.character), "character");
   return w;
 }
 
@@ -179,37 +192,28 @@ Throw* throw_at_time(std::vector<Throw>& throws, float time) {
   return current;
 }
 
-using sample_files::Rigid;
-
 sample_files::Vec3 vec(const float v[3]) { return {v[0], v[1], v[2]}; }
-Rigid rigid(const flinch_transform& t) {
-  return {sample_files::normalized({t.rotation[0], t.rotation[1], t.rotation[2], t.rotation[3]}),
-          vec(t.translation)};
-}
 
-// The take's skeleton: the library's own (host joints = the canonical ones here).
-sample_files::TakeSkeleton take_skeleton(const Rig& rig) {
+// The take's skeleton: the host's (the model's skin, or the library's own).
+sample_files::TakeSkeleton take_skeleton(const HostSkeleton& rig) {
   sample_files::TakeSkeleton s;
   s.names = rig.names;
   s.parents = rig.parents;
-  for (const flinch_transform& b : rig.bind_pose) s.bind_local.push_back(rigid(b));
+  for (const flinch_transform& b : rig.bind_pose) {
+    s.bind_local.push_back(sample_files::from_flinch(b));
+  }
   return s;
 }
 
-// The character's local pose with its placement applied to the root, so that the root sits in
-// the world.
-std::vector<Rigid> record_pose(flinch_context ctx, const HostWorld& w, size_t joints) {
-  std::vector<flinch_transform> local(joints);
-  check(ctx,
-        flinch_character_get_pose(w.world, w.character, FLINCH_POSE_LOCAL, local.data(),
-                                  static_cast<uint32_t>(joints), nullptr),
-        "pose");
-  flinch_transform placement;
-  check(ctx, flinch_character_get_placement(w.world, w.character, &placement), "placement");
-  std::vector<Rigid> pose;
-  for (const flinch_transform& t : local) pose.push_back(rigid(t));
-  pose[0] = sample_files::compose(rigid(placement), pose[0]);
-  return pose;
+// The height of the skeleton's highest joint in its bind pose (its head's). The library's
+// skeleton and a skinned model's bind pose both stand on the ground, so the ratio of two is
+// their ratio of heights.
+float top_height(const HostSkeleton& rig) {
+  float top = 0.0f;
+  for (const sample_files::Rigid& r : sample_files::rest_transforms(take_skeleton(rig))) {
+    top = std::max(top, r.translation.y);
+  }
+  return top;
 }
 
 void handle_events(flinch_context ctx, flinch_world world, std::vector<Throw>& throws,
@@ -285,20 +289,36 @@ void write_filmstrips(const Options& o, const sample_files::Take& take,
   }
 }
 
+// demo.gltf: the model with the take as its one animation, its own animations dropped.
+void write_skinned_demo(const Options& o, const sample_files::SkinnedModel& model,
+                        const sample_files::Take& take) {
+  sample_files::PosedAnimation animation;
+  animation.name = take.name;
+  for (size_t f = 0; f < take.frames.size(); ++f) {
+    animation.times.push_back(static_cast<float>(f) / take.frame_rate);
+  }
+  animation.poses = take.frames;
+  animation.ball = take.ball;
+  sample_files::SkinnedExport options;
+  options.copyright = o.model_credit;
+  sample_files::write_skinned_model(o.out / "demo.gltf", model, {animation}, options);
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
   sample_files::program_name() = "idle_host";
   const Options o = parse(argc, argv);
-  std::vector<Throw> throws = plan_throws(o);
-
   const sample_files::LoadedAssets loaded = sample_files::load_assets(o.assets);
   const flinch_context ctx = loaded.ctx;
   const flinch_library lib = loaded.lib;
-  const flinch_classifier cls = loaded.cls;
-  const Rig rig = library_rig(ctx, lib);
-  const HostWorld game = make_world(ctx, lib, cls, rig, true);
-  const HostWorld idling = make_world(ctx, lib, cls, rig, false);
+  std::optional<sample_files::SkinnedModel> model;
+  if (!o.model.empty()) model = sample_files::load_skinned_model(o.model);
+  const HostSkeleton library = library_rig(ctx, lib);
+  const HostSkeleton rig = model ? sample_files::host_skeleton(model->rig.skeleton) : library;
+  std::vector<Throw> throws = plan_throws(o, top_height(rig) / top_height(library));
+  const HostWorld game = make_world(loaded, rig, true);
+  const HostWorld idling = make_world(loaded, rig, false);
 
   // The fixed-timestep loop.
   const float end = throws.back().time + kThrowInterval;
@@ -320,7 +340,8 @@ int main(int argc, char** argv) {
     check(ctx, flinch_world_step(idling.world, kFrame), "step");
     handle_events(ctx, game.world, throws, false);
     handle_events(ctx, idling.world, throws, true);
-    take.frames.push_back(record_pose(ctx, game, rig.names.size()));
+    take.frames.push_back(
+        sample_files::scene_pose(ctx, game.world, game.character, rig.names.size()));
     times.push_back(now + kFrame);
     sample_files::BallFrame ball;
     if (next > 0) {
@@ -335,14 +356,18 @@ int main(int argc, char** argv) {
   }
 
   // Files.
-  sample_files::write_take(o.out, take, "demo");
+  sample_files::write_take(o.out, take, "demo", model ? "demo_skeleton" : "demo");
+  if (model) write_skinned_demo(o, *model, take);
   write_filmstrips(o, take, times, throws);
   const std::string table = summary_table(throws);
+  const std::string character =
+      model ? o.model.filename().string() + "'s skeleton" : "the library's skeleton";
   const std::string report = "# idle_host: " + std::to_string(throws.size()) + " throws, seed " +
-                             std::to_string(o.seed) + "\n\n" + table;
+                             std::to_string(o.seed) + ", a character on " + character + "\n\n" +
+                             table;
   write_output(o.out / "summary.md", report);
-  std::printf("%s\nwrote %s: demo.gltf, demo.bvh, throw_NN.png, summary.md\n", table.c_str(),
-              o.out.string().c_str());
+  std::printf("%s\nwrote %s: demo.gltf%s, demo.bvh, throw_NN.png, summary.md\n", table.c_str(),
+              o.out.string().c_str(), model ? ", demo_skeleton.gltf" : "");
   flinch_context_destroy(ctx);
   return 0;
 }

@@ -44,9 +44,17 @@ if(TARGET hello_flinch)
     add_test(NAME sample_walking_host
       COMMAND walking_host --headless --throws 2 --out ${PROJECT_BINARY_DIR}/samples/walking_host_test
       WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
+    # A model file that is not one: the samples' glTF reader must refuse it, naming the file
+    # and the place (truncated and bit-flipped models are sample_files_tests' cases).
+    file(WRITE ${corrupt_assets}/not_a_model.glb "<not a glTF model>\n")
+    add_test(NAME sample_idle_host_corrupt_model
+      COMMAND ${CMAKE_COMMAND} -DPROGRAM=$<TARGET_FILE:idle_host>
+        "-DARGS=--headless|--throws|1|--assets|${PROJECT_SOURCE_DIR}/assets|--model|${corrupt_assets}/not_a_model.glb|--out|${PROJECT_BINARY_DIR}/samples/idle_host_corrupt_model"
+        "-DEXPECT=not_a_model.glb: glTF JSON: line 1, column 1 \\(byte 0\\): expected a value, found '<'"
+        -P ${expect_failure})
     set_tests_properties(sample_idle_host sample_hello_flinch sample_hello_flinch_corrupt
       sample_idle_host_corrupt sample_idle_host_abi_only sample_walking_host
-      sample_walking_host_abi_only PROPERTIES LABELS "sample")
+      sample_walking_host_abi_only sample_idle_host_corrupt_model PROPERTIES LABELS "sample")
   endif()
 endif()
 
