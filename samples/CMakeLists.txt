@@ -25,4 +25,8 @@ flinch_set_warnings(idle_host)
 add_executable(walking_host walking_host/main.cpp)
 target_link_libraries(walking_host PRIVATE flinch flinch_sample_files)
 flinch_set_warnings(walking_host)
+# godot_arena_assets: the Godot arena's CesiumMan with Flinch's idle as one of its animations.
+add_executable(godot_arena_assets godot_arena_assets/main.cpp)
+target_link_libraries(godot_arena_assets PRIVATE flinch flinch_sample_files)
+flinch_set_warnings(godot_arena_assets)
 # Their CTest runs are registered in tests/samples/tests.cmake (after enable_testing()).

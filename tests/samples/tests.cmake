@@ -39,6 +39,9 @@ if(TARGET hello_flinch)
     add_test(NAME sample_walking_host_abi_only
       COMMAND ${CMAKE_COMMAND} "-DNM=${_flinch_nm}" "-DREADELF=${_flinch_readelf}"
         "-DPROGRAM=$<TARGET_FILE:walking_host>" -P ${CMAKE_CURRENT_LIST_DIR}/check_abi_only.cmake)
+    add_test(NAME sample_godot_arena_assets_abi_only
+      COMMAND ${CMAKE_COMMAND} "-DNM=${_flinch_nm}" "-DREADELF=${_flinch_readelf}"
+        "-DPROGRAM=$<TARGET_FILE:godot_arena_assets>" -P ${CMAKE_CURRENT_LIST_DIR}/check_abi_only.cmake)
     unset(_flinch_nm)
     unset(_flinch_readelf)
     add_test(NAME sample_walking_host
@@ -52,9 +55,18 @@ if(TARGET hello_flinch)
         "-DARGS=--headless|--throws|1|--assets|${PROJECT_SOURCE_DIR}/assets|--model|${corrupt_assets}/not_a_model.glb|--out|${PROJECT_BINARY_DIR}/samples/idle_host_corrupt_model"
         "-DEXPECT=not_a_model.glb: glTF JSON: line 1, column 1 \\(byte 0\\): expected a value, found '<'"
         -P ${expect_failure})
+    add_test(NAME sample_godot_arena_assets
+      COMMAND godot_arena_assets --headless
+        --out ${PROJECT_BINARY_DIR}/samples/godot_arena_assets_test/cesium_man_idle.glb
+      WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
+    add_test(NAME sample_godot_arena_assets_corrupt
+      COMMAND ${CMAKE_COMMAND} -DPROGRAM=$<TARGET_FILE:godot_arena_assets>
+        "-DARGS=--headless|--assets|${corrupt_assets}|--out|${PROJECT_BINARY_DIR}/samples/godot_arena_assets_corrupt/x.glb"
+        -DEXPECT=FLINCH_ERROR_CORRUPT_DATA -P ${expect_failure})
     set_tests_properties(sample_idle_host sample_hello_flinch sample_hello_flinch_corrupt
       sample_idle_host_corrupt sample_idle_host_abi_only sample_walking_host
-      sample_walking_host_abi_only sample_idle_host_corrupt_model PROPERTIES LABELS "sample")
+      sample_walking_host_abi_only sample_idle_host_corrupt_model sample_godot_arena_assets
+      sample_godot_arena_assets_abi_only sample_godot_arena_assets_corrupt PROPERTIES LABELS "sample")
   endif()
 endif()
 
