@@ -267,9 +267,10 @@ cmd_runtime_only() {
 
 # --- demo -------------------------------------------------------------------------------------------
 
-# The demo: the idle-character sample. It throws a seeded sequence of balls at an idle character
-# through the C ABI and writes out/demo/: demo.gltf, demo.bvh, a filmstrip per throw and the
-# summary table (extra arguments go to it, e.g. --throws 12 --seed 3).
+# The demo: the idle-character sample. It throws a seeded sequence of balls at an idle CesiumMan
+# through the C ABI and writes out/demo/: demo.gltf (the skinned model), demo_skeleton.gltf,
+# demo.bvh, a filmstrip per throw and the summary table (extra arguments go to it, e.g.
+# --throws 12 --seed 3).
 run_demo() {
   local host="$BUILD_DIR/samples/idle_host"
   [[ -x "$host" ]] || die "$host was not built"
@@ -287,18 +288,20 @@ ARENA_THROWS=6
 ARENA_FRAMES=500 # at 30 fps: the six throws, 2.6 s apart from 1 s on, and the last one settling
 render_godot_arena() {
   local addon="$BUILD_DIR/godot/addons/flinch" frames="$BUILD_DIR/godot/arena_frames"
+  local assets="$BUILD_DIR/samples/godot_arena_assets" model="$BUILD_DIR/godot/cesium_man_idle.glb"
   [[ -d "$addon" ]] || die "$addon was not built (are the GDNative headers in $GODOT_DEPS_DIR?)"
+  [[ -x "$assets" ]] || die "$assets was not built"
+  # CesiumMan has only a walk: the arena's model carries Flinch's idle as an animation of its own.
+  "$assets" --out "$model" >/dev/null || die "$assets could not write $model"
   say "rendering the Godot arena ($ARENA_THROWS throws, $ARENA_FRAMES frames at 640x360; about 2 minutes)"
   samples/godot_arena/render.sh "$addon" "$ROOT" "$BUILD_DIR/godot/arena" "$frames" \
-    "$ARENA_FRAMES" 640x360 "$(arena_model)" "$ARENA_THROWS"
+    "$ARENA_FRAMES" 640x360 "$model" "$ARENA_THROWS"
   ffmpeg -loglevel error -y -framerate 30 -i "$frames/frame_%05d.png" -c:v libx264 \
     -pix_fmt yuv420p -crf 22 out/demo/arena.mp4 || die "ffmpeg could not encode out/demo/arena.mp4"
   [[ -f "$frames/contact_sheet.png" ]] || die "the arena recorded no anticipation (see $frames/godot.log)"
   cp "$frames/contact_sheet.png" out/demo/arena_contact_sheet.png
   say "wrote out/demo/arena.mp4 and out/demo/arena_contact_sheet.png"
 }
-
-arena_model() { printf '%s' "tests/data/models/CesiumMan.glb"; }
 
 cmd_demo() {
   cmd_build

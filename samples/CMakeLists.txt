@@ -1,6 +1,6 @@
 # SPDX-License-Identifier: MIT
 # Hosts that use Flinch through its C ABI only: flinch.h and libflinch.so, nothing of the runtime
-# or the editor tools. idle_host writes its glTF, BVH and PNG files with flinch_sample_files
+# or the editor tools. idle_host writes its glTF (the skinned model it reads, too), BVH and PNG files with flinch_sample_files
 # (samples/common), which works on the plain numbers the ABI hands out and has no dependency of
 # its own (it encodes PNG itself), so the samples build wherever libflinch.so does, the
 # runtime-only configuration (FLINCH_BUILD_TOOLS=OFF) included.
@@ -25,4 +25,8 @@ flinch_set_warnings(idle_host)
 add_executable(walking_host walking_host/main.cpp)
 target_link_libraries(walking_host PRIVATE flinch flinch_sample_files)
 flinch_set_warnings(walking_host)
+# godot_arena_assets: the Godot arena's CesiumMan with Flinch's idle as one of its animations.
+add_executable(godot_arena_assets godot_arena_assets/main.cpp)
+target_link_libraries(godot_arena_assets PRIVATE flinch flinch_sample_files)
+flinch_set_warnings(godot_arena_assets)
 # Their CTest runs are registered in tests/samples/tests.cmake (after enable_testing()).

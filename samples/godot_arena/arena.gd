@@ -29,6 +29,7 @@ func _ready():
 func play_own_idle():
 	var player = man.get_node("AnimationPlayer")
 	character.follow_animation = player.has_animation("idle")
+	print("the character plays ", "its own idle" if character.follow_animation else "Flinch's idle")
 	if character.follow_animation:
 		player.get_animation("idle").loop = true
 		player.playback_process_mode = AnimationPlayer.ANIMATION_PROCESS_PHYSICS

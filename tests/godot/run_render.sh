@@ -3,11 +3,15 @@
 # The rendered arena test: samples/godot_arena/render.sh records two throws at 320x180 in Godot
 # (GLES3 under Xvfb), then render_check.gd compares the frames of each anticipation with the
 # idle frame.
-# usage: run_render.sh <addon dir> <source dir> <work dir>
+# The model is the arena's: CesiumMan with Flinch's idle as its own animation, which
+# godot_arena_assets writes.
+# usage: run_render.sh <addon dir> <source dir> <work dir> <godot_arena_assets program>
 set -euo pipefail
-addon="$1" source="$2" work="$3"
+addon="$1" source="$2" work="$3" assets="$4"
+mkdir -p "$work"
+"$assets" --assets "$source/assets" --model "$source/tests/data/models/CesiumMan.glb" --out "$work/cesium_man_idle.glb" >/dev/null
 "$source/samples/godot_arena/render.sh" "$addon" "$source" "$work/project" "$work/frames" 140 \
-  320x180 "$source/tests/data/models/CesiumMan.glb" 2
+  320x180 "$work/cesium_man_idle.glb" 2
 mkdir -p "$work/check"
 cp "$source/tests/godot/render_check.gd" "$work/check/"
 printf 'config_version=4\n' >"$work/check/project.godot"

@@ -27,7 +27,7 @@ find_program(FLINCH_GODOT3 godot3 REQUIRED)
 find_program(FLINCH_XVFB_RUN xvfb-run REQUIRED)
 add_test(NAME godot_arena_render
   COMMAND ${CMAKE_CURRENT_LIST_DIR}/run_render.sh ${FLINCH_GODOT_ADDON} ${PROJECT_SOURCE_DIR}
-          ${CMAKE_BINARY_DIR}/godot/arena_render)
+          ${CMAKE_BINARY_DIR}/godot/arena_render $<TARGET_FILE:godot_arena_assets>)
 set_tests_properties(godot_arena_render PROPERTIES LABELS godot TIMEOUT 600)
 add_test(NAME godot_plugin_abi
   COMMAND ${CMAKE_COMMAND} -DLIBRARY=$<TARGET_FILE:flinch_godot>
