@@ -4,9 +4,9 @@
 # the build made, CesiumMan and Flinch's default assets, imports the glTF with the editor (which
 # never exits by itself: it is stopped once the import is written), and runs one scenario of
 # arena_test.gd in godot3-server, as fast as it goes (--fixed-fps).
-# usage: run_arena.sh <addon dir> <source dir> <work dir> <scenario>
+# usage: run_arena.sh <addon dir> <source dir> <work dir> <scenario> [<another library .flib>]
 set -euo pipefail
-addon="$1" source="$2" work="$3" scenario="$4"
+addon="$1" source="$2" work="$3" scenario="$4" other_library="${5:-}"
 godot="$(command -v godot3-server)" || { echo "godot3-server is not installed" >&2; exit 1; }
 
 mkdir -p "$work/addons" "$work/flinch"
@@ -15,6 +15,8 @@ rm -rf "$work/addons/flinch"
 cp -r "$addon" "$work/addons/flinch"
 cp "$source/tests/data/models/CesiumMan.glb" "$work/"
 cp "$source/assets/default.flib" "$source/assets/default.fcls" "$work/flinch/"
+rm -f "$work/flinch/other.flib"
+[[ -n "$other_library" ]] && cp "$other_library" "$work/flinch/other.flib"
 
 "$source/plugin/godot/import_project.sh" "$work" CesiumMan.glb
 
@@ -27,8 +29,10 @@ grep -v -e "free_static" -e "At: core/os/memory" "$log" | grep -e "FLINCH" -e "F
 grep -q "FLINCH_GODOT_TEST PASS $scenario" "$log" || { echo "FAILED: $scenario (status $status, log $log)"; exit 1; }
 if [[ "$scenario" == bad_input ]]; then
   # Each bad input is named in a Godot error.
-  for message in "cannot read the clip library 'res://flinch/missing.flib'" \
-                 "creating the character from the Skeleton failed" "lacks"; do
+  messages=("cannot read the clip library 'res://flinch/missing.flib'"
+            "creating the character from the Skeleton failed" "lacks")
+  [[ -n "$other_library" ]] && messages+=("the classifier against the library failed")
+  for message in "${messages[@]}"; do
     grep -q "$message" "$log" || { echo "FAILED: no Godot error says: $message"; exit 1; }
   done
 fi

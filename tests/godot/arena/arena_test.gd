@@ -9,7 +9,10 @@
 #               bouncing off colliders on the bones (hitboxes.gd): the character anticipates
 #               them, and their contacts reach Flinch as hits. A ball freed in flight is
 #               forgotten.
-#   bad_input   a missing library, a Skeleton Flinch cannot map: clear errors, no crash.
+#   bad_input   a missing library, a Skeleton Flinch cannot map, and (when the test project has
+#               res://flinch/other.flib, a library the classifier was not baked on) a classifier
+#               that does not fit its library: clear errors, no crash, and CesiumMan under the
+#               unfit world keeps playing its own walk.
 # Prints "FLINCH_GODOT_TEST PASS <scenario>" and exits 0, or names what failed and exits 1.
 extends SceneTree
 
@@ -35,6 +38,8 @@ var walk_velocity = Vector3()
 var stance_samples = 0
 var last_feet = []
 var balls = []
+var unfit_character
+var hand_at_5
 var freed_in_flight
 
 func record(a, b, name):
@@ -133,12 +138,39 @@ func bad_input():
 	w2.add_child(holder)
 	character = make_character(skel, false)
 	skeleton = skel
+	if File.new().file_exists("res://flinch/other.flib"):
+		unfit_world()
+
+# A classifier baked on another library: the world says so and is not made; the character's
+# own animation plays on untouched.
+func unfit_world():
+	var w3 = make_world("res://flinch/other.flib", "res://flinch/default.fcls")
+	check(not w3.is_ready(), "a world whose classifier does not fit its library is not ready")
+	man = load("res://CesiumMan.glb").instance()
+	w3.add_child(man)
+	player = man.find_node("AnimationPlayer", true, false)
+	var names = player.get_animation_list()
+	player.get_animation(names[0]).loop = true
+	player.play(names[0])
+	var man_skeleton = man.find_node("Skeleton", true, false)
+	unfit_character = make_character(man_skeleton, true)
+
+func walk_hand_origin():
+	var s = man.find_node("Skeleton", true, false)
+	return s.get_bone_global_pose(s.find_bone("skeleton_arm_joint_l_2_")).origin
 
 func _idle(_delta):
 	frame += 1
 	if scenario == "bad_input":
+		if frame == 5 and unfit_character != null:
+			hand_at_5 = walk_hand_origin()
 		if frame == 20:
 			check(character.state() == -1, "a character on an unmappable skeleton is not created")
+			if unfit_character != null:
+				check(unfit_character.state() == -1, "a character of the unfit world is not created")
+				var moved = walk_hand_origin().distance_to(hand_at_5)
+				print("the walk moved the hand by ", moved, " m under the unfit world")
+				check(moved > 0.02, "the character under the unfit world plays its own walk")
 			finish()
 		return
 	if frame == 20:
