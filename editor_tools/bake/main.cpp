@@ -2,13 +2,15 @@
 // flinch-bake: turn a clip library into a classifier.
 //
 //   flinch-bake --config bake.json --library lib.flib -o obs.fobs [--classifier out.fcls]
-//               [--threads N] [--shard i/n | --mpi] [--progress]
+//               [--threads N] [--shard i/n | --mpi] [--progress] [--progress-file <file>]
 //   mpirun -np N flinch-bake --mpi --config ... (rank r bakes shard r/N; rank 0 writes the merge)
 //   flinch-bake merge -o all.fobs shard0.fobs shard1.fobs ...
 //   flinch-bake train --config bake.json --library lib.flib --observations all.fobs -o out.fcls
 //
 // A bake writes obs.fobs.journal as it goes; killed and restarted with the same arguments it
 // continues from there, and its result is byte-identical to an uninterrupted bake.
+// --progress-file rewrites <file> as the bake goes, one line "<done> <total> <stage>" (stage:
+// baking, training, done), for a host that shows a progress dialog (the Godot editor's bake).
 #include <chrono>
 #include <cstdio>
 #include <cstdlib>
@@ -37,7 +39,7 @@ int usage() {
   std::fprintf(stderr,
                "usage: flinch-bake --config <bake.json> --library <lib.flib> -o <obs.fobs>\n"
                "                   [--classifier <out.fcls>] [--threads N] [--shard i/n | --mpi]\n"
-               "                   [--progress]\n"
+               "                   [--progress] [--progress-file <file>]\n"
                "       flinch-bake merge -o <all.fobs> <shard.fobs>...\n"
                "       flinch-bake train --config <bake.json> --library <lib.flib>\n"
                "                         --observations <all.fobs> -o <out.fcls> [--threads N]\n");
@@ -188,7 +190,8 @@ std::optional<std::string> parse_bake_command(int argc, char** argv, BakeCommand
     } else if (flag == "--mpi") {
       cmd.mpi = true;
     } else if (flag == "--config" || flag == "--library" || flag == "-o" ||
-               flag == "--classifier" || flag == "--threads" || flag == "--shard") {
+               flag == "--classifier" || flag == "--threads" || flag == "--shard" ||
+               flag == "--progress-file") {
       const char* v = value();
       if (v == nullptr) {
         usage_error = true;
@@ -198,6 +201,7 @@ std::optional<std::string> parse_bake_command(int argc, char** argv, BakeCommand
       if (flag == "--library") cmd.library = v;
       if (flag == "-o") cmd.out = v;
       if (flag == "--classifier") cmd.classifier = v;
+      if (flag == "--progress-file") cmd.options.progress_file = v;
       if (flag == "--threads") cmd.options.threads = std::atoi(v);
       if (flag == "--shard") {
         sharded = true;
@@ -210,6 +214,9 @@ std::optional<std::string> parse_bake_command(int argc, char** argv, BakeCommand
     }
   }
   if (cmd.mpi && sharded) return "--mpi makes each rank a shard: leave out --shard";
+  if (cmd.mpi && !cmd.options.progress_file.empty()) {
+    return "--progress-file: one process's progress; leave it out with --mpi";
+  }
   if (cmd.mpi && !MpiSession::available()) {
     return "--mpi: this flinch-bake was built without MPI (install libopenmpi-dev and rebuild)";
   }
@@ -297,9 +304,18 @@ int run_bake_command(int argc, char** argv) {
   } else {
     print_bake_summary(timings, cmd.options.threads, "wrote " + cmd.out);
   }
+  const int64_t count = static_cast<int64_t>(result.observations.size());
+  const auto stage = [&](const char* name) {
+    if (!cmd.options.progress_file.empty())
+      (void)write_progress_file(cmd.options.progress_file, count, count, name);
+  };
   if (!cmd.classifier.empty()) {
-    return train((*lib)->library, context->model, result, cmd.classifier, cmd.options.threads);
+    stage("training");
+    const int code =
+        train((*lib)->library, context->model, result, cmd.classifier, cmd.options.threads);
+    if (code != 0) return code;
   }
+  stage("done");
   return 0;
 }
 

@@ -332,6 +332,29 @@ TEST_SUITE("bake") {
     std::filesystem::remove_all(temp_dir());
   }
 
+  TEST_CASE("the progress file: one whole line, the last one the bake's count") {
+    // The Godot editor's bake dialog reads this file while the bake runs.
+    const SmallBake& s = small();
+    BakeConfig config = test_config();
+    config.count = 5;
+    BakeOptions options;
+    options.threads = 2;
+    options.progress_file = temp_dir() / "bake.progress";
+    REQUIRE_OK(run_bake(s.context, s.checksum, config, options));
+    auto text = read_file_bytes(options.progress_file);
+    REQUIRE_OK(text);
+    CHECK(std::string(reinterpret_cast<const char*>(text->data()), text->size()) == "5 5 baking\n");
+    CHECK(!std::filesystem::exists(options.progress_file.string() + ".tmp"));
+    // A file that cannot be written is an error before any scenario is baked, naming it.
+    const auto blocker = temp_dir() / "not_a_folder";
+    REQUIRE(write_file_text(blocker, "x").ok());
+    options.progress_file = blocker / "bake.progress";
+    auto refused = run_bake(s.context, s.checksum, config, options);
+    REQUIRE(!refused.ok());
+    CHECK(refused.error().message.find("not_a_folder") != std::string::npos);
+    std::filesystem::remove_all(temp_dir());
+  }
+
   TEST_CASE("the classifier carries the response model the bake labelled with") {
     // A config that overrides the scoring: the archive must hold the overrides, and its model
     // must reproduce every damage of the observations it was trained on.

@@ -9,6 +9,7 @@
 #include <mutex>
 #include <optional>
 #include <set>
+#include <string>
 #include <thread>
 
 #include "editor_tools/lib/common/file_io.h"
@@ -35,6 +36,12 @@ void draw_progress(int64_t done, int64_t total, double elapsed) {
 }
 
 }  // namespace
+
+Status write_progress_file(const std::filesystem::path& file, int64_t done, int64_t total,
+                           const char* stage) {
+  return write_file_text(
+      file, std::to_string(done) + " " + std::to_string(total) + " " + std::string(stage) + "\n");
+}
 
 BakeStageTimes& BakeStageTimes::operator+=(const BakeStageTimes& o) {
   sampling_s += o.sampling_s;
@@ -198,6 +205,14 @@ Result<ObservationSet> run_bake(const WhatIfContext& c, uint64_t library_checksu
       return Error{ErrorCode::kNotFound, options.journal.string() + ": cannot open the journal"};
     }
   }
+  if (!options.progress_file.empty()) {
+    if (Status s = write_progress_file(options.progress_file, resumed,
+                                       static_cast<int64_t>(assigned.size()), "baking");
+        !s.ok()) {
+      if (journal != nullptr) std::fclose(journal);
+      return s.error();
+    }
+  }
   std::mutex mutex;
   std::atomic<size_t> next{0};
   std::atomic<int64_t> finished{resumed};
@@ -220,6 +235,9 @@ Result<ObservationSet> run_bake(const WhatIfContext& c, uint64_t library_checksu
       results.push_back(std::move(o));
       ++finished;
       if (options.progress) draw_progress(finished, total, seconds_since(t0));
+      // A failed rewrite only costs the host a stale figure: the bake goes on.
+      if (!options.progress_file.empty())
+        (void)write_progress_file(options.progress_file, finished, total, "baking");
       stages.labelling_s += seconds_since(t_lock);
     }
   };

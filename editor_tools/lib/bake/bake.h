@@ -25,7 +25,14 @@ struct BakeOptions {
   int shard_count = 1;
   std::filesystem::path journal;  ///< Empty: no journal (no resume).
   bool progress = false;          ///< A progress bar with rate and ETA on stderr.
+  /// Non-empty: rewritten (atomically) as each observation finishes with "<done> <total>
+  /// baking\n", for a host that shows the bake's progress, such as an editor's dialog.
+  std::filesystem::path progress_file;
 };
+
+/// Writes "<done> <total> <stage>\n" to `file` atomically: a reader sees one whole line.
+Status write_progress_file(const std::filesystem::path& file, int64_t done, int64_t total,
+                           const char* stage);
 
 /// CPU seconds per stage, summed over threads.
 struct BakeStageTimes {
