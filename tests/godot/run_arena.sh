@@ -10,26 +10,15 @@ addon="$1" source="$2" work="$3" scenario="$4"
 godot="$(command -v godot3-server)" || { echo "godot3-server is not installed" >&2; exit 1; }
 
 mkdir -p "$work/addons" "$work/flinch"
-cp "$source/tests/godot/arena/project.godot" "$source/tests/godot/arena/arena_test.gd" "$work/"
+cp "$source/tests/godot/arena/project.godot" "$source/tests/godot/arena/arena_test.gd" \
+  "$source/tests/godot/flinch_scene.gd" "$work/"
 rm -rf "$work/addons/flinch"
 cp -r "$addon" "$work/addons/flinch"
 cp "$source/tests/data/models/CesiumMan.glb" "$work/"
 cp "$source/assets/default.flib" "$source/assets/default.fcls" "$work/flinch/"
 
-# The import: a scene file and its checksum in .import/ once the editor has written them.
-imported() { compgen -G "$work/.import/CesiumMan.glb-*.md5" >/dev/null; }
-if ! imported; then
-  "$godot" --path "$work" --editor --quit >"$work/import.log" 2>&1 &
-  editor=$!
-  for _ in $(seq 1 180); do
-    imported && break
-    sleep 0.5
-  done
-  sleep 1  # let it finish the files it is writing
-  kill "$editor" 2>/dev/null || true
-  wait "$editor" 2>/dev/null || true
-  imported || { echo "the editor did not import CesiumMan.glb (see $work/import.log)" >&2; exit 1; }
-fi
+. "$source/tests/godot/import_gltf.sh"
+import_gltf "$work" CesiumMan.glb
 
 log="$work/$scenario.log"
 status=0

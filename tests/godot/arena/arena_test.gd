@@ -9,6 +9,8 @@
 # Prints "FLINCH_GODOT_TEST PASS <scenario>" and exits 0, or names what failed and exits 1.
 extends SceneTree
 
+const Scene = preload("res://flinch_scene.gd")
+
 const FRAMES_PER_THROW = 150
 const THROWS = 3
 
@@ -142,16 +144,8 @@ func walk_along():
 	if frame > 140 and character.state() == 0:
 		man.global_translate(man.global_transform.basis.xform(walk_velocity) / 60.0)
 
-# Throw k: at the head, then the chest, from the front, the right and the left, 5 m away at
-# 9 m/s, aimed against gravity.
 func throw(k):
-	var head = bone_origin(skeleton.find_bone("skeleton_neck_joint_2"))
-	var chest = bone_origin(skeleton.find_bone("torso_joint_3"))
-	var target = head if k % 2 == 0 else chest
-	var from_dir = [Vector3(0, 0, 1), Vector3(1, 0, 0), Vector3(-1, 0, 0)][k % 3]
-	var flight = 5.0 / 9.0
-	var velocity = -from_dir * 9.0 + Vector3(0, 0.5 * 9.81 * flight, 0)
-	check(world.throw_ball(target + from_dir * 5.0, velocity) >= 0, "throw %d was thrown" % k)
+	check(Scene.throw(world, skeleton, k) >= 0, "throw %d was thrown" % k)
 
 # The skeleton's own pose of bone b, as its animation sets it (without Flinch's overrides).
 func animated_origin(b, cache):
@@ -182,11 +176,7 @@ func measure():
 		back_within = most if back_within >= 1e9 else max(back_within, most)
 
 func count(name):
-	var n = 0
-	for e in events:
-		if e[0] == name:
-			n += 1
-	return n
+	return Scene.count_events(events, name)
 
 func finish():
 	if scenario != "bad_input":
