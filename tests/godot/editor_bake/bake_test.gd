@@ -5,6 +5,7 @@
 #   2. a model flinch-bake cannot read: the error names the tool and the model, no .flib or
 #      .fcls is written, and the world keeps the library and classifier it had.
 #   The model is found through a scene inherited from it, and an idle of its own is reported.
+#   A skeleton Flinch cannot map: the error names the model and the roles it lacks.
 #   Library sources flinch-author cannot read: the error names the tool and the folder.
 #   3. the bake itself (its library built by flinch-author from Flinch's sources), on a thread, polled every frame as the editor does: cancelled after a
 #      few throws it fails saying so, started again it resumes them; its progress rises to the
@@ -88,6 +89,22 @@ func _init():
 	check(world.library == "res://addons/flinch/default.flib" and
 			world.classifier == "res://flinch/none_yet.fcls",
 			"after a failed bake the world keeps its library and classifier")
+
+	# A skeleton Flinch cannot map (two bones, no humanoid roles).
+	f.open("res://.test/tentacle.bvh", File.WRITE)
+	f.store_string("HIERARCHY\nROOT Base\n{\n  OFFSET 0 0 0\n" +
+			"  CHANNELS 6 Xposition Yposition Zposition Zrotation Xrotation Yrotation\n" +
+			"  JOINT Tip\n  {\n    OFFSET 0 1 0\n    CHANNELS 3 Zrotation Xrotation Yrotation\n" +
+			"    End Site\n    {\n      OFFSET 0 1 0\n    }\n  }\n}\n" +
+			"MOTION\nFrames: 1\nFrame Time: 0.0333333\n0 0 0 0 0 0 0 0 0\n")
+	f.close()
+	var unmappable = Bake.new()
+	unmappable.model_path = "res://.test/tentacle.bvh"
+	unmappable.quick = true
+	check(unmappable.run() == false, "a bake of a skeleton Flinch cannot map fails")
+	check(unmappable.error.find("tentacle.bvh") >= 0 and unmappable.error.find("lacks") >= 0,
+			"the error names the model and the roles it lacks: " + unmappable.error)
+	check(not exists("res://flinch/tentacle.fcls"), "and writes no classifier")
 
 	# Library sources flinch-author cannot read.
 	var bad_sources = Bake.new()
