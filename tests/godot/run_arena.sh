@@ -10,7 +10,8 @@ addon="$1" source="$2" work="$3" scenario="$4" other_library="${5:-}"
 godot="$(command -v godot3-server)" || { echo "godot3-server is not installed" >&2; exit 1; }
 
 mkdir -p "$work/addons" "$work/flinch"
-cp "$source/tests/godot/arena/project.godot" "$source/tests/godot/arena/arena_test.gd" "$work/"
+cp "$source/tests/godot/arena/project.godot" "$source/tests/godot/arena/arena_test.gd" \
+  "$source/tests/godot/flinch_scene.gd" "$work/"
 rm -rf "$work/addons/flinch"
 cp -r "$addon" "$work/addons/flinch"
 cp "$source/tests/data/models/CesiumMan.glb" "$work/"

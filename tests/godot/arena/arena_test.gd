@@ -16,6 +16,8 @@
 # Prints "FLINCH_GODOT_TEST PASS <scenario>" and exits 0, or names what failed and exits 1.
 extends SceneTree
 
+const Scene = preload("res://flinch_scene.gd")
+
 const FRAMES_PER_THROW = 150
 const THROWS = 3
 
@@ -210,19 +212,12 @@ func walk_along():
 	if frame > 140 and character.state() == 0:
 		man.global_translate(man.global_transform.basis.xform(walk_velocity) / 60.0)
 
-# Throw k: at the head, then the chest, from the front, the right and the left, 5 m away at
-# 9 m/s, aimed against gravity.
 func throw(k):
-	var head = bone_origin(skeleton.find_bone("skeleton_neck_joint_2"))
-	var chest = bone_origin(skeleton.find_bone("torso_joint_3"))
-	var target = head if k % 2 == 0 else chest
-	var from_dir = [Vector3(0, 0, 1), Vector3(1, 0, 0), Vector3(-1, 0, 0)][k % 3]
-	var flight = 5.0 / 9.0
-	var velocity = -from_dir * 9.0 + Vector3(0, 0.5 * 9.81 * flight, 0)
 	if scenario == "rigid_body":
-		balls.append(rigid_ball(target + from_dir * 5.0, velocity))
+		var aim = Scene.throw_aim(skeleton, k)
+		balls.append(rigid_ball(aim[0], aim[1]))
 		return
-	check(world.throw_ball(target + from_dir * 5.0, velocity) >= 0, "throw %d was thrown" % k)
+	check(Scene.throw(world, skeleton, k) >= 0, "throw %d was thrown" % k)
 
 # In the rigid_body scenario, one more ball, freed in flight before it arrives: the world must
 # forget it (no crash, no anticipation left hanging); and untrack_body forgets a live one.
@@ -267,11 +262,7 @@ func measure():
 		back_within = most if back_within >= 1e9 else max(back_within, most)
 
 func count(name):
-	var n = 0
-	for e in events:
-		if e[0] == name:
-			n += 1
-	return n
+	return Scene.count_events(events, name)
 
 func finish():
 	if scenario != "bad_input":
