@@ -2,6 +2,8 @@
 # The Godot plugin (plugin/godot), in Godot itself:
 #   godot_arena_anticipate  CesiumMan in a FlinchWorld, three throws: the signals come, the bones
 #                           move away from the idle and come back (run_arena.sh, headless)
+#   godot_arena_own_idle    the same with CesiumMan following an idle animation of its own
+#                           (Flinch's idle written into the model by godot_arena_assets)
 #   godot_arena_rigid_body  the balls are RigidBodies of Godot's physics (FlinchWorld.track_body),
 #                           their contacts with bone colliders reported as hits
 #   godot_arena_bad_input   a missing library, an unmappable Skeleton and (with the tools) a
@@ -22,7 +24,7 @@ endif()
 find_program(FLINCH_GODOT3_SERVER godot3-server REQUIRED)
 # A library the default classifier was not baked on (the default clips without their mirror
 # images), for bad_input's unfit classifier; authored by the tools, so only where they are built.
-set(FLINCH_GODOT_OTHER_LIBRARY "")
+set(FLINCH_GODOT_OTHER_LIBRARY -)
 if(TARGET flinch-author)
   set(FLINCH_GODOT_OTHER_LIBRARY ${CMAKE_BINARY_DIR}/godot/unmirrored.flib)
   add_test(NAME godot_unfit_library
@@ -31,10 +33,16 @@ if(TARGET flinch-author)
   set_tests_properties(godot_unfit_library PROPERTIES LABELS godot
                        FIXTURES_SETUP godot_unfit_library)
 endif()
-foreach(scenario anticipate rigid_body bad_input)
+set(FLINCH_GODOT_SCENARIOS anticipate rigid_body bad_input)
+if(TARGET godot_arena_assets) # the samples' program that gives CesiumMan an idle of its own
+  list(APPEND FLINCH_GODOT_SCENARIOS own_idle)
+endif()
+foreach(scenario ${FLINCH_GODOT_SCENARIOS})
   set(extra "")
   if(scenario STREQUAL "bad_input")
     set(extra ${FLINCH_GODOT_OTHER_LIBRARY})
+  elseif(scenario STREQUAL "own_idle")
+    set(extra - $<TARGET_FILE:godot_arena_assets>)
   endif()
   add_test(NAME godot_arena_${scenario}
     COMMAND ${CMAKE_CURRENT_LIST_DIR}/run_arena.sh ${FLINCH_GODOT_ADDON} ${PROJECT_SOURCE_DIR}

@@ -5,6 +5,9 @@
 # came back. Scenarios (the first user argument, after "--"):
 #   anticipate  Flinch plays its idle (follow_animation off) and the character anticipates.
 #   animation   the character follows its AnimationPlayer's walk in place, and anticipates.
+#   own_idle    the character follows an idle of its own (res://CesiumManIdle.glb: CesiumMan with
+#               Flinch's idle as its animation "idle", as the arena sample plays it), anticipates,
+#               and comes back to the animation's own pose.
 #   rigid_body  the balls are RigidBodies that Godot's physics flies (FlinchWorld.track_body),
 #               bouncing off colliders on the bones (hitboxes.gd): the character anticipates
 #               them, and their contacts reach Flinch as hits. A ball freed in flight is
@@ -89,20 +92,28 @@ func _init():
 		bad_input()
 		return
 	world = make_world("res://flinch/default.flib", "res://flinch/default.fcls")
-	man = load("res://CesiumMan.glb").instance()
+	man = load("res://CesiumManIdle.glb" if scenario == "own_idle" else "res://CesiumMan.glb").instance()
 	world.add_child(man)
 	skeleton = man.find_node("Skeleton", true, false)
 	player = man.find_node("AnimationPlayer", true, false)
+	if scenario == "own_idle":
+		check(player.has_animation("idle"), "the model has its own idle")
+		player.get_animation("idle").loop = true
+		player.playback_process_mode = AnimationPlayer.ANIMATION_PROCESS_PHYSICS
+		player.play("idle")
 	if scenario == "animation":
 		first_throw = 160
 		var names = player.get_animation_list()
 		player.get_animation(names[0]).loop = true
 		player.playback_process_mode = AnimationPlayer.ANIMATION_PROCESS_PHYSICS
 		player.play(names[0])
-	character = make_character(skeleton, scenario == "animation")
+	character = make_character(skeleton, follows_animation())
 	if scenario == "rigid_body":
 		add_floor()
 		preload("res://addons/flinch/hitboxes.gd").add_to(skeleton)
+
+func follows_animation():
+	return scenario == "animation" or scenario == "own_idle"
 
 func add_floor():
 	var floor_body = StaticBody.new()
@@ -253,7 +264,7 @@ func measure():
 	var cache = {}
 	for b in range(skeleton.get_bone_count()):
 		var reference = idle_pose[b]
-		if scenario == "animation":
+		if follows_animation():
 			reference = skeleton.global_transform.xform(animated_origin(b, cache).origin)
 		most = max(most, bone_origin(b).distance_to(reference))
 	farthest = max(farthest, most)
