@@ -29,6 +29,9 @@ constexpr float kMaxShiftSpeed = 0.5f;
 constexpr float kEasePeakSpeed = 1.875f;
 // A swinging foot lands through the weight shift no faster than this on average. [Units: m/s]
 constexpr float kLandingSpeed = 0.8f;
+// A swinging foot that finishes its step into the example's stance travels there no faster than
+// this on average (a walking swing foot moves at about twice the walking speed). [Units: m/s]
+constexpr float kSwingSpeed = 2.0f;
 // ... and it steps, rather than pivots on the floor, when it has to turn by more than this.
 constexpr float kStepTurn = 5.0f * std::numbers::pi_v<float> / 180.0f;
 
@@ -180,9 +183,13 @@ Result<Transition> Transition::plan(const SynthesisRig& rig, const ClipPlayback&
   }
   const int support = tr.support_.side;
   const int other = 1 - support;
-  // Standing on the planted foot of a walk, the other foot is in its swing: it carries on as the
-  // source moves it through the weight shift, and the blend takes it from there.
+  // Standing on the planted foot of a walk, the other foot is in its swing: it carries on from
+  // where the source moves it through the weight shift and lands where the example stands it
+  // (unless the example lifts it). Landing where the walk would carry it held the feet a stride
+  // apart, wider than any example's stance: the legs could not reach both with the pelvis
+  // moving over the support foot, and the body sank.
   tr.swinging_other_ = planted_side == support;
+  const bool lands_in_stance = tr.swinging_other_ && !tr.support_.lifts_other;
 
   // The feet are pinned where the source has them at the start: the transition holds them there
   // (the source's own foot jitter, say of motion capture, does not reach the output).
@@ -211,8 +218,10 @@ Result<Transition> Transition::plan(const SynthesisRig& rig, const ClipPlayback&
   const FootTarget other_foot = foot_of(scratch.example_model, other);
   const Vec3 wanted = aligned.placement.apply(other_foot.ankle);
   const Quat wanted_rotation = facing * other_foot.rotation;
-  tr.steps_other_ = (ground(wanted) - ground(other_now.ankle)).norm() > timing.step_threshold_m ||
-                    yaw_of(wanted_rotation).angularDistance(yaw_of(other_now.rotation)) > kStepTurn;
+  tr.steps_other_ =
+      !lands_in_stance &&
+      ((ground(wanted) - ground(other_now.ankle)).norm() > timing.step_threshold_m ||
+       yaw_of(wanted_rotation).angularDistance(yaw_of(other_now.rotation)) > kStepTurn);
 
   // Balance, solved on the source where the blend starts: the centre of mass toward the middle
   // of the support foot (between ankle and toe). All the way (balance_fraction) when the other
@@ -241,12 +250,19 @@ Result<Transition> Transition::plan(const SynthesisRig& rig, const ClipPlayback&
     FootTarget swing_start = tr.pinned_feet_[static_cast<size_t>(other)];
     const float drop = std::max(swing_start.ankle.y() - planted.ankle.y(), 0.0f);
     tr.timing_.balance_time = std::max(tr.timing_.balance_time, drop / kLandingSpeed);
-    sample_playback(skeleton, from, tr.timing_.balance_time, scratch.source, scratch.source_model);
-    FootTarget landed = foot_of(scratch.source_model, other);
-    landed.ankle.y() = planted.ankle.y();
-    landed.rotation =
-        (yaw_of(landed.rotation) * yaw_of(planted.rotation).conjugate() * planted.rotation)
-            .normalized();
+    FootTarget landed{wanted, wanted_rotation};
+    if (lands_in_stance) {
+      const float travel = (ground(wanted) - ground(swing_start.ankle)).norm();
+      tr.timing_.balance_time = std::max(tr.timing_.balance_time, travel / kSwingSpeed);
+    } else {
+      sample_playback(skeleton, from, tr.timing_.balance_time, scratch.source,
+                      scratch.source_model);
+      landed = foot_of(scratch.source_model, other);
+      landed.ankle.y() = planted.ankle.y();
+      landed.rotation =
+          (yaw_of(landed.rotation) * yaw_of(planted.rotation).conjugate() * planted.rotation)
+              .normalized();
+    }
     tr.pinned_feet_[static_cast<size_t>(other)] = landed;
   }
 

@@ -245,14 +245,16 @@ struct FootSlide {
   std::array<float, 2> slide{};
   std::array<bool, 2> stays_down{true, true};
 };
-FootSlide foot_slide(const std::vector<RecordedFrame>& frames, size_t from, size_t to) {
+// `lift`: how far above where it started a joint may rise and still count as on the floor.
+FootSlide foot_slide(const std::vector<RecordedFrame>& frames, size_t from, size_t to,
+                     float lift = 0.01f) {
   FootSlide out;
   for (size_t j = 0; j < 4; ++j) {
     const size_t side = j / 2;
     const Vec3f start = frames[from].joints[j];
     for (size_t f = from; f <= to; ++f) {
       const Vec3f now = frames[f].joints[j];
-      if (now.y() > start.y() + 0.01f) {  // off the floor
+      if (now.y() > start.y() + lift) {  // off the floor
         out.stays_down[side] = false;
         break;
       }
@@ -485,13 +487,15 @@ TEST_SUITE("c_abi_host_driven") {
     // host's foot.
     CHECK(drift < 0.002f);
 
-    // And through the blend back. The foot that stays down (no joint of it more than 1 cm off
+    // And through the blend back. The foot that stays down (no joint of it more than 2 cm off
     // the floor) does not slide; the other steps, and its joints' slide while they are still
-    // on the floor is its lift-off.
+    // on the floor is its lift-off. 2 cm, not 1: the anticipation ends with the feet in the
+    // example's stance (the walk's swinging foot finished its step there), and the standing foot
+    // raises its heel 1.2 cm as it turns onto the walk's late-stance pitch.
     size_t back = first;
     while (back < last && frames[back].state != FLINCH_CHARACTER_RECOVERING) ++back;
     REQUIRE(back < last);
-    const FootSlide back_slide = foot_slide(frames, back, last);
+    const FootSlide back_slide = foot_slide(frames, back, last, 0.02f);
     const std::array<float, 2>& slide = back_slide.slide;
     const std::array<bool, 2>& stays_down = back_slide.stays_down;
     REQUIRE(stays_down[0] != stays_down[1]);  // one foot stands, the other steps
@@ -499,11 +503,10 @@ TEST_SUITE("c_abi_host_driven") {
     MESSAGE("blend back: the standing foot slides " << 1000.0f * slide[standing]
                                                     << " mm, the stepping foot's lift-off "
                                                     << 1000.0f * slide[1 - standing] << " mm");
-    // Measured 3.0 mm: the standing foot turns about its middle onto the stance's angle. The
-    // other's toe slides 43 mm: the ball passes within the sweep margin, the ragdoll takes the
-    // body without a contact, and the walk's swinging foot lands and slides under it (Open in
-    // docs/decisions.md, "skate on the blend back": issue 19's feet that stay put during a
-    // response). This holds the standing foot; the return itself is measured without a response
+    // Measured 2.4 mm: the standing foot turns about its middle onto the stance's angle. The
+    // other's toe slides 1.8 mm before it lifts (43 mm when the walk's swinging foot landed a
+    // stride away and slid under the ragdoll's body; see docs/decisions.md, "a walk's swinging
+    // foot"). This holds the standing foot; the return itself is measured without a response
     // below.
     CHECK(slide[standing] < 0.0035f);
   }

@@ -2,6 +2,8 @@
 # The Godot plugin (plugin/godot), in Godot itself:
 #   godot_arena_anticipate  CesiumMan in a FlinchWorld, three throws: the signals come, the bones
 #                           move away from the idle and come back (run_arena.sh, headless)
+#   godot_arena_animation   the same while CesiumMan follows its own walk in place, moved along
+#                           at the walk's speed
 #   godot_arena_own_idle    the same with CesiumMan following an idle animation of its own
 #                           (Flinch's idle written into the model by godot_arena_assets)
 #   godot_arena_rigid_body  the balls are RigidBodies of Godot's physics (FlinchWorld.track_body),
@@ -33,7 +35,7 @@ if(TARGET flinch-author)
   set_tests_properties(godot_unfit_library PROPERTIES LABELS godot
                        FIXTURES_SETUP godot_unfit_library)
 endif()
-set(FLINCH_GODOT_SCENARIOS anticipate rigid_body bad_input)
+set(FLINCH_GODOT_SCENARIOS anticipate animation rigid_body bad_input)
 if(TARGET godot_arena_assets) # the samples' program that gives CesiumMan an idle of its own
   list(APPEND FLINCH_GODOT_SCENARIOS own_idle)
 endif()
