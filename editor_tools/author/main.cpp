@@ -2,17 +2,24 @@
 // flinch-author: builds the default clip library from its JSON sources.
 //
 //   flinch-author --library assets/library -o assets/default.flib [--no-mirror] [--report]
+//   flinch-author --base built.flib --idle-from own_idle.flib -o character.flib
 //
 // Reads <library>/stance.json, <library>/idle.json and every <library>/clips/*.json (in file-name
 // order), authors the idle and every clip (plus its mirror), checks each against the library's
 // acceptance limits (editor_tools/lib/author/motion_checks.h) and writes the archive atomically.
 // Any error, in a source or in a check, names the file and nothing is written. The output is a
 // pure function of the sources: rerunning gives the same bytes.
+//
+// --idle-from puts a character's own idle in the library in place of the authored one (the idle
+// clip of a library flinch-import made from the character's idle animation; see
+// editor_tools/lib/author/library_idle.h); --base starts from a built library instead of the
+// sources (its clips were checked when it was authored, and are not checked again).
 #include <cstdio>
 #include <string>
 #include <vector>
 
 #include "editor_tools/lib/author/clip_author.h"
+#include "editor_tools/lib/author/library_idle.h"
 #include "editor_tools/lib/author/motion_checks.h"
 #include "editor_tools/lib/common/file_io.h"
 #include "runtime/io/library_archive.h"
@@ -77,21 +84,27 @@ std::vector<std::string> check_library(const AuthoredLibrary& lib, bool report) 
 }
 
 constexpr const char* kUsage =
-    "usage: flinch-author --library <folder> -o <file.flib> [--no-mirror] [--report]\n"
+    "usage: flinch-author (--library <folder> | --base <file.flib>) -o <file.flib>\n"
+    "                     [--idle-from <file.flib>] [--no-mirror] [--report]\n"
     "  --library <folder>  folder with stance.json, idle.json and clips/*.json\n"
+    "  --base <file.flib>  a built library to start from instead of sources\n"
+    "  --idle-from <file>  a library whose idle clip (flinch-import, \"idle\": true) replaces the\n"
+    "                      library's idle: a character's own idle\n"
     "  -o, --output <file> archive to write\n"
     "  --no-mirror         do not add the mirrored clips\n"
     "  --report            print the quality measures of every clip\n";
 
 struct Args {
   std::string library;
+  std::string base;
+  std::string idle_from;
   std::string output;
   bool mirror = true;
   bool report = false;
   bool help = false;
 };
 
-// Four flags: parsed by hand, which keeps the tool free of an option library.
+// Six flags: parsed by hand, which keeps the tool free of an option library.
 Result<Args> parse_args(int argc, char** argv) {
   Args a;
   for (int i = 1; i < argc; ++i) {
@@ -99,6 +112,10 @@ Result<Args> parse_args(int argc, char** argv) {
     const bool has_value = i + 1 < argc;
     if (arg == "--library" && has_value) {
       a.library = argv[++i];
+    } else if (arg == "--base" && has_value) {
+      a.base = argv[++i];
+    } else if (arg == "--idle-from" && has_value) {
+      a.idle_from = argv[++i];
     } else if ((arg == "-o" || arg == "--output") && has_value) {
       a.output = argv[++i];
     } else if (arg == "--no-mirror") {
@@ -112,11 +129,44 @@ Result<Args> parse_args(int argc, char** argv) {
                         "unknown or incomplete argument '" + arg + "'\n" + kUsage);
     }
   }
-  if (!a.help && (a.library.empty() || a.output.empty())) {
+  if (!a.help && (a.library.empty() == a.base.empty() || a.output.empty())) {
     return make_error(ErrorCode::kInvalidArgument,
-                      std::string("needs --library and -o\n") + kUsage);
+                      std::string("needs --library or --base, and -o\n") + kUsage);
   }
   return a;
+}
+
+// The library from its sources, authored and checked.
+Result<RawLibrary> authored(const Args& args) {
+  LibraryBuildOptions build;
+  build.mirror = args.mirror;
+  auto lib = author_library(args.library, build);
+  if (!lib.ok()) return lib.error();
+  const std::vector<std::string> failures = check_library(*lib, args.report);
+  for (const std::string& f : failures) std::fprintf(stderr, "flinch-author: %s\n", f.c_str());
+  if (!failures.empty()) {
+    return make_error(ErrorCode::kInvalidArgument,
+                      std::to_string(failures.size()) + " check(s) failed; nothing written");
+  }
+  return std::move(lib->library);
+}
+
+Result<Library> built_library_archive(const std::string& path) {
+  auto bytes = read_file_bytes(path);
+  if (!bytes.ok()) return bytes.error();
+  auto library = load_library(*bytes);
+  if (!library.ok()) return make_error(library.error().code, path + ": " + library.error().message);
+  return library;
+}
+
+// A built library's clips and skeleton, to change and build again.
+Result<RawLibrary> built_library(const std::string& path) {
+  auto library = built_library_archive(path);
+  if (!library.ok()) return library.error();
+  RawLibrary raw;
+  raw.skeleton = library->skeleton().to_raw();
+  for (const Clip& clip : library->clips()) raw.clips.push_back(clip.to_raw());
+  return raw;
 }
 
 }  // namespace
@@ -128,16 +178,16 @@ int main(int argc, char** argv) {
     std::fputs(kUsage, stdout);
     return 0;
   }
-  LibraryBuildOptions build;
-  build.mirror = args->mirror;
-  auto lib = author_library(args->library, build);
-  if (!lib.ok()) return fail(lib.error().message);
-  const std::vector<std::string> failures = check_library(*lib, args->report);
-  for (const std::string& f : failures) std::fprintf(stderr, "flinch-author: %s\n", f.c_str());
-  if (!failures.empty()) {
-    return fail(std::to_string(failures.size()) + " check(s) failed; nothing written");
+  auto raw = args->base.empty() ? authored(*args) : built_library(args->base);
+  if (!raw.ok()) return fail(raw.error().message);
+  if (!args->idle_from.empty()) {
+    auto idle = built_library_archive(args->idle_from);
+    if (!idle.ok()) return fail(idle.error().message);
+    if (Status s = replace_idle(*raw, *idle); !s) {
+      return fail(args->idle_from + ": " + s.error().message);
+    }
   }
-  auto built = Library::build(lib->library);
+  auto built = Library::build(*raw);
   if (!built.ok()) return fail(built.error().message);
   const std::vector<std::byte> bytes = save_library(*built);
   if (Status s = write_file_bytes(args->output, bytes); !s) return fail(s.error().message);

@@ -5,9 +5,11 @@
 # that the editor loaded the plugin without a script error, and runs bake_test.gd, which calls
 # the bake entry point the editor's action calls (addons/flinch/bake.gd) on CesiumMan, then runs
 # the editor with a test plugin (editor_bake/flinch_test) that presses the action itself.
-# usage: run_editor_bake.sh <addon dir> <source dir> <work dir>
+# With the godot_arena_assets program, the model is CesiumMan with an idle animation of its own
+# (Flinch's idle written in), which the bake puts in the character's library.
+# usage: run_editor_bake.sh <addon dir> <source dir> <work dir> [<godot_arena_assets program>]
 set -euo pipefail
-addon="$1" source="$2" work="$3"
+addon="$1" source="$2" work="$3" assets="${4:-}"
 godot="$(command -v godot3-server)" || { echo "godot3-server is not installed" >&2; exit 1; }
 
 mkdir -p "$work/addons"
@@ -15,7 +17,12 @@ cp "$source/tests/godot/editor_bake/project.godot" "$source/tests/godot/editor_b
   "$source/tests/godot/flinch_scene.gd" "$work/"
 rm -rf "$work/addons/flinch" "$work/addons/flinch_test" "$work/flinch" "$work/.test"
 cp -r "$addon" "$work/addons/flinch"
-cp "$source/tests/data/models/CesiumMan.glb" "$work/"
+if [[ -n "$assets" ]]; then
+  "$assets" --assets "$source/assets" --model "$source/tests/data/models/CesiumMan.glb" \
+    --out "$work/CesiumMan.glb" >/dev/null
+else
+  cp "$source/tests/data/models/CesiumMan.glb" "$work/"
+fi
 
 rm -rf "$work/.import"  # the editor runs, and loads the plugin, every time
 "$source/plugin/godot/import_project.sh" "$work" CesiumMan.glb

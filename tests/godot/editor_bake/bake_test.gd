@@ -204,6 +204,11 @@ func bake_ended():
 			"the classifier was baked for CesiumMan's skeleton (its size_scale is in the log)")
 	check(library_sources != "" and text.find("flinch-author: wrote") >= 0,
 			"flinch-author built the library from its sources")
+	if bake.idle_animation != "":
+		print("Flinch bake: the model's own idle animation '", bake.idle_animation, "' is the library's")
+		check(text.find("wrote") >= 0 and text.find("own_idle.flib: 1 clips") >= 0,
+				"flinch-import read the model's own idle")
+		check(text.find("--idle-from") >= 0, "flinch-author put it in the library")
 	var resumed = RegEx.new()
 	resumed.compile("\\(([0-9]+) resumed from the journal\\)")
 	var m = resumed.search(text)

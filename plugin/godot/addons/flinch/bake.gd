@@ -17,8 +17,9 @@
 # hidden folder: the bake config, the observations, the journal a bake stopped part way resumes
 # from, the progress file and the tools' log). The .flib and .fcls are replaced only once both
 # are made: a bake that fails leaves the previous ones, and the properties naming them, as they
-# were. The character's own idle animation is not put in the library (docs/decisions.md, "Bake
-# from the Godot editor"): an idle found on the model is reported, and Flinch's idle is baked.
+# were. When the model has an idle animation of its own (named "idle", in any case), the
+# library's idle is that one: flinch-import reads it from the model and flinch-author puts it in
+# place of Flinch's, so that the character is baked anticipating from the poses it stands in.
 tool
 extends Reference
 
@@ -44,7 +45,7 @@ var library_path = ""      # res://flinch/<name>.flib once it succeeded
 var classifier_path = ""   # res://flinch/<name>.fcls
 var work_dir = ""
 var log_path = ""
-var idle_animation = ""    # the model's own idle, if it has one (not baked, see above)
+var idle_animation = ""    # the model's own idle animation, if it has one: the library's idle
 var error = ""
 var done = 0
 var total = 0
@@ -131,10 +132,6 @@ func for_character(character):
 		return
 	character_name = model_path.get_file().get_basename()
 	idle_animation = idle_of(model[0])
-	if idle_animation != "":
-		push_warning(("Flinch bake: %s has its own idle animation '%s'; the bake uses Flinch's " +
-				"idle (its clips start from it), not this one (docs/decisions.md, \"Bake from " +
-				"the Godot editor\")") % [model_path, idle_animation])
 
 # The FlinchWorld a character registers with: the nearest one above it.
 static func world_of(character):
@@ -286,6 +283,13 @@ func _prepare():
 					" (needed for the library sources " + sources + ")")
 	elif not File.new().file_exists(ADDON_DIR + "/default.flib"):
 		return _fail("the addon has no default library (%s/default.flib)" % ADDON_DIR)
+	if idle_animation != "":
+		_tool.author = tools.plus_file("flinch-author")
+		_tool.importer = tools.plus_file("flinch-import")
+		for t in [_tool.author, _tool.importer]:
+			if not File.new().file_exists(t):
+				return _fail("%s not found beside flinch-bake in %s (needed for the model's own " % [
+						t.get_file(), tools] + "idle animation '%s')" % idle_animation)
 
 	work_dir = output_dir.plus_file(".bake").plus_file(character_name)
 	var d = Directory.new()
@@ -365,6 +369,8 @@ func _run(_unused):
 		result = _execute("flinch-author", _tool.author, ["--library", _tool.sources, "-o", library])
 	elif Directory.new().copy(ADDON_DIR + "/default.flib", library) != OK:
 		result = "cannot copy the default library to " + library
+	if result == "" and idle_animation != "":
+		result = _put_own_idle(work, library)
 	if result == "" and _is_cancelled():
 		result = "the bake of %s was cancelled before it began" % model_path
 	if result == "":
@@ -381,6 +387,22 @@ func _run(_unused):
 	_finished = true
 	if _mutex != null:
 		_mutex.unlock()
+	return result
+
+# The model's own idle animation in place of the library's: flinch-import reads it (a manifest
+# of one clip tagged idle), flinch-author swaps it in. "" on success.
+func _put_own_idle(work, library):
+	var model = ProjectSettings.globalize_path(model_path)
+	var manifest = {"clips": [{"file": model, "take": idle_animation, "name": "idle",
+			"idle": true}]}
+	if not _write_text(work_dir.plus_file("own_idle.json"), JSON.print(manifest, "  ") + "\n"):
+		return "cannot write " + work.plus_file("own_idle.json")
+	var own_idle = work.plus_file("own_idle.flib")
+	var result = _execute("flinch-import", _tool.importer,
+			["--manifest", work.plus_file("own_idle.json"), "-o", own_idle])
+	if result == "":
+		result = _execute("flinch-author", _tool.author,
+				["--base", library, "--idle-from", own_idle, "-o", library])
 	return result
 
 func _read_progress():
