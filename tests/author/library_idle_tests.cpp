@@ -1,5 +1,6 @@
 // SPDX-License-Identifier: MIT
 // replace_idle: a character's own idle in place of the library's (flinch-author --idle-from).
+#if FLINCH_HAVE_TOOLS
 #include <doctest/doctest.h>
 
 #include <filesystem>
@@ -96,3 +97,4 @@ TEST_SUITE("library_idle") {
 }
 
 }  // namespace flinch::tools
+#endif
