@@ -715,15 +715,16 @@ static float body_sphere_radius(godot_object* body) {
   return radius;
 }
 
-/* The character whose nodes hold `node` (its skeleton's subtree, or its root's), or NULL. */
-static character* character_holding(world* w, godot_object* node) {
+/* The index in the world of the character whose nodes hold `node` (its skeleton's subtree, or
+ * its root's), or -1. */
+static int character_holding(world* w, godot_object* node) {
   for (godot_object* n = node; n != NULL; n = node_parent(n)) {
     for (int i = 0; i < w->character_count; ++i) {
       character* c = w->characters[i];
-      if (c->handle.generation != 0 && (n == c->skeleton || n == character_root(c))) return c;
+      if (c->handle.generation != 0 && (n == c->skeleton || n == character_root(c))) return i;
     }
   }
-  return NULL;
+  return -1;
 }
 
 /* Where bone b is in the world, as the skeleton shows it (with Flinch's overrides). */
@@ -751,9 +752,30 @@ static uint32_t nearest_bone(character* c, const float point[3]) {
   return best;
 }
 
+/* A ball's contact with character c, reported: the impulse is what the contact took from the
+ * ball since the last frame, the point the ball's surface toward the nearest bone. */
+static void report_body_hit(world* w, const tracked_body* t, character* c, const float position[3],
+                            const float velocity[3]) {
+  float impulse[3], point[3], toward[3], length = 0.0f;
+  const uint32_t bone = nearest_bone(c, position);
+  bone_world_origin(c, bone, toward);
+  for (int a = 0; a < 3; ++a) {
+    impulse[a] = t->mass * (t->last_velocity[a] - velocity[a]);
+    toward[a] -= position[a];
+    length += toward[a] * toward[a];
+  }
+  length = sqrtf(length);
+  for (int a = 0; a < 3; ++a) {
+    point[a] = position[a] + (length > 1e-6f ? toward[a] / length * t->radius : 0.0f);
+  }
+  if (flinch_character_report_threat_hit(w->world, c->handle, t->threat, bone, point, impulse) !=
+      FLINCH_OK) {
+    print_error("FlinchWorld", flinch_context_last_error(w->ctx));
+  }
+}
+
 /* Reports the contacts the game's physics found between a ball and characters' colliders, once
- * per contact: the impulse is what the contact took from the ball, the point its surface
- * toward the nearest bone. */
+ * per contact (a bit per character while they touch). */
 static void report_body_contacts(world* w, tracked_body* t, godot_object* body,
                                  const float position[3], const float velocity[3]) {
   godot_variant colliders_variant = call_method(body, mb.colliding_bodies);
@@ -763,32 +785,12 @@ static void report_body_contacts(world* w, tracked_body* t, godot_object* body,
   for (godot_int i = 0; i < count; ++i) {
     godot_variant item = api->godot_array_get(&colliders, i);
     godot_object* collider = api->godot_variant_as_object(&item);
-    character* c = collider != NULL ? character_holding(w, collider) : NULL;
+    const int k = collider != NULL ? character_holding(w, collider) : -1;
     api->godot_variant_destroy(&item);
-    if (c == NULL) continue;
-    for (int k = 0; k < w->character_count; ++k) {
-      if (w->characters[k] != c) continue;
-      touching |= (uint64_t)1 << k;
-      if (t->touching & ((uint64_t)1 << k)) break; /* reported when it began */
-      {
-        float impulse[3], point[3], toward[3], length = 0.0f;
-        const uint32_t bone = nearest_bone(c, position);
-        bone_world_origin(c, bone, toward);
-        for (int a = 0; a < 3; ++a) {
-          impulse[a] = t->mass * (t->last_velocity[a] - velocity[a]);
-          toward[a] -= position[a];
-          length += toward[a] * toward[a];
-        }
-        length = sqrtf(length);
-        for (int a = 0; a < 3; ++a) {
-          point[a] = position[a] + (length > 1e-6f ? toward[a] / length * t->radius : 0.0f);
-        }
-        if (flinch_character_report_threat_hit(w->world, c->handle, t->threat, bone, point,
-                                               impulse) != FLINCH_OK) {
-          print_error("FlinchWorld", flinch_context_last_error(w->ctx));
-        }
-      }
-      break;
+    if (k < 0 || (touching & ((uint64_t)1 << k))) continue;
+    touching |= (uint64_t)1 << k;
+    if (!(t->touching & ((uint64_t)1 << k))) {
+      report_body_hit(w, t, w->characters[k], position, velocity);
     }
   }
   t->touching = touching;

@@ -70,12 +70,12 @@ add_test(NAME godot_plugin_abi
 set_tests_properties(godot_plugin_abi PROPERTIES LABELS "godot;abi")
 # Needs the tools, which the addon's tools_path.txt names.
 if(TARGET flinch-bake)
-  set(own_idle_model "")
+  set(own_idle_writer "")
   if(TARGET godot_arena_assets) # CesiumMan with an idle of its own, for the bake to put in
-    set(own_idle_model $<TARGET_FILE:godot_arena_assets>)
+    set(own_idle_writer $<TARGET_FILE:godot_arena_assets>)
   endif()
   add_test(NAME godot_editor_bake
     COMMAND ${CMAKE_CURRENT_LIST_DIR}/run_editor_bake.sh ${FLINCH_GODOT_ADDON}
-            ${PROJECT_SOURCE_DIR} ${CMAKE_BINARY_DIR}/godot/editor_bake_test ${own_idle_model})
+            ${PROJECT_SOURCE_DIR} ${CMAKE_BINARY_DIR}/godot/editor_bake_test ${own_idle_writer})
   set_tests_properties(godot_editor_bake PROPERTIES LABELS godot TIMEOUT 300)
 endif()
