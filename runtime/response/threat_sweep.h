@@ -7,6 +7,7 @@
 // move (a capsule set per step, from the motion the character will play).
 #pragma once
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
 
@@ -59,6 +60,9 @@ struct SweepResult {
   float closest_clearance = std::numeric_limits<float>::infinity();
   Segment closest_segment = Segment::kPelvis;
   Vec3 closest_point = Vec3::Zero();  ///< The ball's centre at closest_step. [Units: m]
+  /// Steps the flight went through, from query.from to where the sweep stopped: its work, for
+  /// the what-if's cost model (WhatIfCost).
+  int steps_swept = 0;
   bool touches() const { return contact_step >= 0; }
 };
 
@@ -127,6 +131,7 @@ SweepResult sweep_threat(BallFlight flight, const SweepQuery& query, CapsulesAt&
     }
     if (d.clearance <= reach) {
       r.contact_step = k;
+      r.steps_swept = k - query.from + 1;
       if (!query.track_closest) {
         r.closest_step = k;
         r.closest_clearance = d.clearance - flight.radius - query.margin;
@@ -136,6 +141,7 @@ SweepResult sweep_threat(BallFlight flight, const SweepQuery& query, CapsulesAt&
       return r;
     }
   }
+  r.steps_swept = std::max(0, query.last - query.from + 1);
   return r;
 }
 

@@ -4,6 +4,8 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <cstdint>
+#include <limits>
 #include <memory>
 #include <optional>
 #include <string>
@@ -66,6 +68,8 @@ class MotionStream {
     }
   }
   const std::optional<Error>& error() const { return error_; }
+  /// Frames synthesised so far (the cost model's count).
+  int frames_made() const { return frames_made_; }
 
   /// Model-space joint transforms at physics step k (-1 <= k <= steps).
   std::span<const Transform> frame(int k) {
@@ -81,6 +85,7 @@ class MotionStream {
       }
       local_to_model(context_.library->skeleton(), pose_, model);
       frame_ready_[slot] = 1;
+      ++frames_made_;
     }
     return model;
   }
@@ -108,6 +113,7 @@ class MotionStream {
   std::vector<PlacedCapsules> capsules_;
   std::vector<char> frame_ready_;
   std::vector<char> capsules_ready_;
+  int frames_made_ = 0;
 };
 
 Status validate(const WhatIfContext& c, const Scenario& s, const Candidate& candidate) {
@@ -180,85 +186,269 @@ Result<WhatIfContext> make_what_if_context(const Library& library, const BodyMod
   return c;
 }
 
-Result<WhatIfResult> simulate(const WhatIfContext& c, const Scenario& s, const Candidate& candidate,
-                              const WhatIfOptions& options) {
-  if (Status st = validate(c, s, candidate); !st.ok()) return st.error();
-  const ResponseModel& m = c.model;
+// The state of a run. Heap-allocated and never moved: the motion stream holds the scratch.
+struct WhatIfRun::State {
+  State(const WhatIfContext& c, const Scenario& s, const Candidate& cand, const WhatIfOptions& o)
+      : context(c),
+        scenario(s),
+        candidate(cand),
+        options(o),
+        steps(static_cast<int>(std::lround(s.duration / c.model.step))),
+        scratch(c.library->skeleton().joint_count()),
+        sweep_flight(BallFlight::of(s.ball)) {}
+
+  enum class Phase : uint8_t { kPlan, kSweep, kBegin, kPhysics, kPrefetch, kDone };
+
+  const WhatIfContext& context;
+  Scenario scenario;
+  Candidate candidate;
+  WhatIfOptions options;
+  int steps;
+  SynthesisScratch scratch;
+  std::optional<MotionStream> motion;
   WhatIfResult r;
   StageClock clock;
-  const int steps = static_cast<int>(std::lround(s.duration / m.step));
-  SynthesisScratch scratch(c.library->skeleton().joint_count());
-  MotionStream motion(c, s, candidate, steps, scratch);
-  clock.lap(r.times.synthesis_s);
-  if (motion.error()) return *motion.error();
-  r.work = c.work_of(candidate.clip);
+  SweepQuery query;
+  Phase phase = Phase::kPlan;
+  int sweep_from = 0;       // the fast path's next chunk
+  BallFlight sweep_flight;  // the ball at sweep_from
+  int first_step = 0;       // where the physics starts
+  int k = 0;                // the physics' last step
+  std::unique_ptr<PhysicalResponse> response;
+  std::optional<Result<WhatIfResult>> outcome;
+  int64_t spent = 0;
+  int64_t sweep_steps = 0;  // swept so far, for the cost model
+  // The frames the physics' first contact check will look at, synthesised a few at a time
+  // before it runs (kPrefetch), so that no one unit of work synthesises a whole flight's worth.
+  bool prefetched = false;
+  int prefetch_step = 0;
+  BallFlight prefetch_flight;
 
   // The sweeps look at the motion's capsules; placing them is the synthesis' share.
-  auto capsules_at = [&](int k) -> const PlacedCapsules& {
+  const PlacedCapsules& capsules_at(int step) {
     clock.lap(r.times.sweep_s);
-    const PlacedCapsules& placed = motion.capsules(k);
+    const PlacedCapsules& placed = motion->capsules(step);
     clock.lap(r.times.synthesis_s);
     return placed;
-  };
-  SweepQuery query;
+  }
+  SweepResult sweep(const BallFlight& flight, int from) {
+    query.from = from;
+    query.last = steps;
+    return sweep_threat(flight, query,
+                        [&](int step) -> const PlacedCapsules& { return capsules_at(step); });
+  }
+  void fail(Error e) {
+    outcome.emplace(std::move(e));
+    phase = Phase::kDone;
+  }
+  void finish() {
+    outcome.emplace(r);
+    phase = Phase::kDone;
+  }
+  // Modelled cost of the work done since the counters were last read.
+  int64_t cost_since(int frames_before, int64_t swept_before) const {
+    return static_cast<int64_t>(motion ? motion->frames_made() - frames_before : 0) *
+               WhatIfCost::kFrame +
+           (sweep_steps - swept_before) * WhatIfCost::kSweepStep;
+  }
+
+  void plan();
+  void sweep_chunk();
+  void begin_physics();
+  void physics_step();
+  void prefetch_chunk();
+  void check_contact();
+  void report();
+};
+
+void WhatIfRun::State::plan() {
+  motion.emplace(context, scenario, candidate, steps, scratch);
+  clock.lap(r.times.synthesis_s);
+  if (motion->error()) return fail(*motion->error());
+  r.work = context.work_of(candidate.clip);
+  const ResponseModel& m = context.model;
   query.step = m.step;
   query.margin = m.sweep_margin;
-  query.pelvis_origin = motion.capsules(0).root;
-  query.pelvis_travel = c.pelvis_travel;
+  query.pelvis_origin = motion->capsules(0).root;
+  query.pelvis_travel = context.pelvis_travel;
+  phase = options.fast_path ? Phase::kSweep : Phase::kBegin;
+}
 
-  // Fast path: where could the ball first touch the body? The physics starts the lead before.
-  const int lead_steps = m.lead_steps();
-  int first_step = 0;
-  if (options.fast_path) {
-    query.from = 0;
-    query.last = steps;
-    const SweepResult hit = sweep_threat(BallFlight::of(s.ball), query, capsules_at);
-    clock.lap(r.times.sweep_s);
-    if (!hit.touches()) {
-      r.damage = damage(m.vulnerability, r.impulse, r.work, m.damage);
-      return r;  // no contact possible: no physics
-    }
-    first_step = std::max(0, hit.contact_step - lead_steps);
+// Fast path: where could the ball first touch the body? The physics starts the lead before. The
+// flight is swept a chunk at a time; a chunk starts from the ball the last one ended on, flown
+// by the same steps, so the answer is the one sweep's.
+void WhatIfRun::State::sweep_chunk() {
+  const int last = std::min(steps, sweep_from + WhatIfCost::kSweepChunk - 1);
+  query.from = sweep_from;
+  query.last = last;
+  const SweepResult hit = sweep_threat(
+      sweep_flight, query, [&](int step) -> const PlacedCapsules& { return capsules_at(step); });
+  clock.lap(r.times.sweep_s);
+  sweep_steps += hit.steps_swept;
+  if (hit.touches()) {
+    first_step = std::max(0, hit.contact_step - context.model.lead_steps());
+    phase = Phase::kBegin;
+    return;
   }
+  for (int step = sweep_from; step <= last; ++step) sweep_flight.advance(context.model.step);
+  sweep_from = last + 1;
+  if (sweep_from > steps) {
+    r.damage = damage(context.model.vulnerability, r.impulse, r.work, context.model.damage);
+    finish();  // no contact possible: no physics
+  }
+}
 
+void WhatIfRun::State::begin_physics() {
+  const ResponseModel& m = context.model;
   // Until then the ball flies free, as the scene flies it in the game.
-  BallFlight flight = BallFlight::of(s.ball);
-  for (int k = 0; k < first_step; ++k) flight.advance(m.step);
-  const std::span<const Transform> previous = motion.frame(first_step - 1);
-  const std::span<const Transform> start_pose = motion.frame(first_step);
+  BallFlight flight = BallFlight::of(scenario.ball);
+  for (int step = 0; step < first_step; ++step) flight.advance(m.step);
+  const std::span<const Transform> previous = motion->frame(first_step - 1);
+  const std::span<const Transform> start_pose = motion->frame(first_step);
   clock.lap(r.times.synthesis_s);
-  auto begun = PhysicalResponse::begin(m, c.library->skeleton(), *c.body, start_pose, previous);
-  if (!begun.ok()) return begun.error();
-  std::unique_ptr<PhysicalResponse> response = std::move(begun).value();
-  if (auto held = response->hold(with_state(s.ball, flight)); !held.ok()) return held.error();
+  auto begun =
+      PhysicalResponse::begin(m, context.library->skeleton(), *context.body, start_pose, previous);
+  if (!begun.ok()) return fail(begun.error());
+  response = std::move(begun).value();
+  if (auto held = response->hold(with_state(scenario.ball, flight)); !held.ok()) {
+    return fail(held.error());
+  }
   r.simulated = true;
   r.physics_start = static_cast<float>(first_step) * m.step;
-  const int first_check = first_step + lead_steps;
-  for (int k = first_step + 1; k <= steps; ++k) {
-    clock.lap(r.times.physics_s);
-    const std::span<const Transform> target = motion.frame(k);
-    clock.lap(r.times.synthesis_s);
-    response->step(target);
-    if (!options.fast_path || k < first_check) continue;
-    // Fast path: stop once the ball, flying free from where it is now, cannot reach the motion
-    // any more (it bounced off, or passed by). Each check sweeps the rest of the flight; the
-    // frames it synthesises are the ones the physics would need next anyway.
-    clock.lap(r.times.physics_s);
-    query.from = k;
-    query.last = steps;
-    if (!response->sweep_held(0, query, capsules_at).touches()) break;
+  k = first_step;
+  phase = k < steps ? Phase::kPhysics : Phase::kDone;
+  if (phase == Phase::kDone) report();
+}
+
+void WhatIfRun::State::physics_step() {
+  ++k;
+  clock.lap(r.times.physics_s);
+  const std::span<const Transform> target = motion->frame(k);
+  clock.lap(r.times.synthesis_s);
+  response->step(target);
+  if (!options.fast_path || k < first_step + context.model.lead_steps()) {
+    if (k >= steps) report();
+    return;
   }
+  if (!prefetched) {
+    prefetched = true;
+    prefetch_step = k;
+    prefetch_flight = response->ball(0);
+    phase = Phase::kPrefetch;
+    return;
+  }
+  check_contact();
+}
+
+// Up to kPrefetchFrames of the frames the contact check will ask for: the steps at which the
+// ball, flying free from where it is now, is within the check's reach of wherever the pelvis
+// can be (the sweep's own cull, so that the same steps are asked for).
+void WhatIfRun::State::prefetch_chunk() {
+  constexpr int kPrefetchFrames = 8;
+  const int before = motion->frames_made();
+  const float step = context.model.step;
+  while (prefetch_step <= steps && motion->frames_made() - before < kPrefetchFrames) {
+    if (prefetch_step > k) prefetch_flight.advance(step);
+    const float travel = prefetch_flight.velocity.norm() * step;
+    const float reach = query.margin + prefetch_flight.radius + travel;
+    const float far = kBodyReach + reach + query.pelvis_travel;
+    if ((prefetch_flight.position - query.pelvis_origin).norm() <= far) {
+      motion->capsules(prefetch_step);
+    }
+    ++prefetch_step;
+  }
+  clock.lap(r.times.synthesis_s);
+  if (prefetch_step > steps) {
+    phase = Phase::kPhysics;
+    check_contact();
+  }
+}
+
+// Fast path: stop once the ball, flying free from where it is now, cannot reach the motion any
+// more (it bounced off, or passed by). Each check sweeps the rest of the flight; the frames it
+// synthesises are the ones the physics would need next anyway.
+void WhatIfRun::State::check_contact() {
+  clock.lap(r.times.physics_s);
+  query.from = k;
+  query.last = steps;
+  const SweepResult held = response->sweep_held(
+      0, query, [&](int step) -> const PlacedCapsules& { return capsules_at(step); });
+  sweep_steps += held.steps_swept;
+  if (!held.touches() || k >= steps) report();
+}
+
+void WhatIfRun::State::report() {
   clock.lap(r.times.physics_s);
   r.physics_steps = response->steps();
   r.ledger = response->ledger();
-  const ContactReport report = response->report(r.work);
-  r.impulse = report.impulse;
-  r.contact = report.contact;
-  r.contact_segment = report.first_segment;
-  r.contact_time = report.contact ? report.first_time + r.physics_start : -1.0f;
-  r.damage = report.damage;
-  r.impact_damage = report.impact_damage;
-  return r;
+  const ContactReport contact = response->report(r.work);
+  r.impulse = contact.impulse;
+  r.contact = contact.contact;
+  r.contact_segment = contact.first_segment;
+  r.contact_time = contact.contact ? contact.first_time + r.physics_start : -1.0f;
+  r.damage = contact.damage;
+  r.impact_damage = contact.impact_damage;
+  response.reset();
+  finish();
+}
+
+WhatIfRun::WhatIfRun(std::unique_ptr<State> state) : state_(std::move(state)) {}
+WhatIfRun::WhatIfRun(WhatIfRun&&) noexcept = default;
+WhatIfRun& WhatIfRun::operator=(WhatIfRun&&) noexcept = default;
+WhatIfRun::~WhatIfRun() = default;
+
+Result<WhatIfRun> WhatIfRun::start(const WhatIfContext& c, const Scenario& s,
+                                   const Candidate& candidate, const WhatIfOptions& options) {
+  if (Status st = validate(c, s, candidate); !st.ok()) return st.error();
+  return WhatIfRun(std::make_unique<State>(c, s, candidate, options));
+}
+
+int64_t WhatIfRun::advance(int64_t budget) {
+  State& st = *state_;
+  int64_t used = 0;
+  while (st.phase != State::Phase::kDone && used < budget) {
+    const int frames = st.motion ? st.motion->frames_made() : 0;
+    const int64_t swept = st.sweep_steps;
+    int64_t fixed = 0;
+    switch (st.phase) {
+      case State::Phase::kPlan:
+        st.plan();
+        fixed = WhatIfCost::kPlan;
+        break;
+      case State::Phase::kSweep:
+        st.sweep_chunk();
+        break;
+      case State::Phase::kBegin:
+        st.begin_physics();
+        fixed = WhatIfCost::kPhysicsBegin;
+        break;
+      case State::Phase::kPhysics:
+        st.physics_step();
+        fixed = WhatIfCost::kPhysicsStep;
+        break;
+      case State::Phase::kPrefetch:
+        st.prefetch_chunk();
+        break;
+      case State::Phase::kDone:
+        break;
+    }
+    used += fixed + st.cost_since(frames, swept);
+  }
+  st.spent += used;
+  return used;
+}
+
+bool WhatIfRun::done() const { return state_->phase == State::Phase::kDone; }
+int64_t WhatIfRun::spent() const { return state_->spent; }
+const Result<WhatIfResult>& WhatIfRun::outcome() const { return *state_->outcome; }
+const Candidate& WhatIfRun::candidate() const { return state_->candidate; }
+
+Result<WhatIfResult> simulate(const WhatIfContext& c, const Scenario& s, const Candidate& candidate,
+                              const WhatIfOptions& options) {
+  auto run = WhatIfRun::start(c, s, candidate, options);
+  if (!run.ok()) return run.error();
+  run->advance(std::numeric_limits<int64_t>::max());
+  return run->outcome();
 }
 
 }  // namespace flinch

@@ -14,6 +14,8 @@
 #pragma once
 
 #include <array>
+#include <cstdint>
+#include <memory>
 #include <vector>
 
 #include "runtime/anim/library.h"
@@ -105,5 +107,52 @@ struct WhatIfResult {
 /// Runs one what-if. Fails on an invalid scenario or candidate (naming it).
 Result<WhatIfResult> simulate(const WhatIfContext& context, const Scenario& scenario,
                               const Candidate& candidate, const WhatIfOptions& options = {});
+
+/// What a what-if's work costs in the model the runtime's verification budgets with: modelled
+/// nanoseconds per unit of work, the medians measured on the reference machine (the 2-core
+/// x86-64 VM of docs/decisions.md, "What a what-if costs"; bench_what_if_slices compares them
+/// with the CPU a slice really takes). A budget counted in work, not in a clock, gives the same
+/// choices on any machine, on any thread, however loaded.
+struct WhatIfCost {
+  static constexpr int64_t kPlan = 40'000;          ///< The transition's plan.
+  static constexpr int64_t kFrame = 2'000;          ///< One synthesised frame with its capsules.
+  static constexpr int64_t kSweepStep = 60;         ///< One step of a flight swept.
+  static constexpr int64_t kPhysicsBegin = 60'000;  ///< The ragdoll's world built.
+  static constexpr int64_t kPhysicsStep = 70'000;   ///< One tracked physics step.
+  /// Steps of the fast path's flight swept in one slice.
+  static constexpr int kSweepChunk = 8;
+  /// The most a slice can spend past its budget: it stops only between units of work, and the
+  /// largest is a physics step with the frames and sweep that follow it.
+  static constexpr int64_t kMaxOverrun = kPhysicsStep + 64 * kFrame + 1000 * kSweepStep;
+};
+
+/// A what-if run in slices, for a caller that spreads it over frames (the runtime's
+/// verification): the same work as simulate(), in the same order, so its result is
+/// bit-identical however it is sliced. Its cost is counted in WhatIfCost's model.
+class WhatIfRun {
+ public:
+  /// Fails on an invalid scenario or candidate, as simulate() does. `context` must outlive the
+  /// run.
+  static Result<WhatIfRun> start(const WhatIfContext& context, const Scenario& scenario,
+                                 const Candidate& candidate, const WhatIfOptions& options = {});
+  WhatIfRun(WhatIfRun&&) noexcept;
+  WhatIfRun& operator=(WhatIfRun&&) noexcept;
+  ~WhatIfRun();
+
+  /// Works until `budget` modelled nanoseconds are spent or the what-if is over; returns what
+  /// it spent (it may pass the budget by up to WhatIfCost::kMaxOverrun). Does nothing once done.
+  int64_t advance(int64_t budget);
+  bool done() const;
+  /// Modelled nanoseconds spent so far.
+  int64_t spent() const;
+  /// The outcome, once done(): the result, or the error simulate() would have returned.
+  const Result<WhatIfResult>& outcome() const;
+  const Candidate& candidate() const;
+
+ private:
+  struct State;
+  explicit WhatIfRun(std::unique_ptr<State> state);
+  std::unique_ptr<State> state_;
+};
 
 }  // namespace flinch

@@ -1,6 +1,7 @@
 // SPDX-License-Identifier: MIT
 #include "runtime/selection/classifier.h"
 
+#include <algorithm>
 #include <cmath>
 
 namespace flinch {
@@ -119,10 +120,15 @@ ClassifierScratch Classifier::make_scratch() const {
   s.kernel.resize(static_cast<size_t>(sv_count_));
   s.decision.resize(def_.rho.size());
   s.votes.resize(def_.labels.size());
+  s.margin.resize(def_.labels.size());
   return s;
 }
 
 int32_t Classifier::predict(std::span<const double> features, ClassifierScratch& s) const {
+  return def_.labels[static_cast<size_t>(vote(features, s))];
+}
+
+int Classifier::vote(std::span<const double> features, ClassifierScratch& s) const {
   const size_t d = def_.feature_names.size();
   for (size_t i = 0; i < d; ++i) s.scaled[i] = def_.scaling.apply(i, features[i]);
   const double* sv = def_.support_vectors.data();
@@ -152,7 +158,42 @@ int32_t Classifier::predict(std::span<const double> features, ClassifierScratch&
   for (int i = 1; i < k; ++i) {
     if (s.votes[static_cast<size_t>(i)] > s.votes[static_cast<size_t>(best)]) best = i;
   }
-  return def_.labels[static_cast<size_t>(best)];
+  return best;
+}
+
+int Classifier::rank(std::span<const double> features, ClassifierScratch& s,
+                     std::span<int32_t> out) const {
+  const int first = vote(features, s);
+  const int k = class_count();
+  size_t p = 0;
+  for (int i = 0; i < k; ++i) s.margin[static_cast<size_t>(i)] = 0.0;
+  for (int i = 0; i < k; ++i) {
+    for (int j = i + 1; j < k; ++j, ++p) {
+      s.margin[static_cast<size_t>(i)] += s.decision[p];
+      s.margin[static_cast<size_t>(j)] -= s.decision[p];
+    }
+  }
+  const auto better = [&](int a, int b) {
+    const int va = s.votes[static_cast<size_t>(a)], vb = s.votes[static_cast<size_t>(b)];
+    if (va != vb) return va > vb;
+    return s.margin[static_cast<size_t>(a)] > s.margin[static_cast<size_t>(b)];
+  };
+  const int n = std::min(k, static_cast<int>(out.size()));
+  if (n == 0) return 0;
+  // A selection over the classes: the shortlist is a handful of a few dozen. A class taken is
+  // marked by a vote count no class can have.
+  out[0] = def_.labels[static_cast<size_t>(first)];
+  s.votes[static_cast<size_t>(first)] = -1;
+  for (int r = 1; r < n; ++r) {
+    int pick = -1;
+    for (int i = 0; i < k; ++i) {
+      if (s.votes[static_cast<size_t>(i)] < 0) continue;
+      if (pick < 0 || better(i, pick)) pick = i;
+    }
+    out[static_cast<size_t>(r)] = def_.labels[static_cast<size_t>(pick)];
+    s.votes[static_cast<size_t>(pick)] = -1;
+  }
+  return n;
 }
 
 }  // namespace flinch

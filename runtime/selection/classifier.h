@@ -52,6 +52,7 @@ struct ClassifierDef {
 struct ClassifierScratch {
   std::vector<double> scaled, kernel, decision;
   std::vector<int> votes;
+  std::vector<double> margin;  ///< Per class: its signed one-vs-one decision values (rank()).
 };
 
 class Classifier;
@@ -88,7 +89,19 @@ class Classifier {
   /// The label for unscaled `features` (feature_count values). Allocates nothing.
   int32_t predict(std::span<const double> features, ClassifierScratch& scratch) const;
 
+  /// The class labels best first, as many as fit in `out` (at most class_count()): predict()'s
+  /// label, then the others by their one-vs-one votes, ties by their margin (the sum of their
+  /// decision values, signed so that a pair won counts positive: how far from the boundaries
+  /// the class stands). A shortlist of the candidates worth simulating. Returns how many were
+  /// written. Allocates nothing.
+  int rank(std::span<const double> features, ClassifierScratch& scratch,
+           std::span<int32_t> out) const;
+
  private:
+  // The kernels, the one-vs-one decisions and votes into `scratch`; the index of the class
+  // libsvm predicts.
+  int vote(std::span<const double> features, ClassifierScratch& scratch) const;
+
   explicit Classifier(ClassifierDef def);
   ClassifierDef def_;
   int sv_count_ = 0;

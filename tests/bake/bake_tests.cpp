@@ -452,6 +452,20 @@ TEST_SUITE("bake") {
     auto json = nlohmann::json::parse(evaluation_json(*e));
     CHECK(json["selectors"].size() == names.size());
     CHECK(json["selectors"][1]["regions"].contains("legs"));
+    // Shortlists: a longer one holds the shorter, so it finds the oracle no less often and its
+    // best is no worse.
+    REQUIRE(e->shortlists.size() == 12);
+    for (size_t i = 0; i < e->shortlists.size(); ++i) {
+      const ShortlistScore& sl = e->shortlists[i];
+      CHECK(sl.regret_share >= -1e-9);
+      if (i % 4 == 0) continue;
+      CHECK(sl.ranking == e->shortlists[i - 1].ranking);
+      CHECK(sl.k > e->shortlists[i - 1].k);
+      CHECK(sl.oracle_in_top_k >= e->shortlists[i - 1].oracle_in_top_k);
+      CHECK(sl.regret_share <= e->shortlists[i - 1].regret_share + 1e-9);
+    }
+    CHECK(md.find("| svm_votes | 8 |") != std::string::npos);
+    CHECK(json["shortlists"].size() == 12);
 
     std::vector<DamageSeries> series;
     for (const SelectorScore& sel : e->selectors) series.push_back({sel.name, sel.damages});

@@ -3,11 +3,13 @@
 // sanity, bad input, and the fast path's agreement with full simulation.
 #include <doctest/doctest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdlib>
 #include <cstring>
 #include <filesystem>
 #include <fstream>
+#include <limits>
 #include <numbers>
 #include <optional>
 #include <thread>
@@ -305,6 +307,92 @@ TEST_SUITE("physics") {
     CHECK(missed == 0);
     CHECK(outside * 200 <= pairs);
     CHECK(sum_abs <= 0.01 * sum_damage);
+  }
+}
+
+}  // namespace flinch
+
+namespace flinch {
+namespace {
+
+// A what-if run to its end in slices of `budget` modelled nanoseconds.
+WhatIfResult run_in_slices(const Fixture& fx, const Scenario& s, const Candidate& c, int64_t budget,
+                           int64_t& spent, int64_t& worst_slice) {
+  auto run = WhatIfRun::start(fx.context, s, c);
+  REQUIRE(run.ok());
+  spent = 0;
+  worst_slice = 0;
+  while (!run->done()) {
+    const int64_t used = run->advance(budget);
+    worst_slice = std::max(worst_slice, used);
+    spent += used;
+  }
+  CHECK(run->spent() == spent);
+  REQUIRE(run->outcome().ok());
+  return *run->outcome();
+}
+
+}  // namespace
+
+TEST_SUITE("physics") {
+  TEST_CASE("a what-if run in slices is the whole what-if, bit for bit, and costs the same") {
+    const Fixture& fx = fixture();
+#if defined(FLINCH_SANITIZED_TESTS)
+    const int pairs = 12;
+#else
+    const int pairs = 120;
+#endif
+    SplitMix64 rng{77};
+    int simulated = 0;
+    int64_t largest_unit = 0;
+    for (int k = 0; k < pairs; ++k) {
+      const Vec3 target(rng.uniform(-0.25f, 0.25f), rng.uniform(0.1f, 1.8f), 0.0f);
+      Scenario s = throw_at(target, rng.uniform(0.0f, 6.28f), rng.uniform(1.5f, 5.0f),
+                            rng.uniform(4.0f, 20.0f), rng.uniform(0.0f, 1.0f) < 0.2f ? 0.8f : 0.0f);
+      s.start_phase = rng.uniform(0.0f, 8.0f);
+      Candidate candidate;
+      if (k % 4 != 0) {
+        do {
+          candidate.clip =
+              static_cast<int>(rng.next() % static_cast<uint64_t>(fx.library.clip_count()));
+        } while (fx.library.clip(candidate.clip).tags().is_idle);
+      }
+      auto whole = simulate(fx.context, s, candidate);
+      REQUIRE(whole.ok());
+      simulated += whole->simulated ? 1 : 0;
+      int64_t first_total = -1;
+      // One unit of work a slice, a few, and a frame's worth.
+      for (int64_t budget : {int64_t{1}, int64_t{150'000}, int64_t{1'000'000}}) {
+        int64_t spent = 0, worst = 0;
+        const WhatIfResult sliced = run_in_slices(fx, s, candidate, budget, spent, worst);
+        CAPTURE(k);
+        CAPTURE(budget);
+        CHECK(same_ledger(sliced.ledger, whole->ledger));
+        CHECK(std::memcmp(&sliced.damage, &whole->damage, sizeof(float)) == 0);
+        CHECK(sliced.physics_steps == whole->physics_steps);
+        CHECK(sliced.contact_segment == whole->contact_segment);
+        CHECK(worst <= budget + WhatIfCost::kMaxOverrun);
+        if (budget == 1) largest_unit = std::max(largest_unit, worst);
+        // The cost is the work's, not the slicing's.
+        if (first_total < 0) first_total = spent;
+        CHECK(spent == first_total);
+      }
+    }
+    CHECK(simulated > pairs / 4);  // the physics, not only the fast path, was sliced
+    MESSAGE("largest unit of work: " << largest_unit << " modelled ns");
+  }
+
+  TEST_CASE("a what-if run refuses what simulate refuses") {
+    const Fixture& fx = fixture();
+    Scenario s;
+    s.ball.position = Vec3(0.0f, 1.0f, 3.0f);
+    s.ball.velocity = Vec3(0.0f, 0.0f, -8.0f);
+    s.duration = std::numeric_limits<float>::quiet_NaN();
+    CHECK_FALSE(WhatIfRun::start(fx.context, s, Candidate{}).ok());
+    s.duration = 1.0f;
+    const auto bad = WhatIfRun::start(fx.context, s, Candidate{fx.library.idle_index()});
+    REQUIRE_FALSE(bad.ok());
+    CHECK(bad.error().message.find("candidate clip") != std::string::npos);
   }
 }
 

@@ -3,6 +3,7 @@
 // held-out queries, and it refuses malformed models.
 #include <doctest/doctest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
 #include <vector>
@@ -212,6 +213,41 @@ TEST_SUITE("selection") {
       identical += evaluator.predict(f, scratch) == libsvm.predict(row) ? 1 : 0;
     }
     CHECK(identical == queries);
+  }
+
+  TEST_CASE(
+      "the ranking starts with the prediction, holds every class once and follows the "
+      "votes") {
+    const Library library = testing::load_default_library();
+    auto archive = load_classifier(testing::read_source_file("assets/default.fcls"));
+    REQUIRE_OK(archive);
+    auto evaluator = Classifier::build(archive->def).value();
+    ClassifierScratch scratch = evaluator.make_scratch();
+    std::vector<int32_t> ranked(static_cast<size_t>(evaluator.class_count()));
+    std::vector<int32_t> short_list(4);
+    for (const auto& f : testing::threat_queries(library, 3, 200)) {
+      const int32_t predicted = evaluator.predict(f, scratch);
+      REQUIRE(evaluator.rank(f, scratch, ranked) == evaluator.class_count());
+      CHECK(ranked[0] == predicted);
+      std::vector<int32_t> sorted = ranked, labels = archive->def.labels;
+      std::sort(sorted.begin(), sorted.end());
+      std::sort(labels.begin(), labels.end());
+      CHECK(sorted == labels);
+      // A shorter list is the longer one's head; predicting after ranking is unchanged.
+      REQUIRE(evaluator.rank(f, scratch, short_list) == 4);
+      CHECK(std::equal(short_list.begin(), short_list.end(), ranked.begin()));
+      CHECK(evaluator.predict(f, scratch) == predicted);
+      // After the first, no class has more one-vs-one votes than one ranked above it.
+      const std::vector<int> votes = scratch.votes;  // predict() leaves its votes there
+      int previous = std::numeric_limits<int>::max();
+      for (size_t r = 1; r < ranked.size(); ++r) {
+        const auto at =
+            std::find(archive->def.labels.begin(), archive->def.labels.end(), ranked[r]);
+        const int v = votes[static_cast<size_t>(at - archive->def.labels.begin())];
+        CHECK(v <= previous);
+        previous = v;
+      }
+    }
   }
 #endif
 }

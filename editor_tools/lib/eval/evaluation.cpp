@@ -6,9 +6,11 @@
 #include <cmath>
 #include <cstdio>
 #include <functional>
+#include <limits>
 #include <map>
 #include <nlohmann/json.hpp>
 #include <numbers>
+#include <span>
 
 #include "editor_tools/lib/common/text_format.h"
 #include "editor_tools/lib/train/selector_training.h"
@@ -90,7 +92,8 @@ class NearestNeighbours {
     order_.resize(labels_.size());
   }
 
-  int32_t choose(const Observation& o) {
+  /// The k nearest training observations (index into the training set), nearest first.
+  std::span<const std::pair<double, size_t>> nearest(const Observation& o) {
     std::array<double, kFeatureCount> q{};
     for (size_t f = 0; f < kFeatureCount; ++f) q[f] = scaling_.apply(f, o.features[f]);
     for (size_t i = 0; i < labels_.size(); ++i) {
@@ -104,6 +107,11 @@ class NearestNeighbours {
     const size_t k = std::min(static_cast<size_t>(k_), order_.size());
     std::partial_sort(order_.begin(), order_.begin() + static_cast<std::ptrdiff_t>(k),
                       order_.end());
+    return {order_.data(), k};
+  }
+
+  int32_t choose(const Observation& o) {
+    const size_t k = nearest(o).size();
     int32_t best = labels_[order_[0].second];
     int best_votes = 0;
     for (size_t a = 0; a < k; ++a) {  // nearest first: the first label reaching a count wins ties
@@ -124,6 +132,86 @@ class NearestNeighbours {
   std::vector<double> rows_;
   std::vector<int32_t> labels_;
   std::vector<std::pair<double, size_t>> order_;
+};
+
+// A ranking of a throw's candidates, best first (any labels; shortlist() keeps the masked ones).
+using Ranker = std::function<std::vector<int32_t>(const Observation&)>;
+
+inline constexpr std::array<int, 4> kShortlistSizes = {1, 2, 4, 8};
+
+// The first k of `ranked` that the bake simulated for `o` (its masked candidates).
+std::vector<int32_t> shortlist(const Observation& o, const std::vector<int32_t>& ranked, int k) {
+  std::vector<int32_t> out;
+  for (int32_t c : ranked) {
+    if (static_cast<int>(out.size()) == k) break;
+    if (std::isfinite(o.damage_of(c)) && std::find(out.begin(), out.end(), c) == out.end()) {
+      out.push_back(c);
+    }
+  }
+  return out;
+}
+
+void score_shortlists(const std::string& name, const ObservationSet& heldout, const Ranker& rank,
+                      const Evaluation& e, std::vector<ShortlistScore>& out) {
+  std::array<double, kShortlistSizes.size()> hits{}, damage{};
+  for (const Observation& o : heldout.observations) {
+    const std::vector<int32_t> ranked = rank(o);
+    for (size_t i = 0; i < kShortlistSizes.size(); ++i) {
+      const std::vector<int32_t> top = shortlist(o, ranked, kShortlistSizes[i]);
+      double best = damage_for(o, Candidate::kKeepIdling);
+      if (!top.empty()) {
+        best = std::numeric_limits<double>::infinity();
+        for (int32_t c : top) best = std::min(best, damage_for(o, c));
+      }
+      damage[i] += best;
+      hits[i] += std::find(top.begin(), top.end(), o.label) != top.end() ? 1.0 : 0.0;
+    }
+  }
+  const double n = static_cast<double>(heldout.observations.size());
+  for (size_t i = 0; i < kShortlistSizes.size(); ++i) {
+    ShortlistScore s;
+    s.ranking = name;
+    s.k = kShortlistSizes[i];
+    s.oracle_in_top_k = hits[i] / n;
+    s.regret_share =
+        e.oracle_damage > 0.0 ? (damage[i] / n - e.oracle_damage) / e.oracle_damage : 0.0;
+    out.push_back(s);
+  }
+}
+
+// The candidates ordered by their damage as the nearest training throws measured it: a k-NN
+// regression of each candidate's damage (the mean over the neighbours that tried it; one no
+// neighbour tried goes last).
+class NeighbourDamageRanking {
+ public:
+  NeighbourDamageRanking(const ObservationSet& training, const FeatureScaling& scaling, int k)
+      : training_(training), neighbours_(training, scaling, k) {}
+
+  std::vector<int32_t> rank(const Observation& o) {
+    const auto nearest = neighbours_.nearest(o);
+    std::vector<std::pair<double, int32_t>> estimate;
+    for (const CandidateDamage& c : o.candidates) {
+      double sum = 0.0;
+      int seen = 0;
+      for (const auto& [distance, index] : nearest) {
+        const float d = training_.observations[index].damage_of(c.candidate);
+        if (!std::isfinite(d)) continue;
+        sum += d;
+        ++seen;
+      }
+      estimate.emplace_back(seen > 0 ? sum / seen : std::numeric_limits<double>::infinity(),
+                            c.candidate);
+    }
+    std::stable_sort(estimate.begin(), estimate.end(),
+                     [](const auto& x, const auto& y) { return x.first < y.first; });
+    std::vector<int32_t> out;
+    for (const auto& [d, c] : estimate) out.push_back(c);
+    return out;
+  }
+
+ private:
+  const ObservationSet& training_;
+  NearestNeighbours neighbours_;
 };
 
 // The action a choice plays: its clip's name before the region ("arm_block_head_front_mild" is
@@ -302,6 +390,29 @@ Result<Evaluation> evaluate(const Library& library, uint64_t library_checksum,
     e.other_kind = compare_kinds(library, heldout, e.selectors[1], e.selectors.back(),
                                  classifier.response_model.vulnerability.threat_type, kind);
   }
+  // Shortlists: how far down each ranking the oracle's choice sits.
+  {
+    std::vector<int32_t> ranked(static_cast<size_t>(svm->class_count()));
+    const Ranker svm_votes = [&](const Observation& o) {
+      svm->rank(o.features, scratch, ranked);
+      return ranked;
+    };
+    score_shortlists("svm_votes", heldout, svm_votes, e, e.shortlists);
+    score_shortlists(
+        "svm_votes_and_idle", heldout,
+        [&](const Observation& o) {
+          std::vector<int32_t> r = svm_votes(o);
+          r.insert(r.begin() + 1, Candidate::kKeepIdling);
+          return r;
+        },
+        e, e.shortlists);
+    // A regression of each candidate's damage by its nearest training throws: the ranking
+    // that needs no classifier (docs/decisions.md, "The shortlist").
+    NeighbourDamageRanking neighbours(training, classifier.def.scaling, 10);
+    score_shortlists(
+        "neighbour_damage_10", heldout, [&](const Observation& o) { return neighbours.rank(o); }, e,
+        e.shortlists);
+  }
   // Per region, against keeping idling in the same region.
   for (SelectorScore& s : e.selectors) {
     for (RegionScore& region : s.regions) {
@@ -365,6 +476,17 @@ std::string evaluation_markdown(const Evaluation& e) {
       add("| %s | %d | %d | %d |\n", a.action.c_str(), a.oracle, a.own, a.other);
     }
   }
+  if (!e.shortlists.empty()) {
+    add("\n## Shortlists: the first k masked candidates of a ranking\n\n"
+        "What a selector that simulates its shortlist against the throw and plays the best would "
+        "get. *In top k*: the oracle's choice is among them; *regret*: the best of them, over the "
+        "oracle's mean damage.\n\n| ranking | k | in top k | regret / oracle "
+        "|\n|---|---|---|---|\n");
+    for (const ShortlistScore& s : e.shortlists) {
+      add("| %s | %d | %.1f %% | %.1f %% |\n", s.ranking.c_str(), s.k, 100.0 * s.oracle_in_top_k,
+          100.0 * s.regret_share);
+    }
+  }
   add("\n## Acceptance\n\n");
   add("- The runtime evaluator chose what libsvm's svm_predict chooses on %d of %d held-out "
       "queries: %s\n",
@@ -399,6 +521,12 @@ std::string evaluation_json(const Evaluation& e) {
           {"reduction_vs_keep_idling", s.regions[r].reduction_vs_idle}};
     }
     j["selectors"].push_back(js);
+  }
+  for (const ShortlistScore& s : e.shortlists) {
+    j["shortlists"].push_back({{"ranking", s.ranking},
+                               {"k", s.k},
+                               {"oracle_in_top_k", s.oracle_in_top_k},
+                               {"regret_share_of_oracle", s.regret_share}});
   }
   if (e.other_kind) {
     const KindComparison& k = *e.other_kind;

@@ -55,6 +55,15 @@ struct KindComparison {
   std::vector<ActionCounts> actions;
 };
 
+/// A ranking of the candidates for a throw, cut to its first k masked candidates: the shortlist a
+/// verifying selector simulates.
+struct ShortlistScore {
+  std::string ranking;  ///< How the candidates are ordered.
+  int k = 0;
+  double oracle_in_top_k = 0.0;  ///< Share of throws whose oracle choice is in the shortlist.
+  double regret_share = 0.0;     ///< Regret of the shortlist's best, over the oracle's damage.
+};
+
 struct Evaluation {
   int heldout = 0;
   int training = 0;
@@ -68,6 +77,8 @@ struct Evaluation {
   std::vector<SelectorScore> selectors;
   /// With EvalOptions::other_kind: its choices, also scored as the selector "svm_of_<kind>".
   std::optional<KindComparison> other_kind;
+  /// Per ranking and k = 1, 2, 4, 8.
+  std::vector<ShortlistScore> shortlists;
 };
 
 struct EvalOptions {
