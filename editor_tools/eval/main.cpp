@@ -20,14 +20,17 @@
 #include <cstdlib>
 #include <exception>
 #include <filesystem>
+#include <memory>
 #include <nlohmann/json.hpp>
 #include <optional>
 #include <string>
 
 #include "editor_tools/lib/bake/bake.h"
 #include "editor_tools/lib/common/file_io.h"
+#include "editor_tools/lib/common/text_format.h"
 #include "editor_tools/lib/eval/evaluation.h"
 #include "editor_tools/lib/eval/noise_floor.h"
+#include "editor_tools/lib/eval/verified_play.h"
 #include "editor_tools/lib/render/damage_plot.h"
 #include "runtime/io/classifier_archive.h"
 #include "runtime/io/library_archive.h"
@@ -46,7 +49,9 @@ int usage() {
                "                   --training <train.fobs> --heldout <heldout.fobs> -o <dir>\n"
                "                   [--size-scale S] [--other-kind <other.fcls>]\n"
                "                   [--noise-floor <heldout.json> [--noise-scenarios N]\n"
-               "                    [--noise-samples N] [--threads N]]\n");
+               "                    [--noise-samples N] [--threads N]]\n"
+               "                   [--verify <heldout.json> [--verify-budgets us,us,...]\n"
+               "                    [--verify-scenarios N] [--verify-candidates N]]\n");
   return 2;
 }
 
@@ -85,13 +90,21 @@ double regret_share_on_first(const Evaluation& e, size_t selector, int n) {
   return best > 0.0 ? regret / best : 0.0;
 }
 
-// The noise-floor study on the held-out set, as Markdown and JSON. Its what-ifs run on the
-// classifier's response model: the physics and scoring its choices are played with. The config
-// only draws the throws; what it sets of the model (vulnerability, brawn) must be the
-// classifier's, or the held-out damages would score another game.
-Result<NoiseFloor> noise_floor(const Library& library, const ResponseModel& model,
-                               const std::string& config_path, const ObservationSet& heldout,
-                               const NoiseFloorOptions& options) {
+// What the held-out set's throws are replayed with: its config (which draws them), its
+// character, and a what-if context with the classifier's response model, the physics and
+// scoring its choices are played with. The config only draws the throws; what it sets of the
+// model (vulnerability, brawn) must be the classifier's, or the held-out damages would score
+// another game. Heap-allocated: the context points into the body and the character.
+struct HeldoutContext {
+  BakeConfig config;
+  BodyModel body;
+  std::unique_ptr<BakeCharacter> character;
+  WhatIfContext context;
+};
+
+Result<std::unique_ptr<HeldoutContext>> heldout_context(const Library& library,
+                                                        const ResponseModel& model,
+                                                        const std::string& config_path) {
   auto config = load_bake_config(config_path);
   if (!config.ok()) return config.error();
   if (config->vulnerability.threat_type != model.vulnerability.threat_type ||
@@ -107,23 +120,89 @@ Result<NoiseFloor> noise_floor(const Library& library, const ResponseModel& mode
   }
   auto body = BodyModel::build(library.skeleton());
   if (!body.ok()) return body.error();
+  auto out = std::make_unique<HeldoutContext>(
+      HeldoutContext{std::move(config).value(), std::move(body).value(), nullptr, {}});
   // The held-out set's character (its config's "character"), with the classifier's physics.
-  auto character = make_bake_character(library, *body, *config);
+  auto character = make_bake_character(library, out->body, out->config);
   if (!character.ok())
     return Error{character.error().code, config_path + ": " + character.error().message};
-  auto context = make_what_if_context(*(*character)->library, *(*character)->body, model);
+  out->character = std::move(character).value();
+  auto context = make_what_if_context(*out->character->library, *out->character->body, model);
   if (!context.ok())
     return Error{context.error().code, "the classifier's " + context.error().message};
-  context->size_scale = (*character)->size_scale;
-  auto floor = measure_noise_floor(*context, *config, heldout, options);
-  if (!floor.ok()) return Error{floor.error().code, config_path + ": " + floor.error().message};
-  return floor;
+  out->context = std::move(context).value();
+  out->context.size_scale = out->character->size_scale;
+  return out;
+}
+
+// A comma-separated list of budgets in microseconds, each within SceneDef's limit.
+Result<std::vector<float>> parse_budgets(const std::string& value) {
+  std::vector<float> out;
+  size_t at = 0;
+  while (at <= value.size()) {
+    const size_t comma = std::min(value.find(',', at), value.size());
+    const std::string item = value.substr(at, comma - at);
+    char* end = nullptr;
+    const float b = std::strtof(item.c_str(), &end);
+    if (item.empty() || *end != '\0' || !(b >= 0.0f) || !(b <= 100000.0f)) {
+      return Error{ErrorCode::kInvalidArgument, "--verify-budgets '" + value + "': '" + item +
+                                                    "' is not a budget within [0, 100000] us"};
+    }
+    out.push_back(b);
+    at = comma + 1;
+  }
+  return out;
+}
+
+std::string verified_markdown(const VerifiedPlay& v, int candidates) {
+  std::string md;
+  const auto add = [&md](const char* format, auto... args) { append_format(md, format, args...); };
+  add("\n## The verified selector, played in the game\n\n"
+      "The first %d held-out throws, each thrown at a character in a Scene (the game's "
+      "controller, response and physics) with no reaction delay, once per verification "
+      "budget (modelled CPU per 60 Hz frame; 0 is the classifier alone), shortlists of %d. "
+      "Damage is what the game's response reported; the oracle's (%.4f) and keeping idle's "
+      "(%.4f) are the bake's on the same throws. CPU per threat is the modelled CPU the "
+      "verification spent on the throw.\n\n",
+      v.scenarios, candidates, v.oracle_damage, v.idle_damage);
+  add("| budget / frame | mean damage | regret / oracle | reduction vs idling | head | trunk | "
+      "pelvis | legs | switched | CPU per threat p50 | p95 | largest frame |\n"
+      "|---|---|---|---|---|---|---|---|---|---|---|---|\n");
+  for (const VerifiedPlayRow& r : v.rows) {
+    add("| %.0f us | %.4f | %.1f %% | %.1f %% | %.1f %% | %.1f %% | %.1f %% | %.1f %% | %d | "
+        "%.0f us | %.0f us | %.0f us |\n",
+        r.budget_us, r.mean_damage, 100.0 * r.regret_share, 100.0 * r.reduction_vs_idle,
+        100.0 * r.region_reduction[0], 100.0 * r.region_reduction[1], 100.0 * r.region_reduction[2],
+        100.0 * r.region_reduction[3], r.switched, r.cpu_per_threat_p50_us, r.cpu_per_threat_p95_us,
+        r.largest_frame_us);
+  }
+  return md;
+}
+
+nlohmann::ordered_json verified_json(const VerifiedPlay& v) {
+  nlohmann::ordered_json j;
+  j["scenarios"] = v.scenarios;
+  j["oracle_mean_damage"] = v.oracle_damage;
+  j["keep_idling_mean_damage"] = v.idle_damage;
+  for (const VerifiedPlayRow& r : v.rows) {
+    j["rows"].push_back({{"budget_us", r.budget_us},
+                         {"mean_damage", r.mean_damage},
+                         {"regret_share_of_oracle", r.regret_share},
+                         {"reduction_vs_keep_idling", r.reduction_vs_idle},
+                         {"region_reduction", r.region_reduction},
+                         {"switched", r.switched},
+                         {"cpu_per_threat_p50_us", r.cpu_per_threat_p50_us},
+                         {"cpu_per_threat_p95_us", r.cpu_per_threat_p95_us},
+                         {"largest_frame_us", r.largest_frame_us}});
+  }
+  return j;
 }
 
 int run(int argc, char** argv) {
   std::string library_path, classifier_path, training_path, heldout_path, out, noise_config;
-  std::string other_kind_path;
+  std::string other_kind_path, verify_config;
   NoiseFloorOptions noise;
+  VerifiedPlayOptions verify;
   EvalOptions eval_options;
   for (int i = 1; i < argc; i += 2) {
     if (i + 1 >= argc) return usage();
@@ -150,6 +229,16 @@ int run(int argc, char** argv) {
       other_kind_path = value;
     } else if (flag == "--noise-floor") {
       noise_config = value;
+    } else if (flag == "--verify") {
+      verify_config = value;
+    } else if (flag == "--verify-budgets") {
+      auto budgets = parse_budgets(value);
+      if (!budgets.ok()) return fail(budgets.error().message);
+      verify.budgets_us = *budgets;
+    } else if (flag == "--verify-scenarios" || flag == "--verify-candidates") {
+      auto n = parse_count(flag, value);
+      if (!n.ok()) return fail(n.error().message);
+      (flag == "--verify-scenarios" ? verify.scenarios : verify.verify_candidates) = *n;
     } else if (flag == "--noise-scenarios" || flag == "--noise-samples" || flag == "--threads") {
       auto n = parse_count(flag, value);
       if (!n.ok()) return fail(n.error().message);
@@ -196,12 +285,26 @@ int run(int argc, char** argv) {
   std::string markdown = evaluation_markdown(*evaluation);
   auto json = nlohmann::ordered_json::parse(evaluation_json(*evaluation));
   if (!noise_config.empty()) {
-    auto floor = noise_floor(*library, classifier->response_model, noise_config, *heldout, noise);
-    if (!floor.ok()) return fail(floor.error().message);
+    auto context = heldout_context(*library, classifier->response_model, noise_config);
+    if (!context.ok()) return fail(context.error().message);
+    auto floor = measure_noise_floor((*context)->context, (*context)->config, *heldout, noise);
+    if (!floor.ok()) return fail(noise_config + ": " + floor.error().message);
     floor->selector_regret_share = regret_share_on_first(*evaluation, 1, floor->scenarios);
     floor->spacing = measure_training_spacing(*training, *heldout, floor->scenarios);
     markdown += noise_floor_markdown(*floor);
     json["noise_floor"] = nlohmann::ordered_json::parse(noise_floor_json(*floor));
+  }
+  if (!verify_config.empty()) {
+    auto context = heldout_context(*library, classifier->response_model, verify_config);
+    if (!context.ok()) return fail(context.error().message);
+    auto evaluator = Classifier::build(classifier->def);
+    if (!evaluator.ok()) return fail(classifier_path + ": " + evaluator.error().message);
+    verify.threads = noise.threads;
+    auto played =
+        play_verified((*context)->context, *evaluator, (*context)->config, *heldout, verify);
+    if (!played.ok()) return fail(verify_config + ": " + played.error().message);
+    markdown += verified_markdown(*played, verify.verify_candidates);
+    json["verified_play"] = verified_json(*played);
   }
   const std::filesystem::path dir(out);
   if (Status s = write_file_text(dir / "evaluation.md", markdown); !s.ok())

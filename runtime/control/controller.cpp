@@ -28,6 +28,10 @@ constexpr float kThreatOverAfter = 0.15f;
 constexpr float kReplanMargin = 0.1f;
 // A recognised miss is looked at again after this long (a bounce may bring it back).
 constexpr float kIgnoreRetry = 0.25f;
+// Verification switches to a better candidate only while the impact is at least this far off:
+// a transition needs about this long to move the body out of the way (the shortest apex the
+// synthesis retimes to), and a later switch only trades one half-played motion for another.
+constexpr float kMinSwitchLead = 0.15f;  // [Units: s]
 // What a decision's scenario simulates: the what-if's default duration.
 const float kDecisionDuration = Scenario{}.duration;
 // From the host's live pose, a choice waits this long past the reaction delay for a foot to be
@@ -78,6 +82,7 @@ Status ControllerDef::validate() const {
       // Exact in float: iteration counts are small integers.
       {static_cast<float>(settle_solver_iterations), kSettleSolverIterationsLimit},
       {settle_after_s, kSettleAfterLimit},
+      {static_cast<float>(verify_candidates), kVerifyCandidatesLimit},
   };
   for (const auto& [value, limit] : fields) {
     if (auto bad = check(value, limit)) {
@@ -263,7 +268,7 @@ ThreatDef CharacterController::to_frame(const ThreatDef& ball, const Transform& 
 void CharacterController::update(int64_t step0, int steps, const ThreatMap& threats,
                                  std::span<const SlotId> candidates, ClassifierScratchPool& scratch,
                                  std::vector<ThreatHandover>& handovers,
-                                 std::vector<SceneEvent>& out) {
+                                 std::vector<SceneEvent>& out, int64_t verify_budget) {
   classifier_scratch_ = &scratch;
   threats_near_ = !candidates.empty();
   const int64_t now_step = step0 + steps;
@@ -288,6 +293,7 @@ void CharacterController::update(int64_t step0, int steps, const ThreatMap& thre
     recognise(now_step, threats, candidates);
     decide(now_step, threats, out);
   }
+  verify(now_step, threats, verify_budget, out);
   settle(now_step, out);
   plan_claims(now_step, steps, threats, candidates, handovers);
 }
@@ -531,7 +537,16 @@ bool CharacterController::act_on(int64_t now_step, Tracked& tracked, const Scene
     motion_changed();
   }
   decision.scenario.start_phase = from_host_pose ? 0.0f : source_at(now_step).start_time;
+  decision.classifier_choice.clip = clip;
   last_decision_ = decision;
+  // The what-if simulates from the idle: a choice made from anything else is played as it is.
+  const bool from_idle = !transition_ && fade_length_ == 0.0f && !follow_host_ && !response_;
+  verifying_.reset();
+  if (verify_enabled_ && from_idle && kind && !fail && !noisy && planted != kNoFootPlanted) {
+    start_verification(decision, *kind->classifier,
+                       threat_features(framed.ball, p, assets_.what_if->size_scale), p.region,
+                       now + p.time, threat.path);
+  }
   if (clip == Candidate::kKeepIdling) return false;
   if (from_host_pose) capture_stance(/*coasting=*/true);
   if (!plan_into(now_step, clip, p.time, planted)) return false;
@@ -545,6 +560,111 @@ bool CharacterController::act_on(int64_t now_step, Tracked& tracked, const Scene
   e.type = SceneEvent::Type::kAnticipationStarted;
   out.push_back(e);
   return true;
+}
+
+// ---- verification ---------------------------------------------------------------------------
+
+void CharacterController::enable_verification(bool on) {
+  verify_enabled_ = on;
+  if (!on) verifying_.reset();
+}
+
+// The shortlist: the classifier's own choice first (what plays if nothing better is found), then
+// its best-ranked candidates of the threat's mask (the bake's), up to verify_candidates.
+void CharacterController::start_verification(const Decision& decision, const Classifier& classifier,
+                                             std::span<const double> features, Region region,
+                                             float impact_at, uint32_t path) {
+  ranked_.resize(static_cast<size_t>(classifier.class_count()));
+  classifier.rank(features, classifier_scratch_->for_classifier(classifier), ranked_);
+  const std::vector<int> mask = masked_candidates(*assets_.library, region);
+  std::vector<int32_t> shortlist{decision.candidate.clip};
+  for (int32_t label : ranked_) {
+    if (static_cast<int>(shortlist.size()) >= def_.verify_candidates) break;
+    const bool masked = std::find(mask.begin(), mask.end(), label) != mask.end();
+    if (masked && label != decision.candidate.clip) shortlist.push_back(label);
+  }
+  auto started = Verification::start(*assets_.what_if, decision.scenario, shortlist);
+  if (!started.ok()) return;  // the scenario is the decision's, which the what-if takes
+  verifying_.emplace(Verifying{std::move(started).value(), decision.threat, path, impact_at,
+                               decision.candidate.clip});
+}
+
+// Runs the verification in this step's budget. It is dropped when it can no longer change what
+// the character does: the threat is gone or on a new path (its scenario is stale), the body is
+// responding, or the impact is too close for a switch to help.
+void CharacterController::verify(int64_t now_step, const ThreatMap& threats, int64_t budget,
+                                 std::vector<SceneEvent>& out) {
+  verify_spent_ = 0;
+  if (!verifying_) return;
+  const SceneThreat* threat = threats.find(verifying_->threat);
+  const float now = time_of(now_step);
+  const bool stale = threat == nullptr || threat->path != verifying_->path;
+  if (stale || response_ || verifying_->impact_at - now < kMinSwitchLead) {
+    verifying_.reset();
+    return;
+  }
+  if (budget <= 0) return;
+  verify_spent_ = verifying_->verification.advance(budget);
+  // Each candidate that beats what plays is switched to at once: the earlier the switch, the
+  // fewer frames of the old motion it costs. The classifier's choice is simulated first, so
+  // what plays is always known before anything replaces it.
+  const std::optional<VerifiedCandidate> best = verifying_->verification.best();
+  if (best && best->candidate.clip != verifying_->playing_clip) {
+    float playing = std::numeric_limits<float>::infinity();
+    for (const VerifiedCandidate& c : verifying_->verification.candidates()) {
+      if (c.simulated && c.candidate.clip == verifying_->playing_clip) playing = c.damage;
+    }
+    if (best->damage < playing) switch_to_verified(now_step, *best, out);
+  }
+  if (verifying_->verification.done()) verifying_.reset();
+}
+
+void CharacterController::switch_to_verified(int64_t now_step, const VerifiedCandidate& best,
+                                             std::vector<SceneEvent>& out) {
+  if (!last_decision_ || last_decision_->threat != verifying_->threat ||
+      base_start_ != last_decision_->step || returning_) {
+    return;  // the idle has moved on since the choice: its what-if is not this motion's
+  }
+  const Decision& d = *last_decision_;
+  const int clip = best.candidate.clip;
+  std::optional<Transition> planned;
+  if (clip != Candidate::kKeepIdling) {
+    TransitionTiming timing = model_def_->timing;
+    timing.apex_at = d.scenario.impact_time;
+    auto tr = Transition::plan(rig_, idle_, assets_.library->clip(clip), 0.0f, timing, scratch_);
+    if (!tr.ok()) return;
+    planned.emplace(std::move(tr).value());
+  }
+  fade_from_ = pose_;
+  fade_start_ = time_of(now_step);
+  fade_length_ = def_.replan_blend_s;
+  transition_ = std::move(planned);
+  transition_start_ = d.step;
+  active_clip_ = clip;
+  motion_changed();
+  last_decision_->candidate = best.candidate;
+  last_decision_->switched_step = now_step;
+  verifying_->playing_clip = clip;
+  const SlotId threat = verifying_->threat;
+  if (clip == Candidate::kKeepIdling) {
+    // Back to the idle the choice left playing; settle() ends the anticipation.
+    if (active_threat_ == threat) active_threat_ = 0;
+    return;
+  }
+  for (Tracked& t : tracked_) {
+    if (t.threat == threat) t.status = Tracked::Status::kActing;
+  }
+  if (!response_) state_ = ControllerState::kAnticipate;
+  active_threat_ = threat;
+  active_impact_ = verifying_->impact_at;
+  SceneEvent e;
+  e.type = SceneEvent::Type::kAnticipationStarted;
+  e.character = id_;
+  e.threat = threat;
+  e.time = time_of(now_step);
+  e.clip = clip;
+  e.impact_time = verifying_->impact_at;
+  out.push_back(e);
 }
 
 bool CharacterController::plan_into(int64_t now_step, int clip, float time_to_impact,

@@ -38,6 +38,7 @@
 #include "runtime/response/what_if.h"
 #include "runtime/selection/classifier.h"
 #include "runtime/selection/features.h"
+#include "runtime/selection/verification.h"
 #include "runtime/synthesis/transition.h"
 
 namespace flinch {
@@ -88,6 +89,11 @@ struct ControllerDef {
   int settle_solver_iterations = 6;
   static constexpr FieldLimit kSettleAfterLimit{"settle_after_s", {0.0f}, {1.0f}, "s"};
   float settle_after_s = 0.05f;
+  /// Verification (the scene's verify budget): how many of the classifier's best-ranked
+  /// candidates are simulated against the throw. The best of the first 4 is 8.8 % of the
+  /// oracle's damage above it on the held-out bake, of the first 8 4.2 %.
+  static constexpr FieldLimit kVerifyCandidatesLimit{"verify_candidates", {1.0f}, {16.0f}, ""};
+  int verify_candidates = 4;
 
   /// Rules: the limits above.
   Status validate() const;
@@ -130,6 +136,11 @@ struct Decision {
   int64_t step = 0;  ///< Scene physics step of the choice.
   Transform frame;   ///< The playback frame in the character's model frame.
   SlotId threat = 0;
+  /// Verification replaced the classifier's choice (`classifier_choice`) by `candidate` at
+  /// this scene step; -1 while it has not. The game then plays the classifier's choice until
+  /// the switch, so simulate() of the scenario no longer replays it.
+  int64_t switched_step = -1;
+  Candidate classifier_choice;
 };
 
 class CharacterController {
@@ -151,9 +162,28 @@ class CharacterController {
   /// a scene steps one character at a time). The character asks for threats in `handovers`.
   /// `candidates` are the free threats that may come near (the scene's broadphase); the others
   /// are not looked at.
+  /// `verify_budget` is this step's share of the scene's verification budget, in WhatIfCost's
+  /// modelled nanoseconds (0: none this step).
   void update(int64_t step0, int steps, const ThreatMap& threats,
               std::span<const SlotId> candidates, ClassifierScratchPool& scratch,
-              std::vector<ThreatHandover>& handovers, std::vector<SceneEvent>& out);
+              std::vector<ThreatHandover>& handovers, std::vector<SceneEvent>& out,
+              int64_t verify_budget = 0);
+
+  /// True: a choice made from the idle is checked by simulating the classifier's shortlist
+  /// (ControllerDef::verify_candidates) against the throw, in the budget the scene gives
+  /// update(); a better candidate re-plans the anticipation while there is time. False: the
+  /// classifier's choice is played as it is (the paper's selector).
+  void enable_verification(bool on);
+  /// A shortlist is being simulated: the scene gives the character a share of its budget.
+  bool verifying() const { return verifying_.has_value(); }
+  /// The scene time of the impact being verified for: the scene serves the most urgent first.
+  float verification_deadline() const { return verifying_ ? verifying_->impact_at : 0.0f; }
+  /// Modelled nanoseconds the last update() spent verifying.
+  int64_t verification_spent() const { return verify_spent_; }
+  /// The verification under way, if any.
+  const Verification* verification() const {
+    return verifying_ ? &verifying_->verification : nullptr;
+  }
 
   /// The character also anticipates threats of `kind.kind`, choosing with `kind.classifier`.
   /// Fails, changing nothing, for kind 0 or the kind of a classifier it has, a classifier whose
@@ -297,6 +327,11 @@ class CharacterController {
   bool act_on(int64_t now, Tracked& tracked, const SceneThreat& threat,
               std::vector<SceneEvent>& out);
   bool plan_into(int64_t now, int clip, float time_to_impact, int planted_side);
+  void start_verification(const Decision& decision, const Classifier& classifier,
+                          std::span<const double> features, Region region, float impact_at,
+                          uint32_t path);
+  void verify(int64_t now, const ThreatMap& threats, int64_t budget, std::vector<SceneEvent>& out);
+  void switch_to_verified(int64_t now, const VerifiedCandidate& best, std::vector<SceneEvent>& out);
   void return_to_idle(int64_t now);
   void settle(int64_t now, std::vector<SceneEvent>& out);
 
@@ -357,6 +392,19 @@ class CharacterController {
   SlotId active_threat_ = 0;
   float active_impact_ = 0.0f;
   std::optional<Decision> last_decision_;
+
+  // Verification (enable_verification).
+  struct Verifying {
+    Verification verification;
+    SlotId threat = 0;
+    uint32_t path = 0;                          ///< SceneThreat::path the choice was made on.
+    float impact_at = 0.0f;                     ///< Predicted scene time of the contact.
+    int playing_clip = Candidate::kKeepIdling;  ///< The candidate the character plays now.
+  };
+  bool verify_enabled_ = false;
+  std::optional<Verifying> verifying_;
+  int64_t verify_spent_ = 0;
+  std::vector<int32_t> ranked_;  ///< Working memory of the shortlist.
 
   // Crossfade from a frozen pose (the ragdoll's, or the motion before a re-plan).
   Pose fade_from_;

@@ -26,8 +26,12 @@ Error no_such(const char* what, SlotId id) {
 }  // namespace
 
 Status SceneDef::validate() const {
-  if (auto bad = check(physics_step, kPhysicsStepLimit)) {
-    return Error{ErrorCode::kInvalidArgument, "scene def: " + *bad};
+  for (const auto& [value, limit] :
+       {std::pair<float, const FieldLimit&>{physics_step, kPhysicsStepLimit},
+        std::pair<float, const FieldLimit&>{verify_budget_us, kVerifyBudgetLimit}}) {
+    if (auto bad = check(value, limit)) {
+      return Error{ErrorCode::kInvalidArgument, "scene def: " + *bad};
+    }
   }
   return {};
 }
@@ -42,6 +46,7 @@ Result<SlotId> Scene::add_character(const CharacterAssets& assets, const Control
   auto controller =
       CharacterController::create(id, assets, def, placement, idle_phase, def_.physics_step);
   if (!controller.ok()) return controller.error();
+  (*controller)->enable_verification(def_.verify_budget_us > 0.0f);
   characters_.insert(std::move(controller).value());
   // Made now, so that the first choice in the game loop allocates nothing.
   (void)scratch_.for_classifier(*assets.classifier);
@@ -375,14 +380,53 @@ Status Scene::step(float dt) {
   step_count_ += steps;
   time_ = static_cast<float>(static_cast<double>(step_count_) * def_.physics_step);
   build_broadphase(steps);
+  share_verification_budget();
   size_t index = 0;
+  int64_t spent = 0;
   characters_.for_each([&](SlotId id, const std::unique_ptr<CharacterController>& c) {
+    // A share is cut to what is left, so that the step overruns its budget by one unit of work
+    // at most, however many characters it serves.
+    const int64_t share =
+        std::min(verification_share(id), std::max<int64_t>(0, verification_stats_.budget - spent));
     c->update(step0, steps, threats_, broadphase_.candidates(index++), scratch_, handovers_,
-              events_);
+              events_, share);
+    spent += c->verification_spent();
     if (!handovers_.empty()) apply_handovers(id);
   });
+  verification_stats_.spent = spent;
+  verify_debt_ = std::max<int64_t>(0, spent - verification_stats_.budget);
   expire_threats();
   return {};
+}
+
+// The characters verifying at the start of the step share its budget, the most urgent impact
+// first (then by id: deterministic): each gets an equal share of at least kMinVerifyShare, as
+// many as the budget allows; the others wait, playing their classifier's choice, and are served
+// when a share frees up while a switch can still help. What the last step overran (a slice ends
+// only between units of work) is taken off this one's budget.
+void Scene::share_verification_budget() {
+  verify_order_.clear();
+  verify_shares_.clear();
+  characters_.for_each([&](SlotId id, const std::unique_ptr<CharacterController>& c) {
+    if (c->verifying()) verify_order_.emplace_back(c->verification_deadline(), id);
+  });
+  const int64_t budget = std::max<int64_t>(
+      0, static_cast<int64_t>(std::llround(def_.verify_budget_us * 1000.0)) - verify_debt_);
+  std::sort(verify_order_.begin(), verify_order_.end());
+  const int64_t servable = budget / kMinVerifyShare;
+  const size_t served = std::min(verify_order_.size(), static_cast<size_t>(servable));
+  for (size_t i = 0; i < served; ++i) {
+    verify_shares_.emplace_back(verify_order_[i].second, budget / static_cast<int64_t>(served));
+  }
+  verification_stats_ = {budget, 0, static_cast<int>(served),
+                         static_cast<int>(verify_order_.size() - served)};
+}
+
+int64_t Scene::verification_share(SlotId id) const {
+  for (const auto& [who, share] : verify_shares_) {
+    if (who == id) return share;
+  }
+  return 0;
 }
 
 Result<const Pose*> Scene::character_pose(SlotId id) const {

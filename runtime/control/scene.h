@@ -36,8 +36,22 @@ struct SceneDef {
   static constexpr FieldLimit kPhysicsStepLimit{"physics_step", ResponseModel::kStepLimit.lowest,
                                                 ResponseModel::kStepLimit.highest, "s"};
   float physics_step = 1.0f / 240.0f;
-  /// Rules: the limit above.
+  /// CPU a step() may spend verifying choices (simulating the classifier's shortlist against
+  /// the throw), shared among the characters that verify; 0 turns verification off (the
+  /// paper's selector). Counted in WhatIfCost's model of the reference machine, so that the
+  /// same inputs make the same choices on any machine. [Units: µs per step() call]
+  static constexpr FieldLimit kVerifyBudgetLimit{"verify_budget_us", {0.0f}, {100000.0f}, "us"};
+  float verify_budget_us = 0.0f;
+  /// Rules: the limits above.
   Status validate() const;
+};
+
+/// How the last step() spent its verification budget.
+struct VerificationStats {
+  int64_t budget = 0;  ///< This step's budget, less what the step before overran. [Units: ns]
+  int64_t spent = 0;   ///< Modelled. [Units: ns]
+  int served = 0;      ///< Characters verifying that got a share.
+  int waiting = 0;     ///< Characters verifying that got none (they play their choice on).
 };
 
 /// Characters and threats, each in a SlotMap: an id (slot and generation) finds its object in
@@ -155,6 +169,11 @@ class Scene {
   /// Classifier working memories held: one per classifier that a character uses.
   size_t classifier_scratch_count() const { return scratch_.size(); }
   size_t threat_count() const;
+  const VerificationStats& last_verification() const { return verification_stats_; }
+
+  /// A verifying character gets at least this much of a step's budget, or none: a share too
+  /// small to finish a unit of work would only delay every character. [Units: ns, modelled]
+  static constexpr int64_t kMinVerifyShare = 250'000;
 
  private:
   CharacterController* find_character(SlotId id) const;
@@ -162,6 +181,8 @@ class Scene {
   void expire_threats();
   void apply_handovers(SlotId character);
   void build_broadphase(int steps);
+  void share_verification_budget();
+  int64_t verification_share(SlotId id) const;
 
   SceneDef def_;
   float time_ = 0.0f;
@@ -176,6 +197,11 @@ class Scene {
   std::vector<SceneEvent> events_;
   // One classifier scratch per classifier in use, shared by its characters.
   ClassifierScratchPool scratch_;
+  // This step's shares of the verification budget, and what the last step overran.
+  std::vector<std::pair<float, SlotId>> verify_order_;
+  std::vector<std::pair<SlotId, int64_t>> verify_shares_;
+  int64_t verify_debt_ = 0;
+  VerificationStats verification_stats_;
 };
 
 }  // namespace flinch

@@ -218,9 +218,8 @@ struct WhatIfRun::State {
   std::optional<Result<WhatIfResult>> outcome;
   int64_t spent = 0;
   int64_t sweep_steps = 0;  // swept so far, for the cost model
-  // The frames the physics' first contact check will look at, synthesised a few at a time
-  // before it runs (kPrefetch), so that no one unit of work synthesises a whole flight's worth.
-  bool prefetched = false;
+  // The frames the physics' contact check will look at, synthesised a few at a time before it
+  // runs (kPrefetch), so that no one unit of work synthesises a whole flight's worth.
   int prefetch_step = 0;
   BallFlight prefetch_flight;
 
@@ -330,14 +329,12 @@ void WhatIfRun::State::physics_step() {
     if (k >= steps) report();
     return;
   }
-  if (!prefetched) {
-    prefetched = true;
-    prefetch_step = k;
-    prefetch_flight = response->ball(0);
-    phase = Phase::kPrefetch;
-    return;
-  }
-  check_contact();
+  // The check's frames are synthesised first, a few at a time: a ball that bounced back may
+  // need a whole stretch of the motion that no check asked for before.
+  prefetch_step = k;
+  prefetch_flight = response->ball(0);
+  phase = Phase::kPrefetch;
+  prefetch_chunk();
 }
 
 // Up to kPrefetchFrames of the frames the contact check will ask for: the steps at which the
@@ -356,6 +353,7 @@ void WhatIfRun::State::prefetch_chunk() {
       motion->capsules(prefetch_step);
     }
     ++prefetch_step;
+    ++sweep_steps;  // the cull is a sweep's step without its capsule test
   }
   clock.lap(r.times.synthesis_s);
   if (prefetch_step > steps) {

@@ -122,8 +122,9 @@ struct WhatIfCost {
   /// Steps of the fast path's flight swept in one slice.
   static constexpr int kSweepChunk = 8;
   /// The most a slice can spend past its budget: it stops only between units of work, and the
-  /// largest is a physics step with the frames and sweep that follow it.
-  static constexpr int64_t kMaxOverrun = kPhysicsStep + 64 * kFrame + 1000 * kSweepStep;
+  /// largest is a physics step with the frames it synthesises (its target and up to 8 for the
+  /// contact check) and the check's sweep over the rest of the longest scenario (10 s).
+  static constexpr int64_t kMaxOverrun = kPhysicsStep + 10 * kFrame + 2400 * kSweepStep;
 };
 
 /// A what-if run in slices, for a caller that spreads it over frames (the runtime's

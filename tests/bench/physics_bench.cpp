@@ -5,6 +5,8 @@
 // per what-if in 2007.
 #include <benchmark/benchmark.h>
 
+#include <algorithm>
+#include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
@@ -118,6 +120,41 @@ void BM_WhatIfFull(benchmark::State& state) { what_if(state, false); }
 void BM_WhatIfFastPath(benchmark::State& state) { what_if(state, true); }
 BENCHMARK(BM_WhatIfFull)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_WhatIfFastPath)->Unit(benchmark::kMillisecond);
+
+// The verification's cost model against the clock: every what-if of the set run in slices of
+// state.range(0) modelled microseconds, each slice timed. Counters: the CPU a slice really took
+// over what the model charged (median, 95th percentile, largest; above 1 the model is
+// optimistic), the largest slice's real time, and the modelled cost of a whole what-if.
+void BM_WhatIfSlices(benchmark::State& state) {
+  const Setup& s = setup();
+  const int64_t budget = state.range(0) * 1000;
+  std::vector<double> ratio;
+  double largest_us = 0.0, modelled_total = 0.0, real_total = 0.0, runs = 0.0;
+  for (auto _ : state) {
+    for (size_t i = 0; i < s.scenarios.size(); ++i) {
+      auto run = WhatIfRun::start(s.context, s.scenarios[i], s.candidates[i]);
+      while (!run->done()) {
+        const auto t0 = std::chrono::steady_clock::now();
+        const int64_t modelled = run->advance(budget);
+        const double real =
+            std::chrono::duration<double, std::nano>(std::chrono::steady_clock::now() - t0).count();
+        ratio.push_back(real / static_cast<double>(std::max<int64_t>(modelled, 1)));
+        largest_us = std::max(largest_us, real * 1e-3);
+        real_total += real;
+      }
+      modelled_total += static_cast<double>(run->spent());
+      runs += 1.0;
+    }
+  }
+  std::sort(ratio.begin(), ratio.end());
+  state.counters["real_over_model_p50"] = ratio[ratio.size() / 2];
+  state.counters["real_over_model_p95"] = ratio[ratio.size() * 95 / 100];
+  state.counters["real_over_model_max"] = ratio.back();
+  state.counters["real_over_model_all"] = real_total / modelled_total;
+  state.counters["largest_slice_us"] = largest_us;
+  state.counters["modelled_us_per_what_if"] = modelled_total / runs * 1e-3;
+}
+BENCHMARK(BM_WhatIfSlices)->Arg(1)->Arg(100)->Arg(1000)->Unit(benchmark::kMillisecond);
 
 }  // namespace
 }  // namespace flinch

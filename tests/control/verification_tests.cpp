@@ -1,0 +1,199 @@
+// SPDX-License-Identifier: MIT
+// Verification at run time (issue 18): a character simulates the classifier's shortlist against
+// the throw it faces, within the scene's budget, and plays the best; the budget is shared, kept,
+// and its choices are the same every run; a stale verification is dropped.
+#include <doctest/doctest.h>
+
+#include <cmath>
+#include <limits>
+#include <string>
+#include <vector>
+
+#include "runtime/control/scene.h"
+#include "runtime/response/what_if.h"
+#include "tests/support/default_character.h"
+#include "tests/support/require_ok.h"
+
+namespace flinch {
+namespace {
+
+using testing::DefaultCharacter;
+
+const DefaultCharacter& character_assets() { return testing::shared_default_character(); }
+
+struct Played {
+  std::optional<Decision> decision;
+  std::vector<SceneEvent> events;
+  std::vector<VerificationStats> frames;
+};
+
+// One character at the origin, no reaction delay, the throw `ball`, `frames` host frames at
+// 60 Hz in a scene with `budget_us` of verification per frame.
+Played play(const ThreatDef& ball, float idle_phase, float budget_us, int frames = 120) {
+  SceneDef def;
+  def.verify_budget_us = budget_us;
+  Scene scene(def);
+  ControllerDef controller;
+  controller.reaction_delay_s = 0.0f;
+  auto id = scene.add_character(character_assets().assets(), controller, Transform::identity(),
+                                idle_phase);
+  REQUIRE_OK(id);
+  REQUIRE_OK(scene.spawn_threat(ball));
+  Played out;
+  for (int f = 0; f < frames; ++f) {
+    REQUIRE_OK(scene.step(1.0f / 60.0f));
+    out.frames.push_back(scene.last_verification());
+    for (const SceneEvent& e : scene.events()) out.events.push_back(e);
+    scene.clear_events();
+    // The first choice (a bounce may bring a second), as verification leaves it.
+    const auto& d = scene.character(*id)->last_decision();
+    if (d && (!out.decision || out.decision->step == d->step)) out.decision = d;
+  }
+  return out;
+}
+
+float damage_of(const Decision& d, const Candidate& c) {
+  auto r = simulate(character_assets().what_if, d.scenario, c);
+  REQUIRE_OK(r);
+  return r->damage;
+}
+
+}  // namespace
+
+TEST_SUITE("control") {
+  TEST_CASE("verification: a better candidate of the shortlist replaces the classifier's choice") {
+    int switched = 0, decided = 0;
+    for (int k = 0; k < 30; ++k) {
+      CAPTURE(k);
+      const ThreatDef ball = testing::seeded_throw(static_cast<uint64_t>(k) + 100);
+      // A budget that finishes the shortlist in the frame after the choice.
+      const Played p = play(ball, 0.1f * static_cast<float>(k % 10), 100000.0f);
+      if (!p.decision) continue;
+      ++decided;
+      const Decision& d = *p.decision;
+      if (d.switched_step < 0) continue;
+      ++switched;
+      // It switched to a candidate the what-if of the choice's throw finds strictly better.
+      CHECK(d.candidate.clip != d.classifier_choice.clip);
+      CHECK(damage_of(d, d.candidate) < damage_of(d, d.classifier_choice));
+      CHECK(d.switched_step >= d.step);
+    }
+    MESSAGE(switched << " of " << decided << " choices were replaced by a verified candidate");
+    CHECK(decided >= 25);
+    CHECK(switched >= 2);  // the test is about switches, not only about verified choices
+  }
+
+  TEST_CASE("verification: budget 0 is the classifier alone, and nothing is simulated") {
+    const ThreatDef ball = testing::seeded_throw(101);
+    const Played off = play(ball, 0.2f, 0.0f);
+    REQUIRE(off.decision.has_value());
+    CHECK(off.decision->switched_step == -1);
+    CHECK(off.decision->candidate.clip == off.decision->classifier_choice.clip);
+    for (const VerificationStats& s : off.frames) CHECK(s.spent == 0);
+  }
+
+  TEST_CASE("verification: the same throw and budget give the same choices and events") {
+    for (uint64_t seed : {103u, 107u, 111u}) {
+      const ThreatDef ball = testing::seeded_throw(seed);
+      const Played a = play(ball, 0.3f, 600.0f);
+      const Played b = play(ball, 0.3f, 600.0f);
+      REQUIRE(a.events.size() == b.events.size());
+      for (size_t i = 0; i < a.events.size(); ++i) {
+        CHECK(a.events[i].type == b.events[i].type);
+        CHECK(a.events[i].clip == b.events[i].clip);
+        CHECK(a.events[i].time == b.events[i].time);
+        CHECK(a.events[i].damage == b.events[i].damage);
+      }
+      for (size_t f = 0; f < a.frames.size(); ++f) CHECK(a.frames[f].spent == b.frames[f].spent);
+    }
+  }
+
+  TEST_CASE("verification: 50 characters facing throws share the budget, the rest play on") {
+    const float budget_us = 1000.0f;
+    SceneDef def;
+    def.verify_budget_us = budget_us;
+    Scene scene(def);
+    ControllerDef controller;
+    controller.reaction_delay_s = 0.0f;
+    std::vector<SlotId> ids;
+    for (int k = 0; k < 50; ++k) {
+      // A row of characters 3 m apart, each with a ball of its own from in front.
+      const Vec3 at(3.0f * static_cast<float>(k), 0.0f, 0.0f);
+      Transform placement = Transform::identity();
+      placement.translation = at;
+      auto id = scene.add_character(character_assets().assets(), controller, placement,
+                                    0.05f * static_cast<float>(k));
+      REQUIRE_OK(id);
+      ids.push_back(*id);
+      REQUIRE_OK(scene.spawn_threat(testing::throw_at(at, 0.0f, 7.0f, 1.2f, 1.0f)));
+    }
+    int most_waiting = 0;
+    int64_t most_spent = 0;
+    const int64_t budget = static_cast<int64_t>(budget_us) * 1000;
+    for (int f = 0; f < 90; ++f) {
+      REQUIRE_OK(scene.step(1.0f / 60.0f));
+      const VerificationStats& s = scene.last_verification();
+      CAPTURE(f);
+      // The step's budget is the world's less what the last step overran; a step overruns by
+      // at most one unit of work, and the next pays it back.
+      CHECK(s.budget <= budget);
+      CHECK(s.spent <= s.budget + WhatIfCost::kMaxOverrun);
+      CHECK(s.served <= budget / Scene::kMinVerifyShare);
+      most_waiting = std::max(most_waiting, s.waiting);
+      most_spent = std::max(most_spent, s.spent);
+      scene.clear_events();
+    }
+    CHECK(most_waiting >= 40);  // most waited: the budget serves 4 at a time
+    CHECK(most_spent > budget / 2);
+    // Every character chose and anticipated, verified or not.
+    for (SlotId id : ids) CHECK(scene.character(id)->last_decision().has_value());
+  }
+
+  TEST_CASE("verification: a throw that changes course drops its stale verification") {
+    SceneDef def;
+    def.verify_budget_us = 300.0f;  // slow enough to be caught in the middle
+    Scene scene(def);
+    ControllerDef controller;
+    controller.reaction_delay_s = 0.0f;
+    auto id =
+        scene.add_character(character_assets().assets(), controller, Transform::identity(), 0.0f);
+    REQUIRE_OK(id);
+    ThreatDef ball = testing::throw_at(Vec3::Zero(), 30.0f, 8.0f, 1.0f, 1.2f);
+    ThreatFlight flight;
+    flight.host_flown = true;
+    auto threat = scene.spawn_threat(ball, flight);
+    REQUIRE_OK(threat);
+    bool verified_before = false, dropped = false;
+    for (int f = 0; f < 40 && !dropped; ++f) {
+      REQUIRE_OK(scene.step(1.0f / 60.0f));
+      const CharacterController* c = scene.character(*id);
+      if (c->verifying()) verified_before = true;
+      if (verified_before && f == 6) {
+        // The host's ball is deflected: its old throw is not the one coming any more.
+        const ThreatDef now = scene.threat_state(*threat).value();
+        REQUIRE_OK(scene.update_threat(*threat, now.position, Vec3(4.0f, 2.0f, 0.0f)));
+        REQUIRE_OK(scene.step(1.0f / 60.0f));
+        const Verification* v = scene.character(*id)->verification();
+        // Dropped, or a new one for the new path (its scenario is the new throw's).
+        dropped = v == nullptr || v->scenario().ball.velocity.x() > 3.0f;
+      }
+    }
+    CHECK(verified_before);
+    CHECK(dropped);
+  }
+
+  TEST_CASE("verification: a budget that is negative, not a number or absurd is refused") {
+    for (float bad : {-1.0f, std::numeric_limits<float>::quiet_NaN(), 1e9f}) {
+      SceneDef def;
+      def.verify_budget_us = bad;
+      const Status s = def.validate();
+      REQUIRE_FALSE(s.ok());
+      CHECK(s.error().message.find("verify_budget_us") != std::string::npos);
+    }
+    SceneDef fine;
+    fine.verify_budget_us = 1000.0f;
+    CHECK(fine.validate().ok());
+  }
+}
+
+}  // namespace flinch
