@@ -257,6 +257,8 @@ namespace Flinch
     {
         public Axes axes;
         public float physicsStep;
+        /// <summary>CPU per step for checking choices, in us (0: off).</summary>
+        public float verifyBudgetUs;
         /// <summary>Set by Native.DefaultWorldDef. Do not set.</summary>
         public int internalValue;
     }

@@ -33,10 +33,18 @@ flinch_result create(Call& call, const flinch_world_def* def, flinch_world* out)
   if (auto bad = first_non_finite(&def->physics_step, 1, "def->physics_step")) {
     return call.fail(FLINCH_ERROR_INVALID_ARGUMENT, *bad);
   }
+  if (auto bad = first_non_finite(&def->verify_budget_us, 1, "def->verify_budget_us")) {
+    return call.fail(FLINCH_ERROR_INVALID_ARGUMENT, *bad);
+  }
   SceneDef scene_def;
   scene_def.physics_step = def->physics_step;
+  scene_def.verify_budget_us = def->verify_budget_us;
   if (auto bad =
           outside_limit(def->physics_step, SceneDef::kPhysicsStepLimit, "def->physics_step")) {
+    return call.fail(FLINCH_ERROR_INVALID_ARGUMENT, *bad);
+  }
+  if (auto bad = outside_limit(def->verify_budget_us, SceneDef::kVerifyBudgetLimit,
+                               "def->verify_budget_us")) {
     return call.fail(FLINCH_ERROR_INVALID_ARGUMENT, *bad);
   }
   if (const Status s = scene_def.validate(); !s.ok()) {
@@ -77,6 +85,7 @@ flinch_world_def flinch_default_world_def(void) {
   flinch_world_def def{};
   def.axes = FLINCH_AXES_FLINCH;
   def.physics_step = 1.0f / 240.0f;
+  def.verify_budget_us = 0.0f;
   def.internal_value = flinch::capi::kWorldDefCookie;
   return def;
 }

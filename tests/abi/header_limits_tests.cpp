@@ -112,6 +112,7 @@ struct ExposedField {
 
 const ExposedField kExposedFields[] = {
     {"flinch_world_def", "physics_step", SceneDef::kPhysicsStepLimit},
+    {"flinch_world_def", "verify_budget_us", SceneDef::kVerifyBudgetLimit},
     {"flinch_character_def", "recognition_horizon", ControllerDef::kRecognitionHorizonLimit},
     {"flinch_character_def", "reaction_delay", ControllerDef::kReactionDelayLimit},
     {"flinch_character_def", "selection_noise", ControllerDef::kSelectionNoiseLimit},

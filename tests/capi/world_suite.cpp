@@ -81,6 +81,7 @@ TEST_SUITE("c_abi_world") {
     const flinch_world_def w = flinch_default_world_def();
     CHECK(w.axes == FLINCH_AXES_FLINCH);
     CHECK(w.physics_step == doctest::Approx(1.0f / 240.0f));
+    CHECK(w.verify_budget_us == 0.0f);
     const flinch_character_def c = flinch_default_character_def();
     CHECK(c.library.generation == 0);
     CHECK(c.classifier.generation == 0);
@@ -139,6 +140,12 @@ TEST_SUITE("c_abi_world") {
     def.physics_step = 0.1f;
     CHECK(flinch_world_create(s.ctx, &def, &world) == FLINCH_ERROR_INVALID_ARGUMENT);
     CHECK(contains(s.error(), "def->physics_step is 0.1 s"));
+    def = flinch_default_world_def();
+    for (float bad : {-1.0f, kNaN, 1e9f}) {
+      def.verify_budget_us = bad;
+      CHECK(flinch_world_create(s.ctx, &def, &world) == FLINCH_ERROR_INVALID_ARGUMENT);
+      CHECK(contains(s.error(), "def->verify_budget_us"));
+    }
     CHECK(world.generation == 0);
   }
 

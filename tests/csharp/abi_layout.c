@@ -122,6 +122,7 @@ static void write_layout(void) {
   STRUCT(flinch_world_def);
   FIELD(flinch_world_def, axes);
   FIELD(flinch_world_def, physics_step);
+  FIELD(flinch_world_def, verify_budget_us);
   FIELD(flinch_world_def, internal_value);
 
   ENUM(flinch_event_type, "FLINCH_EVENT_");

@@ -560,6 +560,14 @@ typedef struct flinch_world_def {
   /** Fixed step of Flinch's physics: flinch_world_step runs as many as fit in its dt and carries
    *  the rest over. [Units: s] [Limit: 1/1000..1/30] [Default: 1/240] */
   float physics_step;
+  /** CPU each flinch_world_step may spend checking choices: a character that chooses from its
+   *  idle simulates the classifier's best-ranked responses against the throw it faces and
+   *  switches to a better one while there is time. Shared among the characters checking, the
+   *  most urgent first; 0 turns it off (the classifier's choice is played as it is). Counted in
+   *  a fixed model of a 2-core x86-64 machine's CPU, so that the same inputs give the same
+   *  choices on any machine. [Units: us per flinch_world_step] [Limit: 0..100000]
+   *  [Default: 0] */
+  float verify_budget_us;
   /** Set by flinch_default_world_def() and checked by flinch_world_create. DO NOT SET. */
   int32_t internal_value;
 } flinch_world_def;
