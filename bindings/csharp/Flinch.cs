@@ -257,7 +257,7 @@ namespace Flinch
     {
         public Axes axes;
         public float physicsStep;
-        /// <summary>CPU per step for checking choices, in us (0: off).</summary>
+        /// <summary>CPU per step for checking choices, in us (0: off; default 1000).</summary>
         public float verifyBudgetUs;
         /// <summary>Set by Native.DefaultWorldDef. Do not set.</summary>
         public int internalValue;

@@ -85,7 +85,7 @@ flinch_world_def flinch_default_world_def(void) {
   flinch_world_def def{};
   def.axes = FLINCH_AXES_FLINCH;
   def.physics_step = 1.0f / 240.0f;
-  def.verify_budget_us = 0.0f;
+  def.verify_budget_us = flinch::SceneDef{}.verify_budget_us;
   def.internal_value = flinch::capi::kWorldDefCookie;
   return def;
 }

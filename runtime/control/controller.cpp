@@ -446,6 +446,7 @@ void CharacterController::recognise(int64_t now_step, const ThreatMap& threats,
       const float decide_at = now + def_.reaction_delay_s;
       tracked_.push_back({id, decide_at, decide_at + kPlantedFootWait, now + p.time, threat.path,
                           Tracked::Status::kPending});
+      foresee(now_step, id, threat, decide_at, now + p.time);
     } else if (ignored != ignored_.end()) {
       ignored->retry_at = now + kIgnoreRetry;
     } else {
@@ -510,6 +511,21 @@ bool CharacterController::act_on(int64_t now_step, Tracked& tracked, const Scene
     }
   }
   const SlotId threat_id = tracked.threat;
+  const int classifier_clip = clip;
+  // A verification foreseen at recognition for this very step and throw decides the choice: the
+  // best candidate it found so far plays from the start.
+  const bool foreseen =
+      !fail && !noisy && kind &&
+      foreseen_here(threat_id, now_step, framed.ball, source_at(now_step).start_time);
+  if (foreseen) {
+    verifying_->playing_clip = clip;
+    if (const std::optional<VerifiedCandidate> better = better_than_playing()) {
+      clip = better->candidate.clip;
+      verifying_->playing_clip = clip;
+    }
+  } else {
+    verifying_.reset();
+  }
   SceneEvent e;
   e.type = kind ? SceneEvent::Type::kThreatRecognised : SceneEvent::Type::kThreatKindUnknown;
   e.character = id_;
@@ -537,13 +553,14 @@ bool CharacterController::act_on(int64_t now_step, Tracked& tracked, const Scene
     motion_changed();
   }
   decision.scenario.start_phase = from_host_pose ? 0.0f : source_at(now_step).start_time;
-  decision.classifier_choice.clip = clip;
+  decision.classifier_choice.clip = classifier_clip;
+  if (clip != classifier_clip) decision.switched_step = now_step;
   last_decision_ = decision;
   // The what-if simulates from the idle: a choice made from anything else is played as it is.
   const bool from_idle = !transition_ && fade_length_ == 0.0f && !follow_host_ && !response_;
-  verifying_.reset();
-  if (verify_enabled_ && from_idle && kind && !fail && !noisy && planted != kNoFootPlanted) {
-    start_verification(decision, *kind->classifier,
+  if (!foreseen && verify_enabled_ && from_idle && kind && !fail && !noisy &&
+      planted != kNoFootPlanted) {
+    start_verification(decision, *kind->what_if, *kind->classifier,
                        threat_features(framed.ball, p, assets_.what_if->size_scale), p.region,
                        now + p.time, threat.path);
   }
@@ -571,7 +588,8 @@ void CharacterController::enable_verification(bool on) {
 
 // The shortlist: the classifier's own choice first (what plays if nothing better is found), then
 // its best-ranked candidates of the threat's mask (the bake's), up to verify_candidates.
-void CharacterController::start_verification(const Decision& decision, const Classifier& classifier,
+void CharacterController::start_verification(const Decision& decision, const WhatIfContext& what_if,
+                                             const Classifier& classifier,
                                              std::span<const double> features, Region region,
                                              float impact_at, uint32_t path) {
   ranked_.resize(static_cast<size_t>(classifier.class_count()));
@@ -583,7 +601,7 @@ void CharacterController::start_verification(const Decision& decision, const Cla
     const bool masked = std::find(mask.begin(), mask.end(), label) != mask.end();
     if (masked && label != decision.candidate.clip) shortlist.push_back(label);
   }
-  auto started = Verification::start(*assets_.what_if, decision.scenario, shortlist);
+  auto started = Verification::start(what_if, decision.scenario, shortlist);
   if (!started.ok()) return;  // the scenario is the decision's, which the what-if takes
   verifying_.emplace(Verifying{std::move(started).value(), decision.threat, path, impact_at,
                                decision.candidate.clip});
@@ -608,17 +626,85 @@ void CharacterController::verify(int64_t now_step, const ThreatMap& threats, int
   // Each candidate that beats what plays is switched to at once: the earlier the switch, the
   // fewer frames of the old motion it costs. The classifier's choice is simulated first, so
   // what plays is always known before anything replaces it.
-  const std::optional<VerifiedCandidate> best = verifying_->verification.best();
-  if (best && best->candidate.clip != verifying_->playing_clip) {
-    float playing = std::numeric_limits<float>::infinity();
-    for (const VerifiedCandidate& c : verifying_->verification.candidates()) {
-      if (c.simulated && c.candidate.clip == verifying_->playing_clip) playing = c.damage;
+  // Before the choice (a verification foreseen at recognition) nothing plays yet.
+  if (verifying_->decide_step < 0 || now_step > verifying_->decide_step) {
+    if (const std::optional<VerifiedCandidate> better = better_than_playing()) {
+      switch_to_verified(now_step, *better, out);
     }
-    if (best->damage < playing) switch_to_verified(now_step, *best, out);
   }
-  if (verifying_->verification.done()) verifying_.reset();
+  if (verifying_->verification.done() && now_step >= verifying_->decide_step) verifying_.reset();
 }
 
+// The best candidate simulated, when it is strictly better than the one playing (whose damage
+// is unknown, and so beatable, only when its what-if failed).
+std::optional<VerifiedCandidate> CharacterController::better_than_playing() const {
+  const std::optional<VerifiedCandidate> best = verifying_->verification.best();
+  if (!best || best->candidate.clip == verifying_->playing_clip) return std::nullopt;
+  float playing = std::numeric_limits<float>::infinity();
+  for (const VerifiedCandidate& c : verifying_->verification.candidates()) {
+    if (c.simulated && c.candidate.clip == verifying_->playing_clip) playing = c.damage;
+  }
+  if (!(best->damage < playing)) return std::nullopt;
+  return best;
+}
+
+// Whether the verification under way was foreseen for a choice at this step against this very
+// throw: the same ball, bit for bit, and the same idle phase.
+bool CharacterController::foreseen_here(SlotId threat, int64_t now_step, const ThreatDef& ball,
+                                        float phase) const {
+  if (!verifying_ || verifying_->threat != threat || verifying_->decide_step != now_step) {
+    return false;
+  }
+  const Scenario& s = verifying_->verification.scenario();
+  return s.ball.position == ball.position && s.ball.velocity == ball.velocity &&
+         s.start_phase == phase;
+}
+
+// The reaction delay is time the character idles anyway: the choice it will make can be
+// verified during it. The ball is flown to the step of the choice and the idle played to it
+// (both exactly as they will be, unless the host changes the ball's course), and the
+// classifier's shortlist for that throw is simulated from now on.
+void CharacterController::foresee(int64_t now_step, SlotId id, const SceneThreat& threat,
+                                  float decide_at, float impact_at) {
+  const bool idle_only = !transition_ && fade_length_ == 0.0f && !follow_host_ && !response_;
+  if (!verify_enabled_ || !idle_only || verifying_) return;
+  const std::optional<KindChoice> kind = kind_choice(threat.kind);
+  if (!kind) return;
+  const int64_t decide_step =
+      static_cast<int64_t>(std::ceil(static_cast<double>(decide_at) / step_ - 1e-4));
+  if (decide_step <= now_step) return;  // no delay: the choice verifies for itself
+  BallFlight flight = BallFlight::of(threat.ball);
+  for (int64_t s = now_step; s < decide_step; ++s) flight.advance(step_);
+  const Transform frame = source_at(decide_step).placement;
+  const ThreatDef ball = to_frame(to_model(with_state(threat.ball, flight)), frame);
+  // The idle's pose then, in the playback frame.
+  sample_playback(idle_, static_cast<float>(decide_step - base_start_) * step_, work_pose_);
+  local_to_model(*rig_.skeleton, work_pose_, work_model_);
+  const Transform inv = frame.inverse();
+  for (Transform& t : work_model_) t = inv * t;
+  const ThreatPrediction p = predict_threat(*assets_.body, work_model_, ball,
+                                            def_.recognition_horizon_s, model_def_->step);
+  if (!p.will_hit && p.miss_distance > def_.miss_tolerance_m) return;
+  const std::array<double, kFeatureCount> features =
+      threat_features(ball, p, assets_.what_if->size_scale);
+  Decision d;
+  d.scenario.ball = ball;
+  d.scenario.impact_time = p.time;
+  d.scenario.duration = kDecisionDuration;
+  d.scenario.start_phase = source_at(decide_step).start_time;
+  d.candidate.clip =
+      kind->classifier->predict(features, classifier_scratch_->for_classifier(*kind->classifier));
+  d.threat = id;
+  start_verification(d, *kind->what_if, *kind->classifier, features, p.region, impact_at,
+                     threat.path);
+  if (verifying_) verifying_->decide_step = decide_step;
+}
+
+// The verified candidate is played as if it had been chosen at the decision: its transition is
+// planned from the idle as the decision left it (the what-if's source and timing), started at
+// the decision's step, and crossfaded into from what the character shows now. Once the
+// crossfade is over the motion is the what-if's, step for step; a switch a few frames after
+// the choice costs only those frames.
 void CharacterController::switch_to_verified(int64_t now_step, const VerifiedCandidate& best,
                                              std::vector<SceneEvent>& out) {
   if (!last_decision_ || last_decision_->threat != verifying_->threat ||
@@ -1266,6 +1352,10 @@ Status CharacterController::add_threat_kind(const ThreatKindAssets& kind) {
                      "their vulnerability and damage settings (re-bake with the same physics)"};
   }
   kinds_.push_back(kind);
+  // Its choices are verified with its own scoring: the character's what-ifs with its model.
+  auto what_if = std::make_unique<WhatIfContext>(*assets_.what_if);
+  what_if->model = *kind.model;
+  kind_what_ifs_.push_back(std::move(what_if));
   return {};
 }
 
@@ -1283,9 +1373,12 @@ bool CharacterController::uses(const Classifier* classifier) const {
 
 std::optional<CharacterController::KindChoice> CharacterController::kind_choice(
     uint32_t kind) const {
-  if (kind == 0 || kind == assets_.kind) return KindChoice{assets_.classifier, model_def_};
-  for (const ThreatKindAssets& k : kinds_) {
-    if (k.kind == kind) return KindChoice{k.classifier, k.model};
+  if (kind == 0 || kind == assets_.kind) {
+    return KindChoice{assets_.classifier, model_def_, assets_.what_if};
+  }
+  for (size_t i = 0; i < kinds_.size(); ++i) {
+    const ThreatKindAssets& k = kinds_[i];
+    if (k.kind == kind) return KindChoice{k.classifier, k.model, kind_what_ifs_[i].get()};
   }
   return std::nullopt;
 }

@@ -327,11 +327,15 @@ class CharacterController {
   bool act_on(int64_t now, Tracked& tracked, const SceneThreat& threat,
               std::vector<SceneEvent>& out);
   bool plan_into(int64_t now, int clip, float time_to_impact, int planted_side);
-  void start_verification(const Decision& decision, const Classifier& classifier,
-                          std::span<const double> features, Region region, float impact_at,
-                          uint32_t path);
+  void start_verification(const Decision& decision, const WhatIfContext& what_if,
+                          const Classifier& classifier, std::span<const double> features,
+                          Region region, float impact_at, uint32_t path);
   void verify(int64_t now, const ThreatMap& threats, int64_t budget, std::vector<SceneEvent>& out);
   void switch_to_verified(int64_t now, const VerifiedCandidate& best, std::vector<SceneEvent>& out);
+  std::optional<VerifiedCandidate> better_than_playing() const;
+  bool foreseen_here(SlotId threat, int64_t now_step, const ThreatDef& ball, float phase) const;
+  void foresee(int64_t now_step, SlotId id, const SceneThreat& threat, float decide_at,
+               float impact_at);
   void return_to_idle(int64_t now);
   void settle(int64_t now, std::vector<SceneEvent>& out);
 
@@ -350,6 +354,7 @@ class CharacterController {
   struct KindChoice {
     const Classifier* classifier;
     const ResponseModel* model;
+    const WhatIfContext* what_if;  ///< The character's what-ifs scored with `model`.
   };
   std::optional<KindChoice> kind_choice(uint32_t kind) const;
   // The response model that scores a response to a threat of `kind`: its own, or the
@@ -375,10 +380,11 @@ class CharacterController {
   SplitMix64 rng_;
   SynthesisRig rig_;
   SynthesisScratch scratch_;
-  ClassifierScratchPool* classifier_scratch_ = nullptr;  ///< Set during update().
-  std::vector<ThreatKindAssets> kinds_;                  ///< add_threat_kind.
-  int64_t now_step_ = 0;                                 ///< The scene step of the last update().
-  bool stepped_ = false;                                 ///< update() ran at least once.
+  ClassifierScratchPool* classifier_scratch_ = nullptr;        ///< Set during update().
+  std::vector<ThreatKindAssets> kinds_;                        ///< add_threat_kind.
+  std::vector<std::unique_ptr<WhatIfContext>> kind_what_ifs_;  ///< One per kinds_ entry.
+  int64_t now_step_ = 0;  ///< The scene step of the last update().
+  bool stepped_ = false;  ///< update() ran at least once.
   ControllerState state_ = ControllerState::kIdle;
 
   // Base motion: the idle playback from base_start_, or a transition from transition_start_
@@ -400,6 +406,9 @@ class CharacterController {
     uint32_t path = 0;                          ///< SceneThreat::path the choice was made on.
     float impact_at = 0.0f;                     ///< Predicted scene time of the contact.
     int playing_clip = Candidate::kKeepIdling;  ///< The candidate the character plays now.
+    /// Foreseen at recognition (foresee()): the scene step of the choice it is for; -1 when it
+    /// began at the choice.
+    int64_t decide_step = -1;
   };
   bool verify_enabled_ = false;
   std::optional<Verifying> verifying_;

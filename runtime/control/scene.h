@@ -39,9 +39,11 @@ struct SceneDef {
   /// CPU a step() may spend verifying choices (simulating the classifier's shortlist against
   /// the throw), shared among the characters that verify; 0 turns verification off (the
   /// paper's selector). Counted in WhatIfCost's model of the reference machine, so that the
-  /// same inputs make the same choices on any machine. [Units: µs per step() call]
+  /// same inputs make the same choices on any machine. The default serves one character a full
+  /// shortlist within its reaction delay (docs/decisions.md, "Verification at run time").
+  /// [Units: µs per step() call] [Default: 1000]
   static constexpr FieldLimit kVerifyBudgetLimit{"verify_budget_us", {0.0f}, {100000.0f}, "us"};
-  float verify_budget_us = 0.0f;
+  float verify_budget_us = 1000.0f;
   /// Rules: the limits above.
   Status validate() const;
 };

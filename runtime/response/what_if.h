@@ -114,11 +114,11 @@ Result<WhatIfResult> simulate(const WhatIfContext& context, const Scenario& scen
 /// with the CPU a slice really takes). A budget counted in work, not in a clock, gives the same
 /// choices on any machine, on any thread, however loaded.
 struct WhatIfCost {
-  static constexpr int64_t kPlan = 40'000;          ///< The transition's plan.
-  static constexpr int64_t kFrame = 2'000;          ///< One synthesised frame with its capsules.
-  static constexpr int64_t kSweepStep = 60;         ///< One step of a flight swept.
-  static constexpr int64_t kPhysicsBegin = 60'000;  ///< The ragdoll's world built.
-  static constexpr int64_t kPhysicsStep = 70'000;   ///< One tracked physics step.
+  static constexpr int64_t kPlan = 34'000;          ///< The transition's plan.
+  static constexpr int64_t kFrame = 1'700;          ///< One synthesised frame with its capsules.
+  static constexpr int64_t kSweepStep = 51;         ///< One step of a flight swept.
+  static constexpr int64_t kPhysicsBegin = 51'000;  ///< The ragdoll's world built.
+  static constexpr int64_t kPhysicsStep = 59'500;   ///< One tracked physics step.
   /// Steps of the fast path's flight swept in one slice.
   static constexpr int kSweepChunk = 8;
   /// The most a slice can spend past its budget: it stops only between units of work, and the

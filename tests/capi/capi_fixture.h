@@ -253,6 +253,8 @@ struct StageOptions {
   std::function<void(flinch_character_def&)> tweak;
   /// Changes the context's def before it is created (a log hook, say).
   std::function<void(flinch_context_def&)> context_tweak;
+  /// Changes the world's def before it is created (its verification budget, say).
+  std::function<void(flinch_world_def&)> world_tweak;
 };
 
 /// A context owning the default library and classifier, a world and (optionally) one character.
@@ -307,6 +309,7 @@ inline std::unique_ptr<Stage> make_stage(const StageOptions& options = {}) {
       stage->error());
   flinch_world_def wdef = flinch_default_world_def();
   wdef.axes = options.axes;
+  if (options.world_tweak) options.world_tweak(wdef);
   REQUIRE_MESSAGE(flinch_world_create(stage->ctx, &wdef, &stage->world) == FLINCH_OK,
                   stage->error());
   stage->axes = options.axes;

@@ -26,9 +26,11 @@ struct AbiOutcome {
   int contacts = 0;
 };
 
-// One character at the origin in Flinch's axes, no reaction delay, the ball spawned as it is.
+// One character at the origin in Flinch's axes, no reaction delay, the ball spawned as it is, the
+// classifier's choice played as it is (no verification: it may switch after the choice).
 AbiOutcome play_through_abi(const ThreatDef& ball, float idle_phase) {
   StageOptions options;
+  options.world_tweak = [](flinch_world_def& w) { w.verify_budget_us = 0.0f; };
   options.tweak = [&](flinch_character_def& def) {
     def.reaction_delay = 0.0f;
     def.idle_phase = idle_phase;

@@ -81,7 +81,7 @@ TEST_SUITE("c_abi_world") {
     const flinch_world_def w = flinch_default_world_def();
     CHECK(w.axes == FLINCH_AXES_FLINCH);
     CHECK(w.physics_step == doctest::Approx(1.0f / 240.0f));
-    CHECK(w.verify_budget_us == 0.0f);
+    CHECK(w.verify_budget_us == 1000.0f);
     const flinch_character_def c = flinch_default_character_def();
     CHECK(c.library.generation == 0);
     CHECK(c.classifier.generation == 0);
@@ -470,7 +470,7 @@ TEST_SUITE("c_abi_world") {
   }
 
   TEST_CASE("a threat radius is in host units: 0.11 is refused in centimetres, 11 is accepted") {
-    auto s = make_stage({FLINCH_AXES_UNREAL, Vec3f::Zero(), 0.0f, false, {}, {}});
+    auto s = make_stage({FLINCH_AXES_UNREAL, Vec3f::Zero(), 0.0f, false, {}, {}, {}});
     flinch_threat_def def = ball_def(500.0f, 0.0f, 150.0f, -800.0f, 0.0f, 0.0f);
     flinch_threat threat{};
     CHECK(flinch_threat_spawn(s->world, &def, &threat) == FLINCH_ERROR_INVALID_ARGUMENT);
@@ -849,7 +849,7 @@ TEST_SUITE("c_abi_world") {
   }
 
   TEST_CASE("an empty event queue is not an error and records nothing") {
-    auto s = make_stage({FLINCH_AXES_FLINCH, Vec3f::Zero(), 0.0f, false, {}, {}});
+    auto s = make_stage({FLINCH_AXES_FLINCH, Vec3f::Zero(), 0.0f, false, {}, {}, {}});
     flinch_threat_def tdef = flinch_default_threat_def();
     flinch_threat bad{};
     tdef.mass = kNaN;
@@ -934,7 +934,7 @@ TEST_SUITE("c_abi_world") {
   }
 
   TEST_CASE("host hits: an unmapped joint stands for its mapped ancestor; one with none is named") {
-    auto s = make_stage({FLINCH_AXES_FLINCH, Vec3f::Zero(), 0.0f, false, {}, {}});
+    auto s = make_stage({FLINCH_AXES_FLINCH, Vec3f::Zero(), 0.0f, false, {}, {}, {}});
     HostSkeleton extra = with_extra_joints(s->skeleton);
     flinch_character_def def = s->character_def();
     extra.fill(def);
@@ -975,7 +975,7 @@ TEST_SUITE("c_abi_world") {
   }
 
   TEST_CASE("a taller host character keeps its feet on the ground") {
-    auto s = make_stage({FLINCH_AXES_FLINCH, Vec3f(-1.5f, 0.0f, 0.0f), 0.0f, true, {}, {}});
+    auto s = make_stage({FLINCH_AXES_FLINCH, Vec3f(-1.5f, 0.0f, 0.0f), 0.0f, true, {}, {}, {}});
     HostSkeleton tall = s->skeleton;
     for (flinch_transform& t : tall.bind_pose) {
       for (float& v : t.translation) v *= 1.25f;
@@ -1008,7 +1008,7 @@ TEST_SUITE("c_abi_world") {
     const float yaw = 0.7f;
     for (const flinch_axes axes : {FLINCH_AXES_FLINCH, FLINCH_AXES_UNITY, FLINCH_AXES_UNREAL}) {
       CAPTURE(static_cast<int>(axes));
-      auto s = make_stage({axes, Vec3f(1.0f, 0.0f, -2.0f), yaw, true, {}, {}});
+      auto s = make_stage({axes, Vec3f(1.0f, 0.0f, -2.0f), yaw, true, {}, {}, {}});
       flinch_transform placement{};
       REQUIRE(flinch_character_get_placement(s->world, s->character, &placement) == FLINCH_OK);
       const Vec3f expected = s->frame.point_to_host(Vec3f(1.0f, 0.0f, -2.0f));
@@ -1054,6 +1054,7 @@ TEST_SUITE("c_abi_world") {
                          0.0f,
                          true,
                          [](flinch_character_def& def) { def.anticipate = 0; },
+                         {},
                          {}});
     ThrowSpec t;
     t.height = 1.25f;  // chest
@@ -1126,7 +1127,7 @@ TEST_SUITE("c_abi_world") {
     const flinch_axes conventions[] = {FLINCH_AXES_FLINCH, FLINCH_AXES_UNITY, FLINCH_AXES_UNREAL};
     std::vector<Run> runs;
     for (const flinch_axes axes : conventions) {
-      auto s = make_stage({axes, Vec3f(0.5f, 0.0f, -1.0f), 0.6f, true, {}, {}});
+      auto s = make_stage({axes, Vec3f(0.5f, 0.0f, -1.0f), 0.6f, true, {}, {}, {}});
       Run run;
       run.frame = s->frame;
       ThrowSpec t;

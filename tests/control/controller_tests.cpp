@@ -35,11 +35,14 @@ struct Run {
   bool finite = true;
 };
 
-// One character at the origin facing +Z; the balls are thrown at the given frames.
+// One character at the origin facing +Z; the balls are thrown at the given frames. The scene
+// plays the classifier's choices as they are (verification has tests of its own).
 Run run_scene(const std::vector<std::pair<int, ThreatDef>>& throws, float seconds,
               const ControllerDef& def = {}, float idle_phase = 0.3f) {
   const DefaultCharacter& a = character_assets();
-  Scene scene;
+  SceneDef classifier_only;
+  classifier_only.verify_budget_us = 0.0f;
+  Scene scene(classifier_only);
   auto id = scene.add_character(a.assets(), def, Transform::identity(), idle_phase);
   REQUIRE_OK(id);
   Run run;

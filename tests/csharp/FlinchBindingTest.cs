@@ -538,7 +538,7 @@ internal static class FlinchBindingTest
         // The worlds: Unity's axes. The game's and a reference world where nothing is thrown.
         WorldDef worldDef = Native.DefaultWorldDef();
         Check(worldDef.axes == Axes.Flinch && Math.Abs(worldDef.physicsStep - 1.0f / 240.0f) < 1e-7f &&
-                  worldDef.verifyBudgetUs == 0.0f,
+                  worldDef.verifyBudgetUs == 1000.0f,
             "flinch_default_world_def did not come back with its defaults");
         worldDef.axes = Axes.Unity;
         World world, reference, tour;

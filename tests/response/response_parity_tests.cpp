@@ -32,11 +32,15 @@ struct GameOutcome {
 
 // One character at the origin (the playback frame is the model frame), no reaction delay: the
 // choice is made at the first host step, and the response plays out unless something intervenes.
-GameOutcome play(const ThreatDef& ball, float idle_phase) {
+// `verify_budget_us` 0: the classifier's choice plays as it is.
+GameOutcome play(const ThreatDef& ball, float idle_phase, float verify_budget_us = 0.0f,
+                 float reaction_delay = 0.0f) {
   const DefaultCharacter& c = character_assets();
-  Scene scene;
+  SceneDef scene_def;
+  scene_def.verify_budget_us = verify_budget_us;
+  Scene scene(scene_def);
   ControllerDef def;
-  def.reaction_delay_s = 0.0f;
+  def.reaction_delay_s = reaction_delay;
   auto id = scene.add_character(c.assets(), def, Transform::identity(), idle_phase);
   REQUIRE_OK(id);
   REQUIRE_OK(scene.spawn_threat(ball));
@@ -49,7 +53,9 @@ GameOutcome play(const ThreatDef& ball, float idle_phase) {
       ++out.responses;
     }
     scene.clear_events();
-    if (!out.decision) out.decision = scene.character(*id)->last_decision();
+    // The first choice, as verification leaves it.
+    const auto& d = scene.character(*id)->last_decision();
+    if (d && (!out.decision || out.decision->step == d->step)) out.decision = d;
   }
   return out;
 }
@@ -101,6 +107,37 @@ TEST_SUITE("response parity") {
     CHECK(came_back <= throws / 12);  // docs/decisions.md, "One response path": 1 of 36
     CHECK(contacts >= throws / 2);    // the comparison is not about misses alone
     CHECK(anticipated >= throws / 4);
+  }
+
+  TEST_CASE("a choice verified during the reaction delay is the what-if of what plays") {
+    // Verification foresees the choice at recognition and simulates the shortlist while the
+    // character waits out its reaction delay: what it picks plays from the choice on, so the
+    // game is still the what-if of the choice, bit for bit, verified or not.
+    const DefaultCharacter& c = character_assets();
+    int verified = 0, replaced = 0, compared = 0;
+    for (int k = 0; k < 48; ++k) {
+      CAPTURE(k);
+      const GameOutcome game =
+          play(testing::seeded_throw(static_cast<uint64_t>(k) + 1),
+               0.1f * static_cast<float>(k % 10), 1000.0f, ControllerDef{}.reaction_delay_s);
+      REQUIRE(game.decision.has_value());
+      const Decision& d = *game.decision;
+      if (d.switched_step > d.step) continue;  // switched later: the motion changed mid-way
+      verified += d.switched_step == d.step ? 1 : 0;
+      replaced += d.candidate.clip != d.classifier_choice.clip ? 1 : 0;
+      auto what_if = simulate(c.what_if, d.scenario, d.candidate);
+      REQUIRE_OK(what_if);
+      REQUIRE(what_if->contact == game.contact.has_value());
+      if (!what_if->contact || game.responses > 1) continue;
+      ++compared;
+      CHECK(game.contact->damage == what_if->damage);
+      CHECK(game.contact->segment == what_if->contact_segment);
+    }
+    MESSAGE(replaced << " of 48 choices were replaced at the choice by a verified candidate; "
+                     << compared << " contacts compared");
+    CHECK(replaced >= 2);
+    CHECK(verified == replaced);
+    CHECK(compared >= 8);
   }
 
   TEST_CASE("a what-if with another response model disagrees with the game: the test can fail") {

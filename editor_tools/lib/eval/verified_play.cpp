@@ -3,6 +3,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <optional>
 #include <thread>
 
 #include "editor_tools/lib/bake/bake.h"
@@ -22,25 +23,54 @@ struct Played {
   int64_t largest_frame = 0;  // modelled ns
 };
 
-// One throw at one character standing at the origin in its idle at the scenario's phase, with
-// no reaction delay: the choice is made at the first physics step, from the scenario's throw one
-// step on (the response parity test's set-up).
+// The ball `steps` physics steps before `ball`, by the flight's integrator run backwards (its
+// velocity-then-position step undone); nullopt when that flight would have come off the floor.
+std::optional<ThreatDef> flown_back(const ThreatDef& ball, int steps, float step) {
+  ThreatDef out = ball;
+  for (int k = 0; k < steps; ++k) {
+    out.position -= out.velocity * step;
+    out.velocity.y() += out.gravity * step;
+    if (out.position.y() < out.radius) return std::nullopt;
+  }
+  return out;
+}
+
+// One throw at one character standing at the origin in its idle. The first host step is one
+// physics step, at whose end the throw is recognised; the choice comes a reaction delay later,
+// at a step the throw is flown back by (and the idle's phase too), so that the choice sees the
+// scenario the bake labelled. A throw too low to fly back is played with no delay.
 Result<Played> play_one(const WhatIfContext& context, const Classifier& classifier,
-                        const Scenario& scenario, float budget_us, int verify_candidates) {
+                        const Scenario& scenario, float budget_us, int verify_candidates,
+                        float reaction_delay) {
+  const float step = context.model.step;
+  int delay_steps = 0;
+  if (reaction_delay > 0.0f) {
+    const double decide_at = static_cast<double>(step) + reaction_delay;
+    delay_steps = static_cast<int>(std::ceil(decide_at / step - 1e-4));
+  }
+  std::optional<ThreatDef> ball = flown_back(scenario.ball, delay_steps, step);
+  if (!ball) {
+    ball = scenario.ball;
+    reaction_delay = 0.0f;
+    delay_steps = 1;  // the choice at the first step, from the throw one step on
+  }
+  const float idle_length = context.library->clip(context.library->idle_index()).duration();
+  float phase = scenario.start_phase - static_cast<float>(delay_steps) * step;
+  while (phase < 0.0f) phase += idle_length;
   SceneDef scene_def;
   scene_def.physics_step = context.model.step;
   scene_def.verify_budget_us = budget_us;
   Scene scene(scene_def);
   const CharacterAssets assets{context.library, context.body, &classifier, &context, 0};
   ControllerDef def;
-  def.reaction_delay_s = 0.0f;
+  def.reaction_delay_s = reaction_delay;
   def.verify_candidates = verify_candidates;
-  auto id = scene.add_character(assets, def, Transform::identity(), scenario.start_phase);
+  auto id = scene.add_character(assets, def, Transform::identity(), phase);
   if (!id.ok()) return id.error();
-  if (auto spawned = scene.spawn_threat(scenario.ball); !spawned.ok()) return spawned.error();
+  if (auto spawned = scene.spawn_threat(*ball); !spawned.ok()) return spawned.error();
   Played out;
   for (int frame = 0; frame <= kFrames; ++frame) {
-    if (Status s = scene.step(frame == 0 ? context.model.step : kFrame); !s.ok()) {
+    if (Status s = scene.step(frame == 0 ? step : kFrame); !s.ok()) {
       return s.error();
     }
     const int64_t spent = scene.last_verification().spent;
@@ -102,7 +132,8 @@ Result<VerifiedPlay> play_verified(const WhatIfContext& context, const Classifie
       threads.emplace_back([&, t] {
         for (size_t i = static_cast<size_t>(t); i < n; i += static_cast<size_t>(count)) {
           const Scenario s = bake_scenario(context, config, all[i].index);
-          auto r = play_one(context, classifier, s, budget, options.verify_candidates);
+          auto r = play_one(context, classifier, s, budget, options.verify_candidates,
+                            options.reaction_delay_s);
           if (r.ok()) {
             played[i] = *r;
           } else {

@@ -1,10 +1,10 @@
 // SPDX-License-Identifier: MIT
 // The verified selector, played: every held-out throw thrown at a character in a Scene (the
-// game's own controller, response and physics), once per verification budget, and scored by the
-// damage the game's response reports. Budget 0 is the classifier alone as the game plays it;
-// a budget above 0 simulates the classifier's shortlist against the throw in slices of that much
-// modelled CPU per 60 Hz frame and re-plans when a better candidate is found in time, so the
-// figures include what a late switch costs.
+// game's own controller, response and physics, with its reaction delay), once per verification
+// budget, and scored by the damage the game's response reports. Budget 0 is the classifier alone as
+// the game plays it; a budget above 0 simulates the classifier's shortlist against the throw in
+// slices of that much modelled CPU per 60 Hz frame and re-plans when a better candidate is found in
+// time, so the figures include what a late switch costs.
 #pragma once
 
 #include <array>
@@ -12,6 +12,7 @@
 
 #include "editor_tools/lib/bake/bake_config.h"
 #include "editor_tools/lib/bake/observations.h"
+#include "runtime/control/controller.h"
 #include "runtime/core/result.h"
 #include "runtime/response/what_if.h"
 #include "runtime/selection/classifier.h"
@@ -20,8 +21,12 @@ namespace flinch::tools {
 
 struct VerifiedPlayOptions {
   std::vector<float> budgets_us = {0.0f, 250.0f, 500.0f, 1000.0f, 2000.0f, 4000.0f};
-  int verify_candidates = 4;  ///< ControllerDef::verify_candidates.
-  int scenarios = 0;          ///< The first this many held-out throws; 0: all.
+  int verify_candidates = 8;  ///< ControllerDef::verify_candidates.
+  /// The character's reaction delay (ControllerDef::reaction_delay_s, the game's default). The
+  /// throw is flown back by the steps the choice waits, so that the choice sees the bake's
+  /// scenario.
+  float reaction_delay_s = ControllerDef{}.reaction_delay_s;
+  int scenarios = 0;  ///< The first this many held-out throws; 0: all.
   int threads = 1;
 };
 

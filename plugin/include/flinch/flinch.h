@@ -566,7 +566,7 @@ typedef struct flinch_world_def {
    *  most urgent first; 0 turns it off (the classifier's choice is played as it is). Counted in
    *  a fixed model of a 2-core x86-64 machine's CPU, so that the same inputs give the same
    *  choices on any machine. [Units: us per flinch_world_step] [Limit: 0..100000]
-   *  [Default: 0] */
+   *  [Default: 1000] */
   float verify_budget_us;
   /** Set by flinch_default_world_def() and checked by flinch_world_create. DO NOT SET. */
   int32_t internal_value;
