@@ -356,9 +356,11 @@ evaluate_classifier() {
 cmd_bake_default() {
   cmd_build
   bake_classifier_and_heldout default default heldout
-  say "evaluating into $BAKE_OUT/evaluation/, with the noise floor of 400 held-out throws"
+  say "evaluating into $BAKE_OUT/evaluation/, with the noise floor of 400 held-out throws and the"
+  say "verified selector played at six budgets"
   evaluate_classifier default default heldout evaluation \
-    --noise-floor assets/bake/heldout.json --noise-scenarios 400 --threads "$JOBS"
+    --noise-floor assets/bake/heldout.json --noise-scenarios 400 --threads "$JOBS" \
+    --verify assets/bake/heldout.json
 }
 
 # The second kind of threat: assets/rock.fcls from the same library, its held-out set, and its

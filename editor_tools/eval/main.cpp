@@ -16,6 +16,7 @@
 // re-simulates the first --noise-scenarios held-out throws (default 200) --noise-samples times
 // (default 8) with the ball moved by 3 mm, 1 cm and 3 cm, on --threads threads, and adds how
 // close any selector can get to the oracle (editor_tools/lib/eval/noise_floor.h) to the report.
+#include <algorithm>
 #include <cstdio>
 #include <cstdlib>
 #include <exception>
@@ -32,6 +33,8 @@
 #include "editor_tools/lib/eval/noise_floor.h"
 #include "editor_tools/lib/eval/verified_play.h"
 #include "editor_tools/lib/render/damage_plot.h"
+#include "editor_tools/lib/render/regret_plot.h"
+#include "runtime/control/scene.h"
 #include "runtime/io/classifier_archive.h"
 #include "runtime/io/library_archive.h"
 
@@ -159,11 +162,13 @@ std::string verified_markdown(const VerifiedPlay& v, int candidates) {
   const auto add = [&md](const char* format, auto... args) { append_format(md, format, args...); };
   add("\n## The verified selector, played in the game\n\n"
       "The first %d held-out throws, each thrown at a character in a Scene (the game's "
-      "controller, response and physics) with no reaction delay, once per verification "
-      "budget (modelled CPU per 60 Hz frame; 0 is the classifier alone), shortlists of %d. "
-      "Damage is what the game's response reported; the oracle's (%.4f) and keeping idle's "
-      "(%.4f) are the bake's on the same throws. CPU per threat is the modelled CPU the "
-      "verification spent on the throw.\n\n",
+      "controller, response and physics) with the game's reaction delay, the throw flown back by "
+      "the steps the choice waits so that the choice sees the bake's scenario; once per "
+      "verification budget (modelled CPU per 60 Hz frame of the world; 0 is the classifier "
+      "alone), shortlists of %d. Damage is what the game's response reported; the oracle's "
+      "(%.4f) and keeping idle's (%.4f) are the bake's on the same throws. *Switched*: throws on "
+      "which verification changed the classifier's choice. CPU per threat is the modelled CPU "
+      "the verification spent on the throw.\n\n",
       v.scenarios, candidates, v.oracle_damage, v.idle_damage);
   add("| budget / frame | mean damage | regret / oracle | reduction vs idling | head | trunk | "
       "pelvis | legs | switched | CPU per threat p50 | p95 | largest frame |\n"
@@ -175,6 +180,22 @@ std::string verified_markdown(const VerifiedPlay& v, int candidates) {
         100.0 * r.region_reduction[0], 100.0 * r.region_reduction[1], 100.0 * r.region_reduction[2],
         100.0 * r.region_reduction[3], r.switched, r.cpu_per_threat_p50_us, r.cpu_per_threat_p95_us,
         r.largest_frame_us);
+  }
+  const float default_budget = SceneDef{}.verify_budget_us;
+  for (const VerifiedPlayRow& r : v.rows) {
+    const bool regions_above_zero = std::all_of(
+        r.region_reduction.begin(), r.region_reduction.end(), [](double x) { return x > 0.0; });
+    if (r.budget_us == default_budget) {
+      add("\n- At the default budget (%.0f us): regret %.1f %% (limit 10 %%): %s; damage of idling "
+          "cut by %.1f %% (at least 45 %%): %s; every region above 0: %s\n",
+          r.budget_us, 100.0 * r.regret_share, r.regret_share <= 0.10 ? "met" : "NOT met",
+          100.0 * r.reduction_vs_idle, r.reduction_vs_idle >= 0.45 ? "met" : "NOT met",
+          regions_above_zero ? "met" : "NOT met");
+    }
+    if (r.budget_us == 0.0f) {
+      add("\n- The classifier alone, played: regret %.1f %% (limit 35 %%): %s\n",
+          100.0 * r.regret_share, r.regret_share <= 0.35 ? "met" : "NOT met");
+    }
   }
   return md;
 }
@@ -294,6 +315,7 @@ int run(int argc, char** argv) {
     markdown += noise_floor_markdown(*floor);
     json["noise_floor"] = nlohmann::ordered_json::parse(noise_floor_json(*floor));
   }
+  std::optional<VerifiedPlay> verified;
   if (!verify_config.empty()) {
     auto context = heldout_context(*library, classifier->response_model, verify_config);
     if (!context.ok()) return fail(context.error().message);
@@ -305,6 +327,7 @@ int run(int argc, char** argv) {
     if (!played.ok()) return fail(verify_config + ": " + played.error().message);
     markdown += verified_markdown(*played, verify.verify_candidates);
     json["verified_play"] = verified_json(*played);
+    verified = std::move(played).value();
   }
   const std::filesystem::path dir(out);
   if (Status s = write_file_text(dir / "evaluation.md", markdown); !s.ok())
@@ -318,6 +341,21 @@ int run(int argc, char** argv) {
           dir / "damage.png");
       !s.ok()) {
     return fail(s.error().message);
+  }
+  if (verified) {
+    std::vector<RegretPoint> points;
+    for (const VerifiedPlayRow& r : verified->rows) {
+      points.push_back({std::to_string(static_cast<int>(r.budget_us)) + " us/frame",
+                        r.cpu_per_threat_p50_us * 1e-3, r.cpu_per_threat_p95_us * 1e-3,
+                        r.regret_share});
+    }
+    if (Status s = render_regret_plot(points, 0.10,
+                                      "Verified selector: regret against CPU per threat (" +
+                                          std::to_string(verified->scenarios) + " held-out throws)",
+                                      dir / "verified_regret.png");
+        !s.ok()) {
+      return fail(s.error().message);
+    }
   }
   std::fputs(markdown.c_str(), stdout);
   return 0;

@@ -17,7 +17,9 @@
 #include "editor_tools/lib/common/file_io.h"
 #include "editor_tools/lib/eval/evaluation.h"
 #include "editor_tools/lib/eval/noise_floor.h"
+#include "editor_tools/lib/eval/verified_play.h"
 #include "editor_tools/lib/render/damage_plot.h"
+#include "editor_tools/lib/render/regret_plot.h"
 #include "editor_tools/lib/train/selector_training.h"
 #include "runtime/io/classifier_archive.h"
 #include "runtime/io/library_archive.h"
@@ -413,6 +415,46 @@ TEST_SUITE("bake") {
       flipped[bit / 8] ^= std::byte{static_cast<uint8_t>(1u << (bit % 8))};
       CHECK(!load_observations(flipped).ok());
     }
+  }
+
+  TEST_CASE("flinch-eval --verify: held-out throws played in the game at several budgets") {
+    const SmallBake& s = small();
+    BakeConfig config = test_config();
+    auto training = run_bake(s.context, s.checksum, config, BakeOptions{}).value();
+    config.seed = 101;
+    auto heldout = run_bake(s.context, s.checksum, config, BakeOptions{}).value();
+    auto archive = train_selector(training, s.library, s.context.model, one_point_grid()).value();
+    const Classifier classifier = Classifier::build(archive.def).value();
+    VerifiedPlayOptions options;
+    options.budgets_us = {0.0f, 4000.0f};
+    options.threads = 2;
+    auto played = play_verified(s.context, classifier, config, heldout, options);
+    REQUIRE_OK(played);
+    REQUIRE(played->rows.size() == 2);
+    CHECK(played->scenarios == static_cast<int>(heldout.observations.size()));
+    const VerifiedPlayRow& off = played->rows[0];
+    const VerifiedPlayRow& on = played->rows[1];
+    CHECK(off.switched == 0);
+    CHECK(off.cpu_per_threat_p95_us == 0.0);
+    CHECK(on.cpu_per_threat_p95_us > 0.0);
+    CHECK(on.largest_frame_us <= 4000.0 + WhatIfCost::kMaxOverrun * 1e-3);
+    CHECK(on.mean_damage <= off.mean_damage + 1e-6);  // verification never chooses worse here
+    // A held-out set from another config is refused.
+    BakeConfig other = config;
+    other.seed = 7;
+    CHECK_FALSE(play_verified(s.context, classifier, other, heldout, options).ok());
+    // The plot of the rows.
+    std::vector<RegretPoint> points;
+    for (const VerifiedPlayRow& r : played->rows) {
+      points.push_back(
+          {"b", r.cpu_per_threat_p50_us * 1e-3, r.cpu_per_threat_p95_us * 1e-3, r.regret_share});
+    }
+    const auto png = temp_dir() / "verified_regret.png";
+    REQUIRE_OK(render_regret_plot(points, 0.1, "test", png));
+    CHECK(std::filesystem::file_size(png) > 1000);
+    points[0].regret_share = std::nan("");
+    CHECK_FALSE(render_regret_plot(points, 0.1, "test", png).ok());
+    std::filesystem::remove_all(temp_dir());
   }
 
   TEST_CASE("flinch-eval: the oracle, the baselines, per region, against libsvm, and the plot") {

@@ -11,9 +11,14 @@
 // prepares a scene in that state (timing paused), measures frames while every character is still
 // in it, and prepares a new one when the window closes. The choice itself (recognition, the
 // classifier and the transition plan, once per threat) is measured on its own: BM_Choice.
+//
+// These scenes play the classifier's choices as they are (verification off, as when the targets
+// were set). BM_FrameVerifying measures a world with the default verification budget while its
+// characters verify: the frame's time against the budget (1 ms), for 1 and 50 characters.
 #include <benchmark/benchmark.h>
 #include <malloc.h>
 
+#include <algorithm>
 #include <memory>
 #include <optional>
 #include <vector>
@@ -58,7 +63,9 @@ bool all_in(const Prepared& p, int n, Mode mode) {
 // A scene of `n` characters in `mode` (and `idle_extra` idle ones beside them).
 Prepared prepare(int n, Mode mode, int idle_extra = 0) {
   Prepared p;
-  p.scene = std::make_unique<Scene>();
+  SceneDef classifier_only;
+  classifier_only.verify_budget_us = 0.0f;
+  p.scene = std::make_unique<Scene>(classifier_only);
   ControllerDef def;
   def.anticipate = mode == Mode::kIdle || mode == Mode::kAnticipating;
   for (int i = 0; i < n + idle_extra; ++i) {
@@ -118,6 +125,58 @@ void BM_FrameMixed1000Idle50Anticipating(benchmark::State& state) {
   run_frames(state, Mode::kAnticipating, 1000);
 }
 
+// `n` characters, each with a head-high ball from 7 m arriving in 1.1 s, in a world with the
+// default verification budget: the frames from the one after recognition for as long as any
+// character verifies. Counters: the world's budget, the most modelled CPU a frame spent (it may
+// pass the budget by one unit of work, paid back the next frame), how many characters verified
+// on average, and frames per prepared scene.
+void BM_FrameVerifying(benchmark::State& state) {
+  const int n = static_cast<int>(state.range(0));
+  const auto make = [&] {
+    Prepared p;
+    p.scene = std::make_unique<Scene>();
+    for (int i = 0; i < n; ++i) {
+      Transform at = Transform::identity();
+      at.translation = spot(i);
+      p.ids.push_back(
+          *p.scene->add_character(assets().assets(), {}, at, 0.37f * static_cast<float>(i)));
+      (void)p.scene->spawn_threat(testing::throw_at(spot(i), 0.0f, 7.0f, 1.62f, 1.1f));
+    }
+    (void)p.scene->step(kFrame);  // recognition: verifications begin
+    p.scene->clear_events();
+    return p;
+  };
+  const auto verifying = [&](const Prepared& p) {
+    int v = 0;
+    for (uint32_t id : p.ids) v += p.scene->character(id)->verifying() ? 1 : 0;
+    return v;
+  };
+  Prepared p = make();
+  int64_t frames = 0, windows = 1, most_spent = 0;
+  double verifying_sum = 0.0;
+  for (auto _ : state) {
+    if (verifying(p) == 0) {
+      state.PauseTiming();
+      p = make();
+      ++windows;
+      state.ResumeTiming();
+    }
+    (void)p.scene->step(kFrame);
+    state.PauseTiming();
+    most_spent = std::max(most_spent, p.scene->last_verification().spent);
+    verifying_sum += verifying(p);
+    p.scene->clear_events();
+    state.ResumeTiming();
+    ++frames;
+  }
+  state.counters["characters"] = static_cast<double>(n);
+  state.counters["world_budget_us"] = SceneDef{}.verify_budget_us;
+  state.counters["most_modelled_us"] = static_cast<double>(most_spent) * 1e-3;
+  state.counters["verifying"] = verifying_sum / static_cast<double>(frames);
+  state.counters["frames_per_window"] = static_cast<double>(frames) / static_cast<double>(windows);
+}
+
+BENCHMARK(BM_FrameVerifying)->Arg(1)->Arg(50)->Unit(benchmark::kMicrosecond);
 BENCHMARK(BM_FrameIdle)->Arg(1)->Arg(100)->Arg(1000)->Unit(benchmark::kMicrosecond);
 BENCHMARK(BM_FrameAnticipating)->Arg(1)->Arg(100)->Arg(1000)->Unit(benchmark::kMicrosecond);
 BENCHMARK(BM_FrameResponding)->Arg(1)->Arg(100)->Arg(1000)->Unit(benchmark::kMicrosecond);
