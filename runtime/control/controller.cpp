@@ -368,12 +368,19 @@ CharacterController::FramedPrediction CharacterController::predict_in_playback_f
         predict_along_host_cycle(now, out.frame, to_frame(to_model(threat.ball), out.frame));
     return out;
   }
-  const Transform inv = out.frame.inverse();
-  const std::vector<Transform>& model = model_now();
-  for (size_t j = 0; j < model.size(); ++j) work_model_[j] = inv * model[j];
-  out.prediction = predict_threat(*assets_.body, work_model_, out.ball, def_.recognition_horizon_s,
-                                  model_def_->step);
+  out.prediction = predict_in_frame(out.frame, model_now(), out.ball);
   return out;
+}
+
+// The sweep of `ball` (in the playback frame `frame`) against the body standing in `model`
+// (model frame; may be work_model_ itself).
+ThreatPrediction CharacterController::predict_in_frame(const Transform& frame,
+                                                       std::span<const Transform> model,
+                                                       const ThreatDef& ball) {
+  const Transform inv = frame.inverse();
+  for (size_t j = 0; j < model.size(); ++j) work_model_[j] = inv * model[j];
+  return predict_threat(*assets_.body, work_model_, ball, def_.recognition_horizon_s,
+                        model_def_->step);
 }
 
 // The body is placed afresh every kForeseenBodyStep: a walk's limbs move a centimetre or two in
@@ -677,13 +684,10 @@ void CharacterController::foresee(int64_t now_step, SlotId id, const SceneThreat
   for (int64_t s = now_step; s < decide_step; ++s) flight.advance(step_);
   const Transform frame = source_at(decide_step).placement;
   const ThreatDef ball = to_frame(to_model(with_state(threat.ball, flight)), frame);
-  // The idle's pose then, in the playback frame.
+  // Against the idle's pose then.
   sample_playback(idle_, static_cast<float>(decide_step - base_start_) * step_, work_pose_);
   local_to_model(*rig_.skeleton, work_pose_, work_model_);
-  const Transform inv = frame.inverse();
-  for (Transform& t : work_model_) t = inv * t;
-  const ThreatPrediction p = predict_threat(*assets_.body, work_model_, ball,
-                                            def_.recognition_horizon_s, model_def_->step);
+  const ThreatPrediction p = predict_in_frame(frame, work_model_, ball);
   if (!p.will_hit && p.miss_distance > def_.miss_tolerance_m) return;
   const std::array<double, kFeatureCount> features =
       threat_features(ball, p, assets_.what_if->size_scale);

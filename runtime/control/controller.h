@@ -310,6 +310,8 @@ class CharacterController {
   };
   // Relative to the character's frame, which moves at frame_velocity() (a walk).
   FramedPrediction predict_in_playback_frame(int64_t now, const SceneThreat& threat);
+  ThreatPrediction predict_in_frame(const Transform& frame, std::span<const Transform> model,
+                                    const ThreatDef& ball);
   // The sweep against the host's motion played on along its cycle (host_history_), from `now`;
   // `ball` in the playback's frame, as it flies (not relative to the moving frame).
   ThreatPrediction predict_along_host_cycle(int64_t now, const Transform& frame,

@@ -116,7 +116,9 @@ class MotionStream {
   int frames_made_ = 0;
 };
 
-Status validate(const WhatIfContext& c, const Scenario& s, const Candidate& candidate) {
+}  // namespace
+
+Status validate_what_if(const WhatIfContext& c, const Scenario& s, const Candidate& candidate) {
   if (c.library == nullptr || c.body == nullptr || c.library->idle_index() < 0) {
     return Error{ErrorCode::kInvalidArgument, "what-if: the context has no library with an idle"};
   }
@@ -136,8 +138,6 @@ Status validate(const WhatIfContext& c, const Scenario& s, const Candidate& cand
   }
   return {};
 }
-
-}  // namespace
 
 std::array<float, kSegmentCount> WhatIfContext::work_of(int clip) const {
   if (clip == Candidate::kKeepIdling) return {};
@@ -397,7 +397,7 @@ WhatIfRun::~WhatIfRun() = default;
 
 Result<WhatIfRun> WhatIfRun::start(const WhatIfContext& c, const Scenario& s,
                                    const Candidate& candidate, const WhatIfOptions& options) {
-  if (Status st = validate(c, s, candidate); !st.ok()) return st.error();
+  if (Status st = validate_what_if(c, s, candidate); !st.ok()) return st.error();
   return WhatIfRun(std::make_unique<State>(c, s, candidate, options));
 }
 

@@ -104,6 +104,11 @@ struct WhatIfResult {
   } times;
 };
 
+/// What simulate() refuses: a context without a library and idle, an invalid scenario, or a
+/// candidate that is not a non-idle clip of the library (each named).
+Status validate_what_if(const WhatIfContext& context, const Scenario& scenario,
+                        const Candidate& candidate);
+
 /// Runs one what-if. Fails on an invalid scenario or candidate (naming it).
 Result<WhatIfResult> simulate(const WhatIfContext& context, const Scenario& scenario,
                               const Candidate& candidate, const WhatIfOptions& options = {});

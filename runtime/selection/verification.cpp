@@ -18,10 +18,9 @@ Result<Verification> Verification::start(const WhatIfContext& context, const Sce
   }
   std::vector<VerifiedCandidate> candidates;
   for (int32_t clip : shortlist) {
-    // Checks the scenario and the candidate as the what-if will; the run itself starts when
-    // its turn comes.
-    if (auto run = WhatIfRun::start(context, scenario, Candidate{clip}); !run.ok()) {
-      return run.error();
+    // Checked as the what-if will check them; the run itself starts when its turn comes.
+    if (Status s = validate_what_if(context, scenario, Candidate{clip}); !s.ok()) {
+      return s.error();
     }
     candidates.push_back({Candidate{clip}, false, 0.0f});
   }
