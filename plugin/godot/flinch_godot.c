@@ -361,6 +361,9 @@ typedef struct world {
   godot_object* owner;
   godot_string library_path;
   godot_string classifier_path;
+  /* CPU per world step for checking choices against the throw (flinch_world_def's); read when
+   * the world is created. */
+  double verify_budget_us;
   flinch_context ctx;
   flinch_library library;
   flinch_classifier classifier;
@@ -403,6 +406,7 @@ static void* world_new(godot_object* instance, void* method_data) {
   w->owner = instance;
   api->godot_string_new(&w->library_path);
   api->godot_string_new(&w->classifier_path);
+  w->verify_budget_us = flinch_default_world_def().verify_budget_us;
   return w;
 }
 
@@ -518,6 +522,7 @@ static int world_start(world* w) {
   {
     flinch_world_def def = flinch_default_world_def();
     def.axes = FLINCH_AXES_FLINCH; /* Godot's: metres, +Y up, right-handed */
+    def.verify_budget_us = (float)w->verify_budget_us;
     if ((r = flinch_world_create(w->ctx, &def, &w->world)) != FLINCH_OK) {
       print_flinch_error("FlinchWorld", w->ctx, "creating the world", r);
       return 0;
@@ -974,6 +979,18 @@ static godot_variant world_get_classifier(godot_object* o, void* m, void* user_d
   godot_variant v;
   (void)o, (void)m;
   api->godot_variant_new_string(&v, &((world*)user_data)->classifier_path);
+  return v;
+}
+
+static void world_set_verify_budget(godot_object* o, void* m, void* user_data,
+                                    godot_variant* value) {
+  (void)o, (void)m;
+  ((world*)user_data)->verify_budget_us = api->godot_variant_as_real(value);
+}
+static godot_variant world_get_verify_budget(godot_object* o, void* m, void* user_data) {
+  godot_variant v;
+  (void)o, (void)m;
+  api->godot_variant_new_real(&v, ((world*)user_data)->verify_budget_us);
   return v;
 }
 
@@ -1477,6 +1494,12 @@ FLINCH_GODOT_ENTRY void godot_nativescript_init(void* handle) {
                world_set_library, world_get_library);
   add_property(handle, "FlinchWorld", "classifier", GODOT_VARIANT_TYPE_STRING, empty_string,
                world_set_classifier, world_get_classifier);
+  {
+    godot_variant budget;
+    api->godot_variant_new_real(&budget, flinch_default_world_def().verify_budget_us);
+    add_property(handle, "FlinchWorld", "verify_budget_us", GODOT_VARIANT_TYPE_REAL, budget,
+                 world_set_verify_budget, world_get_verify_budget);
+  }
 
   create.create_func = character_new;
   destroy.destroy_func = character_free;

@@ -140,6 +140,13 @@ func rigid_ball(at, velocity):
 func bad_input():
 	var w = make_world("res://flinch/missing.flib", "res://flinch/default.fcls")
 	check(not w.is_ready(), "a world with a missing library is not ready")
+	var checked = make_world("res://flinch/default.flib", "res://flinch/default.fcls")
+	check(checked.verify_budget_us == 1000.0, "a world checks choices in 1000 us a step by default")
+	checked.verify_budget_us = -5.0
+	check(not checked.is_ready(), "a world with a negative verification budget is not ready")
+	var unchecked = make_world("res://flinch/default.flib", "res://flinch/default.fcls")
+	unchecked.verify_budget_us = 0.0
+	check(unchecked.is_ready(), "a world with verification off is ready")
 	var w2 = make_world("res://flinch/default.flib", "res://flinch/default.fcls")
 	var skel = Skeleton.new()
 	skel.add_bone("root")
