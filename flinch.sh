@@ -58,8 +58,8 @@ usage: ./flinch.sh <command> [args]
   bake-default
           setup + build, then bake assets/default.fcls from assets/default.flib with the committed
           config assets/bake/default.json (the same bytes on every run; about 10 minutes on
-          2 cores), bake the held-out set and write the evaluation, with the noise-floor study
-          (about 9 minutes more), to out/bake/
+          2 cores), bake the held-out sets (one outside the training ranges) and write the
+          evaluation, with the noise-floor study (about 10 minutes more), to out/bake/
   bake-rock
           setup + build, then bake assets/rock.fcls (the rock, a second kind of threat) with
           assets/bake/rock.json, its held-out set, and evaluate it beside the ball's classifier on
@@ -356,11 +356,15 @@ evaluate_classifier() {
 cmd_bake_default() {
   cmd_build
   bake_classifier_and_heldout default default heldout
-  say "evaluating into $BAKE_OUT/evaluation/, with the noise floor of 400 held-out throws and the"
-  say "verified selector played at six budgets"
+  say "baking the held-out throws outside the training ranges $BAKE_OUT/heldout_outside.fobs"
+  "$BUILD_DIR/editor_tools/flinch-bake" --config assets/bake/heldout_outside.json \
+    --library assets/default.flib -o "$BAKE_OUT/heldout_outside.fobs" --threads "$JOBS" --progress
+  say "evaluating into $BAKE_OUT/evaluation/, with the noise floor of 400 held-out throws, the"
+  say "verified selector played at six budgets, and the throws outside the training ranges"
   evaluate_classifier default default heldout evaluation \
     --noise-floor assets/bake/heldout.json --noise-scenarios 400 --threads "$JOBS" \
-    --verify assets/bake/heldout.json
+    --verify assets/bake/heldout.json \
+    --outside "$BAKE_OUT/heldout_outside.fobs" --outside-config assets/bake/heldout_outside.json
 }
 
 # The second kind of threat: assets/rock.fcls from the same library, its held-out set, and its

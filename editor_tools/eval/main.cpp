@@ -54,7 +54,8 @@ int usage() {
                "                   [--noise-floor <heldout.json> [--noise-scenarios N]\n"
                "                    [--noise-samples N] [--threads N]]\n"
                "                   [--verify <heldout.json> [--verify-budgets us,us,...]\n"
-               "                    [--verify-scenarios N] [--verify-candidates N]]\n");
+               "                    [--verify-scenarios N] [--verify-candidates N]]\n"
+               "                   [--outside <outside.fobs> [--outside-config <outside.json>]]\n");
   return 2;
 }
 
@@ -157,10 +158,13 @@ Result<std::vector<float>> parse_budgets(const std::string& value) {
   return out;
 }
 
-std::string verified_markdown(const VerifiedPlay& v, int candidates) {
+// The played rows under `heading`; with `targets`, the targets checked below them (the
+// targets are for throws within the training ranges).
+std::string verified_markdown(const VerifiedPlay& v, int candidates, const char* heading,
+                              bool targets) {
   std::string md;
   const auto add = [&md](const char* format, auto... args) { append_format(md, format, args...); };
-  add("\n## The verified selector, played in the game\n\n"
+  add("\n%s\n\n"
       "The first %d held-out throws, each thrown at a character in a Scene (the game's "
       "controller, response and physics) with the game's reaction delay, the throw flown back by "
       "the steps the choice waits so that the choice sees the bake's scenario; once per "
@@ -169,7 +173,7 @@ std::string verified_markdown(const VerifiedPlay& v, int candidates) {
       "(%.4f) and keeping idle's (%.4f) are the bake's on the same throws. *Switched*: throws on "
       "which verification changed the classifier's choice. CPU per threat is the modelled CPU "
       "the verification spent on the throw.\n\n",
-      v.scenarios, candidates, v.oracle_damage, v.idle_damage);
+      heading, v.scenarios, candidates, v.oracle_damage, v.idle_damage);
   add("| budget / frame | mean damage | regret / oracle | reduction vs idling | head | trunk | "
       "pelvis | legs | switched | CPU per threat p50 | p95 | largest frame |\n"
       "|---|---|---|---|---|---|---|---|---|---|---|---|\n");
@@ -183,6 +187,7 @@ std::string verified_markdown(const VerifiedPlay& v, int candidates) {
   }
   const float default_budget = SceneDef{}.verify_budget_us;
   for (const VerifiedPlayRow& r : v.rows) {
+    if (!targets) break;
     const bool regions_above_zero = std::all_of(
         r.region_reduction.begin(), r.region_reduction.end(), [](double x) { return x > 0.0; });
     if (r.budget_us == default_budget) {
@@ -219,9 +224,23 @@ nlohmann::ordered_json verified_json(const VerifiedPlay& v) {
   return j;
 }
 
+// How the out-of-range held-out set was drawn, for its report: its config's distances and
+// speeds, or its file's name.
+std::string outside_description(const std::string& fobs_path, const std::string& config_path) {
+  if (!config_path.empty()) {
+    if (auto c = load_bake_config(config_path); c.ok()) {
+      std::string text;
+      append_format(text, "thrown from %g to %g m at %g to %g m/s (%s)", c->distance_m.lo,
+                    c->distance_m.hi, c->speed_m_s.lo, c->speed_m_s.hi, config_path.c_str());
+      return text;
+    }
+  }
+  return "from " + fobs_path;
+}
+
 int run(int argc, char** argv) {
   std::string library_path, classifier_path, training_path, heldout_path, out, noise_config;
-  std::string other_kind_path, verify_config;
+  std::string other_kind_path, verify_config, outside_path, outside_config;
   NoiseFloorOptions noise;
   VerifiedPlayOptions verify;
   EvalOptions eval_options;
@@ -250,6 +269,10 @@ int run(int argc, char** argv) {
       other_kind_path = value;
     } else if (flag == "--noise-floor") {
       noise_config = value;
+    } else if (flag == "--outside") {
+      outside_path = value;
+    } else if (flag == "--outside-config") {
+      outside_config = value;
     } else if (flag == "--verify") {
       verify_config = value;
     } else if (flag == "--verify-budgets") {
@@ -325,9 +348,33 @@ int run(int argc, char** argv) {
     auto played =
         play_verified((*context)->context, *evaluator, (*context)->config, *heldout, verify);
     if (!played.ok()) return fail(verify_config + ": " + played.error().message);
-    markdown += verified_markdown(*played, verify.verify_candidates);
+    markdown += verified_markdown(*played, verify.verify_candidates,
+                                  "## The verified selector, played in the game", true);
     json["verified_play"] = verified_json(*played);
     verified = std::move(played).value();
+  }
+  if (!outside_path.empty()) {
+    auto outside = read_observations(outside_path);
+    if (!outside.ok()) return fail(outside.error().message);
+    auto scored = evaluate(*library, *checksum, *classifier, *training, *outside, eval_options);
+    if (!scored.ok()) return fail(outside_path + ": " + scored.error().message);
+    markdown +=
+        outside_training_markdown(*scored, outside_description(outside_path, outside_config));
+    json["outside_training_set"] = nlohmann::ordered_json::parse(evaluation_json(*scored));
+    if (!verify_config.empty() && !outside_config.empty()) {
+      auto context = heldout_context(*library, classifier->response_model, outside_config);
+      if (!context.ok()) return fail(context.error().message);
+      auto evaluator = Classifier::build(classifier->def);
+      if (!evaluator.ok()) return fail(classifier_path + ": " + evaluator.error().message);
+      auto played =
+          play_verified((*context)->context, *evaluator, (*context)->config, *outside, verify);
+      if (!played.ok()) return fail(outside_config + ": " + played.error().message);
+      markdown += verified_markdown(*played, verify.verify_candidates,
+                                    "### The verified selector on throws outside the training "
+                                    "ranges, played in the game",
+                                    false);
+      json["outside_training_set"]["verified_play"] = verified_json(*played);
+    }
   }
   const std::filesystem::path dir(out);
   if (Status s = write_file_text(dir / "evaluation.md", markdown); !s.ok())

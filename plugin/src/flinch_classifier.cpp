@@ -15,9 +15,24 @@
 #include "flinch/flinch.h"
 #include "runtime/anim/humanoid.h"
 #include "runtime/io/classifier_archive.h"
+#include "runtime/selection/features.h"
 
 namespace flinch::capi {
 namespace {
+
+// The speeds and times to impact the classifier was trained on, for its load message: a
+// threat outside its ranges is read as the nearest trained throw (project_into_training).
+std::string trained_ranges_text(const Classifier& classifier) {
+  if (classifier.feature_count() != kFeatureCount) return "";
+  const FeatureScaling& s = classifier.def().scaling;
+  char text[200];
+  std::snprintf(text, sizeof text,
+                "; trained on speeds %.1f-%.1f m/s and times to impact %.2f-%.2f s (threats "
+                "outside its ranges are read as the nearest trained throw)",
+                s.lo[feature_at::kSpeed], s.hi[feature_at::kSpeed], s.lo[feature_at::kTimeToImpact],
+                s.hi[feature_at::kTimeToImpact]);
+  return text;
+}
 
 std::string checksum_text(uint64_t checksum) {
   char text[24];
@@ -59,13 +74,15 @@ flinch_result load(Call& call, const void* bytes, size_t size, flinch_classifier
         to_flinch_result(code),
         "the classifier archive holds an invalid classifier: " + classifier.error().message);
   }
+  const std::string ranges = trained_ranges_text(*classifier);
   const int classes = classifier->class_count();
   const int svs = classifier->sv_count();
   *out = call.context().classifiers().emplace(std::move(classifier).value(), std::move(names),
                                               checksum, model);
-  const std::string message = std::string(call.function()) + ": loaded a classifier of " +
-                              std::to_string(classes) + " classes and " + std::to_string(svs) +
-                              " support vectors, baked from library " + checksum_text(checksum);
+  std::string message = std::string(call.function()) + ": loaded a classifier of " +
+                        std::to_string(classes) + " classes and " + std::to_string(svs) +
+                        " support vectors, baked from library " + checksum_text(checksum);
+  message += ranges;
   call.context().log(FLINCH_LOG_INFO, message.c_str());
   return FLINCH_OK;
 }

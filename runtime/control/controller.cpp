@@ -507,9 +507,10 @@ bool CharacterController::act_on(int64_t now_step, Tracked& tracked, const Scene
   // A kind without a classifier is not anticipated; the response still meets it if it hits.
   const std::optional<KindChoice> kind = kind_choice(threat.kind);
   int clip = Candidate::kKeepIdling;
+  bool outside = false;
+  std::array<double, kFeatureCount> features{};
   if (!fail && planted != kNoFootPlanted && kind) {
-    const std::array<double, kFeatureCount> features =
-        threat_features(framed.ball, p, assets_.what_if->size_scale);
+    features = choice_features(framed.ball, p, *kind->classifier, outside);
     clip =
         kind->classifier->predict(features, classifier_scratch_->for_classifier(*kind->classifier));
     if (noisy) {
@@ -561,14 +562,14 @@ bool CharacterController::act_on(int64_t now_step, Tracked& tracked, const Scene
   }
   decision.scenario.start_phase = from_host_pose ? 0.0f : source_at(now_step).start_time;
   decision.classifier_choice.clip = classifier_clip;
+  decision.outside_training = outside;
   if (clip != classifier_clip) decision.switched_step = now_step;
   last_decision_ = decision;
   // The what-if simulates from the idle: a choice made from anything else is played as it is.
   const bool from_idle = !transition_ && fade_length_ == 0.0f && !follow_host_ && !response_;
   if (!foreseen && verify_enabled_ && from_idle && kind && !fail && !noisy &&
       planted != kNoFootPlanted) {
-    start_verification(decision, *kind->what_if, *kind->classifier,
-                       threat_features(framed.ball, p, assets_.what_if->size_scale), p.region,
+    start_verification(decision, *kind->what_if, *kind->classifier, features, p.region,
                        now + p.time, threat.path);
   }
   if (clip == Candidate::kKeepIdling) return false;
@@ -584,6 +585,15 @@ bool CharacterController::act_on(int64_t now_step, Tracked& tracked, const Scene
   e.type = SceneEvent::Type::kAnticipationStarted;
   out.push_back(e);
   return true;
+}
+
+std::array<double, kFeatureCount> CharacterController::choice_features(const ThreatDef& ball,
+                                                                       const ThreatPrediction& p,
+                                                                       const Classifier& classifier,
+                                                                       bool& outside) const {
+  std::array<double, kFeatureCount> f = threat_features(ball, p, assets_.what_if->size_scale);
+  outside = project_into_training(f, classifier.def().scaling);
+  return f;
 }
 
 // ---- verification ---------------------------------------------------------------------------
@@ -689,8 +699,9 @@ void CharacterController::foresee(int64_t now_step, SlotId id, const SceneThreat
   local_to_model(*rig_.skeleton, work_pose_, work_model_);
   const ThreatPrediction p = predict_in_frame(frame, work_model_, ball);
   if (!p.will_hit && p.miss_distance > def_.miss_tolerance_m) return;
+  bool outside = false;
   const std::array<double, kFeatureCount> features =
-      threat_features(ball, p, assets_.what_if->size_scale);
+      choice_features(ball, p, *kind->classifier, outside);
   Decision d;
   d.scenario.ball = ball;
   d.scenario.impact_time = p.time;

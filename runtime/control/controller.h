@@ -141,6 +141,9 @@ struct Decision {
   /// the switch, so simulate() of the scenario no longer replays it.
   int64_t switched_step = -1;
   Candidate classifier_choice;
+  /// The threat lay outside the ranges the classifier was trained on: it was classified as the
+  /// nearest throw of the bake's (project_into_training), and verified as it is.
+  bool outside_training = false;
 };
 
 class CharacterController {
@@ -359,6 +362,12 @@ class CharacterController {
     const WhatIfContext* what_if;  ///< The character's what-ifs scored with `model`.
   };
   std::optional<KindChoice> kind_choice(uint32_t kind) const;
+  // The features a choice is made on: the threat's own, or, outside the classifier's training
+  // ranges, the nearest trained throw's (`outside` says which).
+  std::array<double, kFeatureCount> choice_features(const ThreatDef& ball,
+                                                    const ThreatPrediction& p,
+                                                    const Classifier& classifier,
+                                                    bool& outside) const;
   // The response model that scores a response to a threat of `kind`: its own, or the
   // character's for a kind it does not know.
   const ResponseModel& response_model_for(uint32_t kind) const;

@@ -1,6 +1,7 @@
 // SPDX-License-Identifier: MIT
 #include "runtime/selection/features.h"
 
+#include <algorithm>
 #include <cmath>
 
 #include "runtime/response/threat_sweep.h"
@@ -95,6 +96,46 @@ std::array<double, kFeatureCount> mirror_features(const std::array<double, kFeat
   std::array<double, kFeatureCount> m = f;
   for (size_t x : {feature_at::kBall, feature_at::kVelocity, feature_at::kContact}) m[x] = -f[x];
   return m;
+}
+
+bool within_training(const std::array<double, kFeatureCount>& f, const FeatureScaling& training) {
+  for (size_t i = 0; i < kFeatureCount; ++i) {
+    // A feature that never varied (the bake throws from one height) is not read (its scaling
+    // maps it to 0): any value of it is within.
+    if (training.lo[i] == training.hi[i]) continue;
+    if (!(f[i] >= training.lo[i] && f[i] <= training.hi[i])) return false;
+  }
+  return true;
+}
+
+bool project_into_training(std::array<double, kFeatureCount>& f, const FeatureScaling& training) {
+  if (within_training(f, training)) return false;
+  using namespace feature_at;
+  const auto clamped = [&](size_t i) { return std::clamp(f[i], training.lo[i], training.hi[i]); };
+  const double speed = f[kSpeed];
+  const double trained_time = clamped(kTimeToImpact);
+  double trained_speed = clamped(kSpeed);
+  // No faster than a flight that starts within the trained positions (x and z).
+  if (speed > 0.0) {
+    for (size_t a : {size_t{0}, size_t{2}}) {
+      const double along = f[kVelocity + a] / speed * trained_time;  // start offset per m/s
+      const double room = along > 0.0   ? f[kContact + a] - training.lo[kBall + a]
+                          : along < 0.0 ? f[kContact + a] - training.hi[kBall + a]
+                                        : 0.0;
+      if (along != 0.0) trained_speed = std::min(trained_speed, std::max(room / along, 0.0));
+    }
+    trained_speed = std::max(trained_speed, training.lo[kSpeed]);
+  }
+  if (speed > 0.0) {
+    for (size_t a = 0; a < 3; ++a) f[kVelocity + a] *= trained_speed / speed;
+  }
+  f[kSpeed] = trained_speed;
+  f[kTimeToImpact] = trained_time;
+  for (size_t a : {size_t{0}, size_t{2}}) {
+    f[kBall + a] = f[kContact + a] - f[kVelocity + a] * trained_time;
+  }
+  for (size_t i = 0; i < kFeatureCount; ++i) f[i] = clamped(i);
+  return true;
 }
 
 }  // namespace flinch

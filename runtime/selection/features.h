@@ -17,6 +17,7 @@
 #include "runtime/body/body_model.h"
 #include "runtime/physics/ball.h"
 #include "runtime/response/threat_sweep.h"
+#include "runtime/selection/classifier.h"
 
 namespace flinch {
 
@@ -80,5 +81,20 @@ std::array<double, kFeatureCount> threat_features(const ThreatDef& ball_in_model
 /// every x component negates. With the mirrored library, the mirror clip of the best response to
 /// a threat is the best response to its mirror image.
 std::array<double, kFeatureCount> mirror_features(const std::array<double, kFeatureCount>& f);
+
+/// Whether every feature lies within the range the classifier was trained on (`training`, the
+/// classifier's FeatureScaling: the lowest and highest value of each over the training throws
+/// and their mirror images). A feature that never varied in training is not read and not
+/// checked.
+bool within_training(const std::array<double, kFeatureCount>& f, const FeatureScaling& training);
+
+/// A threat outside the training ranges (a ball from 30 m at 60 m/s, when the bake threw from
+/// 2-6 m at 5-20 m/s) is classified as the throw the bake would have made in its place: the same
+/// contact point, body region, miss distance and direction of flight, at the nearest trained
+/// speed and time to impact, from where that flight would have started (a flight is straight
+/// across the ground, so the start's x and z follow from the contact, the velocity and the
+/// time); then every feature is clamped to its range. A throw within the ranges is left as it
+/// is. Returns whether `f` was outside (and so moved).
+bool project_into_training(std::array<double, kFeatureCount>& f, const FeatureScaling& training);
 
 }  // namespace flinch

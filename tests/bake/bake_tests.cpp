@@ -457,6 +457,37 @@ TEST_SUITE("bake") {
     std::filesystem::remove_all(temp_dir());
   }
 
+  TEST_CASE("flinch-eval: throws outside the training ranges, read as the nearest trained ones") {
+    const SmallBake& s = small();
+    BakeConfig config = test_config();
+    auto training = run_bake(s.context, s.checksum, config, BakeOptions{}).value();
+    config.seed = 102;
+    config.distance_m = {12.0, 20.0};  // the training throws from 2-6 m at 5-20 m/s
+    config.speed_m_s = {30.0, 50.0};
+    auto outside = run_bake(s.context, s.checksum, config, BakeOptions{}).value();
+    auto archive = train_selector(training, s.library, s.context.model, one_point_grid()).value();
+    EvalOptions options;
+    options.timing_repeats = 1;
+    auto e = evaluate(s.library, s.checksum, archive, training, outside, options);
+    REQUIRE_OK(e);
+    CHECK(e->outside_training == e->heldout);
+    REQUIRE(e->selectors.back().name == "svm_unprojected");
+    // "svm" is the runtime's choice: the classifier on the projected features.
+    const Classifier classifier = Classifier::build(archive.def).value();
+    ClassifierScratch scratch = classifier.make_scratch();
+    for (size_t i = 0; i < outside.observations.size(); ++i) {
+      std::array<double, kFeatureCount> f = outside.observations[i].features;
+      CHECK(project_into_training(f, archive.def.scaling));
+      CHECK(e->selectors[1].choices[i] == classifier.predict(f, scratch));
+      CHECK(e->selectors.back().choices[i] ==
+            classifier.predict(outside.observations[i].features, scratch));
+    }
+    const std::string md = outside_training_markdown(*e, "from 12-20 m");
+    CHECK(md.find("## Throws outside the training ranges") != std::string::npos);
+    CHECK(md.find("| svm_unprojected |") != std::string::npos);
+    CHECK(nlohmann::json::parse(evaluation_json(*e))["outside_training"] == e->heldout);
+  }
+
   TEST_CASE("flinch-eval: the oracle, the baselines, per region, against libsvm, and the plot") {
     const SmallBake& s = small();
     BakeConfig config = test_config();
@@ -474,7 +505,10 @@ TEST_SUITE("bake") {
     CHECK(e->libsvm_identical == e->heldout);
     const std::vector<std::string> names = {"oracle", "svm",   "keep_idling",          "random",
                                             "knn_1",  "knn_5", "region_direction_rule"};
-    REQUIRE(e->selectors.size() == names.size());
+    // Held-out throws outside twelve training throws' ranges are also scored unprojected.
+    const size_t unprojected = e->outside_training > 0 ? 1 : 0;
+    const size_t base = names.size() + unprojected;  // the selectors every evaluation has
+    REQUIRE(e->selectors.size() == base);
     for (size_t i = 0; i < names.size(); ++i) {
       const SelectorScore& sel = e->selectors[i];
       CHECK(sel.name == names[i]);
@@ -492,7 +526,7 @@ TEST_SUITE("bake") {
     CHECK(md.find("| knn_5 |") != std::string::npos);
     CHECK(md.find("per recognised target region") != std::string::npos);
     auto json = nlohmann::json::parse(evaluation_json(*e));
-    CHECK(json["selectors"].size() == names.size());
+    CHECK(json["selectors"].size() == base);
     CHECK(json["selectors"][1]["regions"].contains("legs"));
     // Shortlists: a longer one holds the shorter, so it finds the oracle no less often and its
     // best is no worse.
@@ -520,10 +554,10 @@ TEST_SUITE("bake") {
     options.size_scale = 0.6f;
     auto sized = evaluate(s.library, s.checksum, classifier, training, heldout, options);
     REQUIRE_OK(sized);
-    REQUIRE(sized->selectors.size() == names.size() + 3);
-    CHECK(sized->selectors[names.size()].name == "svm_features_in_metres");
-    CHECK(sized->selectors[names.size() + 2].name == "svm_velocities_by_size");
-    for (size_t i = names.size(); i < sized->selectors.size(); ++i) {
+    REQUIRE(sized->selectors.size() == base + 3);
+    CHECK(sized->selectors[base].name == "svm_features_in_metres");
+    CHECK(sized->selectors[base + 2].name == "svm_velocities_by_size");
+    for (size_t i = base; i < sized->selectors.size(); ++i) {
       CHECK(sized->selectors[i].regret >= -1e-9);
     }
     options.size_scale = 1.0f;
@@ -537,7 +571,7 @@ TEST_SUITE("bake") {
     REQUIRE_OK(same);
     REQUIRE(same->other_kind.has_value());
     CHECK(same->other_kind->differ == 0);
-    REQUIRE(same->selectors.size() == names.size() + 1);
+    REQUIRE(same->selectors.size() == base + 1);
     CHECK(same->selectors.back().name ==
           "svm_of_" + classifier.response_model.vulnerability.threat_type);
     CHECK(same->selectors.back().mean_damage == doctest::Approx(same->selectors[1].mean_damage));

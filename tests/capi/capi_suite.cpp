@@ -572,4 +572,19 @@ TEST_SUITE("c_abi") {
     CHECK(quiet.messages[0].first == FLINCH_LOG_ERROR);
     CHECK(flinch_context_destroy(ctx2) == FLINCH_OK);
   }
+
+  TEST_CASE("a loaded classifier says which throws it was trained on") {
+    LogCapture log;
+    flinch_context_def def = flinch_default_context_def();
+    log.install(def);
+    def.log_level = FLINCH_LOG_INFO;
+    const flinch_context ctx = make_context(def);
+    const std::vector<std::byte>& fcls = flinch::capi_testing::default_fcls();
+    flinch_classifier cls{};
+    REQUIRE(flinch_classifier_load(ctx, fcls.data(), fcls.size(), &cls) == FLINCH_OK);
+    // The default bake throws at 5-20 m/s (its features' range, from the training throws).
+    CHECK(log.has(FLINCH_LOG_INFO, "trained on speeds 5."));
+    CHECK(log.has(FLINCH_LOG_INFO, "read as the nearest trained throw"));
+    CHECK(flinch_context_destroy(ctx) == FLINCH_OK);
+  }
 }

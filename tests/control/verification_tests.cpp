@@ -29,12 +29,13 @@ struct Played {
 
 // One character at the origin, no reaction delay, the throw `ball`, `frames` host frames at
 // 60 Hz in a scene with `budget_us` of verification per frame.
-Played play(const ThreatDef& ball, float idle_phase, float budget_us, int frames = 120) {
+Played play(const ThreatDef& ball, float idle_phase, float budget_us, int frames = 120,
+            float reaction_delay_s = 0.0f) {
   SceneDef def;
   def.verify_budget_us = budget_us;
   Scene scene(def);
   ControllerDef controller;
-  controller.reaction_delay_s = 0.0f;
+  controller.reaction_delay_s = reaction_delay_s;
   auto id = scene.add_character(character_assets().assets(), controller, Transform::identity(),
                                 idle_phase);
   REQUIRE_OK(id);
@@ -180,6 +181,66 @@ TEST_SUITE("control") {
     }
     CHECK(verified_before);
     CHECK(dropped);
+  }
+
+  // The throws of issue 18 that the bake never saw (from 30 m at 60 m/s; it throws from 2-6 m
+  // at 5-20 m/s) or the classifier misjudges (from 4 m at 8 m/s), at the head from every side,
+  // with the default reaction delay: what the character takes with the classifier alone and
+  // with the default budget.
+  struct HeadThrows {
+    int outside = 0;
+    float alone = 0.0f, verified = 0.0f, idle = 0.0f;  // total damage
+    int alone_head_hits = 0, verified_head_hits = 0;
+    int verified_worse = 0;  // throws verification made worse than the classifier alone
+  };
+  HeadThrows throw_at_head(float distance, float flight) {
+    HeadThrows h;
+    for (int k = 0; k < 12; ++k) {
+      const ThreatDef ball =
+          testing::throw_at(Vec3::Zero(), 30.0f * static_cast<float>(k), distance, 1.62f, flight);
+      float damage[2] = {0.0f, 0.0f};
+      for (int verify = 0; verify < 2; ++verify) {
+        const Played p = play(ball, 0.3f, verify ? SceneDef{}.verify_budget_us : 0.0f, 90,
+                              ControllerDef{}.reaction_delay_s);
+        REQUIRE(p.decision);
+        h.outside += verify ? 0 : p.decision->outside_training;
+        if (!verify) h.idle += damage_of(*p.decision, Candidate{});
+        bool head_hit = false;
+        for (const SceneEvent& e : p.events) {
+          if (e.type != SceneEvent::Type::kContact) continue;
+          damage[verify] += e.damage;
+          head_hit = head_hit || e.segment == index_of(Segment::kHead);
+        }
+        (verify ? h.verified_head_hits : h.alone_head_hits) += head_hit;
+      }
+      h.alone += damage[0];
+      h.verified += damage[1];
+      h.verified_worse += damage[1] > damage[0] + 1e-4f;
+    }
+    MESSAGE("from " << distance << " m in " << flight << " s: damage idle " << h.idle
+                    << ", classifier alone " << h.alone << " (" << h.alone_head_hits
+                    << " head hits), verified " << h.verified << " (" << h.verified_head_hits
+                    << ")");
+    return h;
+  }
+
+  TEST_CASE("verification: a throw outside the bake's ranges is read as a trained one, verified") {
+    const HeadThrows h = throw_at_head(30.0f, 0.5f);
+    CHECK(h.outside == 12);
+    // The classifier alone does no worse than keeping idle (never an arbitrary class), and the
+    // verification of the throw as it is takes most of the rest off.
+    CHECK(h.alone <= h.idle);
+    CHECK(h.verified < 0.6f * h.alone);
+    CHECK(h.verified_worse == 0);
+  }
+
+  TEST_CASE("verification: a throw the classifier misjudges is met by a verified candidate") {
+    const HeadThrows h = throw_at_head(4.0f, 0.5f);
+    CHECK(h.outside == 0);
+    CHECK(h.alone_head_hits >= 8);
+    CHECK(h.verified_head_hits <= h.alone_head_hits / 2);
+    CHECK(h.verified < 0.5f * h.alone);
+    CHECK(h.verified_worse == 0);
   }
 
   TEST_CASE("verification: a budget that is negative, not a number or absurd is refused") {

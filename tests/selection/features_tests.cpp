@@ -8,6 +8,7 @@
 #include <vector>
 
 #include "runtime/anim/humanoid.h"
+#include "runtime/io/classifier_archive.h"
 #include "runtime/response/threat_sweep.h"
 #include "runtime/selection/features.h"
 #include "support/default_library.h"
@@ -83,6 +84,49 @@ TEST_SUITE("selection") {
                       "feature " << feature_names()[i]);
       }
       CHECK(mirror_features(mirror_features(f)) == f);
+    }
+  }
+
+  TEST_CASE("project_into_training: a throw the bake never saw is read as the nearest it did") {
+    const Standing s;
+    auto archive = load_classifier(testing::read_source_file("assets/default.fcls"));
+    REQUIRE(archive.ok());
+    const FeatureScaling& trained = archive->def.scaling;
+    using namespace feature_at;
+    // Within the bake's 2-6 m at 5-20 m/s: left exactly as it is.
+    const ThreatDef near = thrown(Vec3(0.5f, 1.5f, 3.0f), s.head(), 0.5f);
+    std::array<double, kFeatureCount> f =
+        threat_features(near, predict_threat(s.body, s.model, near));
+    const auto unchanged = f;
+    CHECK(within_training(f, trained));
+    CHECK_FALSE(project_into_training(f, trained));
+    CHECK(f == unchanged);
+    // The bake throws from one height, so the height is not read: another is still within.
+    f[kBall + 1] = 2.7;
+    CHECK(within_training(f, trained));
+    // From 30 m at 60 m/s: outside; projected to a trained speed with the same contact, region,
+    // direction and time, from where that flight would start.
+    const ThreatDef far = thrown(Vec3(6.0f, 1.5f, 29.4f), s.head(), 0.5f);
+    const ThreatPrediction p = predict_threat(s.body, s.model, far);
+    REQUIRE(p.will_hit);
+    f = threat_features(far, p);
+    const auto original = f;
+    CHECK_FALSE(within_training(f, trained));
+    CHECK(project_into_training(f, trained));
+    CHECK(within_training(f, trained));
+    CHECK(f[kSpeed] < original[kSpeed] / 2.0);
+    CHECK(f[kSpeed] >= trained.lo[kSpeed]);
+    CHECK(f[kTimeToImpact] == original[kTimeToImpact]);
+    for (size_t i : {kContact, kContact + 1, kContact + 2, kMissDistance, kRegionOneHot,
+                     kRegionOneHot + 1, kRegionOneHot + 2, kRegionOneHot + 3}) {
+      CHECK(f[i] == original[i]);
+    }
+    for (size_t a = 0; a < 3; ++a) {
+      CHECK(f[kVelocity + a] / f[kSpeed] ==
+            doctest::Approx(original[kVelocity + a] / original[kSpeed]));
+    }
+    for (size_t a : {size_t{0}, size_t{2}}) {
+      CHECK(f[kBall + a] == doctest::Approx(f[kContact + a] - f[kVelocity + a] * f[kTimeToImpact]));
     }
   }
 }

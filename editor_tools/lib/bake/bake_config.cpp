@@ -83,7 +83,7 @@ Result<BakeConfig> parse_bake_config(const std::string& text, const std::string&
   for (auto [key, min, max, out] : {std::tuple{"azimuth_deg", 0.0, 360.0, &c.azimuth_deg},
                                     std::tuple{"distance_m", 0.5, 30.0, &c.distance_m},
                                     std::tuple{"height_m", 0.0, 2.5, &c.height_m},
-                                    std::tuple{"speed_m_s", 1.0, 40.0, &c.speed_m_s},
+                                    std::tuple{"speed_m_s", 1.0, 80.0, &c.speed_m_s},
                                     std::tuple{"mass_kg", 0.01, 20.0, &c.mass_kg},
                                     std::tuple{"radius_m", 0.01, 0.5, &c.radius_m},
                                     std::tuple{"restitution", 0.0, 1.0, &c.restitution},

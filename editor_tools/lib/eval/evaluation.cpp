@@ -324,11 +324,21 @@ Result<Evaluation> evaluate(const Library& library, uint64_t library_checksum,
     }
     e.libsvm_identical += reference->predict(row) == svm->predict(o.features, scratch) ? 1 : 0;
   }
+  // The runtime's choice: a throw outside the training ranges is classified as the nearest
+  // trained throw (project_into_training); one within them as it is.
+  const auto runtime_features = [&](const Observation& o) {
+    std::array<double, kFeatureCount> f = o.features;
+    project_into_training(f, classifier.def.scaling);
+    return f;
+  };
+  for (const Observation& o : heldout.observations) {
+    e.outside_training += within_training(o.features, classifier.def.scaling) ? 0 : 1;
+  }
   NearestNeighbours nn1(training, classifier.def.scaling, 1);
   NearestNeighbours nn5(training, classifier.def.scaling, 5);
   const std::vector<std::pair<std::string, Chooser>> choosers = {
       {"oracle", [](const Observation& o) { return o.label; }},
-      {"svm", [&](const Observation& o) { return svm->predict(o.features, scratch); }},
+      {"svm", [&](const Observation& o) { return svm->predict(runtime_features(o), scratch); }},
       {"keep_idling", [](const Observation&) { return int32_t{Candidate::kKeepIdling}; }},
       {"random",
        [&](const Observation& o) {
@@ -341,6 +351,13 @@ Result<Evaluation> evaluate(const Library& library, uint64_t library_checksum,
   };
   for (const auto& [name, choose] : choosers) {
     e.selectors.push_back(score(name, heldout, choose, e, options.timing_repeats));
+  }
+  if (e.outside_training > 0) {
+    // What the classifier would choose without the projection: an arbitrary class.
+    e.selectors.push_back(score(
+        "svm_unprojected", heldout,
+        [&](const Observation& o) { return svm->predict(o.features, scratch); }, e,
+        options.timing_repeats));
   }
   if (options.size_scale != 1.0f) {
     // threat_features divides lengths by the size and velocities by its square root. Rescaled,
@@ -394,7 +411,7 @@ Result<Evaluation> evaluate(const Library& library, uint64_t library_checksum,
   {
     std::vector<int32_t> ranked(static_cast<size_t>(svm->class_count()));
     const Ranker svm_votes = [&](const Observation& o) {
-      svm->rank(o.features, scratch, ranked);
+      svm->rank(runtime_features(o), scratch, ranked);
       return ranked;
     };
     score_shortlists("svm_votes", heldout, svm_votes, e, e.shortlists);
@@ -440,6 +457,12 @@ std::string evaluation_markdown(const Evaluation& e) {
       "eq. 1 of the paper (impact and effort); the oracle is the best masked candidate, known "
       "because the bake simulated them all.\n\n",
       e.heldout, e.training);
+  if (e.outside_training > 0) {
+    add("%d of the held-out throws have a feature outside the classifier's training ranges; *svm* "
+        "classifies them as the nearest trained throw, as the runtime does, *svm_unprojected* on "
+        "their own features.\n\n",
+        e.outside_training);
+  }
   add("| selector | mean damage | regret | regret / oracle | top-1 | reduction vs idling | choice "
       "time |\n|---|---|---|---|---|---|---|\n");
   for (const SelectorScore& s : e.selectors) {
@@ -498,6 +521,29 @@ std::string evaluation_markdown(const Evaluation& e) {
   return md;
 }
 
+std::string outside_training_markdown(const Evaluation& e, const std::string& drawn) {
+  std::string md;
+  const auto add = [&md](const char* format, auto... args) { append_format(md, format, args...); };
+  add("\n## Throws outside the training ranges\n\n"
+      "%d held-out throws %s; %d of them have a feature outside the classifier's training ranges. "
+      "*svm* is the runtime's choice, which classifies such a throw as the nearest trained one "
+      "(the same contact, region and direction at a trained speed and time to impact); "
+      "*svm_unprojected* is the classifier on the throw's own features.\n\n",
+      e.heldout, drawn.c_str(), e.outside_training);
+  add("| selector | mean damage | regret / oracle | reduction vs idling |");
+  for (size_t r = 0; r < kEvalRegionCount; ++r) {
+    add(" %s (n = %d) |", std::string(to_string(kRegions[r])).c_str(), e.oracle_regions[r].count);
+  }
+  add("\n|---|---|---|---|---|---|---|---|\n");
+  for (const SelectorScore& s : e.selectors) {
+    add("| %s | %.4f | %.1f %% | %.1f %% |", s.name.c_str(), s.mean_damage, 100.0 * s.regret_share,
+        100.0 * s.reduction_vs_idle);
+    for (const RegionScore& r : s.regions) add(" %.1f %% |", 100.0 * r.reduction_vs_idle);
+    add("\n");
+  }
+  return md;
+}
+
 std::string evaluation_json(const Evaluation& e) {
   nlohmann::ordered_json j;
   j["heldout"] = e.heldout;
@@ -505,6 +551,7 @@ std::string evaluation_json(const Evaluation& e) {
   j["oracle_mean_damage"] = e.oracle_damage;
   j["keep_idling_mean_damage"] = e.idle_damage;
   j["libsvm_identical_choices"] = e.libsvm_identical;
+  j["outside_training"] = e.outside_training;
   for (const SelectorScore& s : e.selectors) {
     nlohmann::ordered_json js;
     js["name"] = s.name;

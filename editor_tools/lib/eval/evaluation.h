@@ -79,6 +79,10 @@ struct Evaluation {
   std::optional<KindComparison> other_kind;
   /// Per ranking and k = 1, 2, 4, 8.
   std::vector<ShortlistScore> shortlists;
+  /// Held-out throws with a feature outside the classifier's training ranges; when there are
+  /// any, the selector "svm_unprojected" scores the classifier on their features as they are
+  /// ("svm" is the runtime's choice, which classifies such a throw as the nearest trained one).
+  int outside_training = 0;
 };
 
 struct EvalOptions {
@@ -101,6 +105,9 @@ Result<Evaluation> evaluate(const Library& library, uint64_t library_checksum,
                             const ObservationSet& heldout, const EvalOptions& options = {});
 
 std::string evaluation_markdown(const Evaluation& e);
+/// A section for a report on in-range throws: the selectors on a held-out set drawn outside the
+/// training ranges (`outside`, evaluated like the in-range one), described by `drawn`.
+std::string outside_training_markdown(const Evaluation& outside, const std::string& drawn);
 std::string evaluation_json(const Evaluation& e);
 
 }  // namespace flinch::tools
