@@ -92,6 +92,7 @@ BENCHMARK(BM_RagdollStepPassive)->Unit(benchmark::kMicrosecond);
 void BM_RagdollStepTracking(benchmark::State& state) {
   const Setup& s = setup();
   PhysicsWorld world;
+  if (state.range(0) > 0) world.set_solver_iterations(static_cast<int>(state.range(0)));
   const std::unique_ptr<Ragdoll> ragdoll = idle_ragdoll(world, s);
   const std::vector<Transform> target = idle_fk(s, 0.5f);
   for (auto _ : state) {
@@ -99,7 +100,8 @@ void BM_RagdollStepTracking(benchmark::State& state) {
     world.step();
   }
 }
-BENCHMARK(BM_RagdollStepTracking)->Unit(benchmark::kMicrosecond);
+// The argument: solver iterations (0: the world's kSolverIterations).
+BENCHMARK(BM_RagdollStepTracking)->Arg(0)->Arg(6)->Arg(8)->Arg(10)->Unit(benchmark::kMicrosecond);
 
 void what_if(benchmark::State& state, bool fast) {
   const Setup& s = setup();
