@@ -16,3 +16,16 @@ add_custom_command(
   COMMENT "Authoring the default clip library assets/default.flib"
   VERBATIM)
 add_custom_target(flinch_default_library ALL DEPENDS ${FLINCH_DEFAULT_LIBRARY})
+
+# The hit reactions (issue 19): the same stance and idle, the clips of assets/library/reactions/,
+# into assets/reactions.flib; tests/author/reaction_library_tests.cpp fails when it is stale.
+set(FLINCH_REACTION_LIBRARY ${PROJECT_SOURCE_DIR}/assets/reactions.flib)
+add_custom_command(
+  OUTPUT ${FLINCH_REACTION_LIBRARY}
+  COMMAND flinch-author --library ${CMAKE_CURRENT_SOURCE_DIR}/library --clips reactions
+          -o ${FLINCH_REACTION_LIBRARY}
+  DEPENDS flinch-author ${FLINCH_LIBRARY_SOURCES}
+  WORKING_DIRECTORY ${PROJECT_SOURCE_DIR}
+  COMMENT "Authoring the hit reactions assets/reactions.flib"
+  VERBATIM)
+add_custom_target(flinch_reaction_library ALL DEPENDS ${FLINCH_REACTION_LIBRARY})

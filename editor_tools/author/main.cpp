@@ -85,8 +85,10 @@ std::vector<std::string> check_library(const AuthoredLibrary& lib, bool report) 
 
 constexpr const char* kUsage =
     "usage: flinch-author (--library <folder> | --base <file.flib>) -o <file.flib>\n"
-    "                     [--idle-from <file.flib>] [--no-mirror] [--report]\n"
+    "                     [--clips <name>] [--idle-from <file.flib>] [--no-mirror] [--report]\n"
     "  --library <folder>  folder with stance.json, idle.json and clips/*.json\n"
+    "  --clips <name>      read the clips from <folder>/<name>/ instead of clips/ (reactions:\n"
+    "                      the hit reactions)\n"
     "  --base <file.flib>  a built library to start from instead of sources\n"
     "  --idle-from <file>  a library whose idle clip (flinch-import, \"idle\": true) replaces the\n"
     "                      library's idle: a character's own idle\n"
@@ -99,12 +101,13 @@ struct Args {
   std::string base;
   std::string idle_from;
   std::string output;
+  std::string clips = "clips";
   bool mirror = true;
   bool report = false;
   bool help = false;
 };
 
-// Six flags: parsed by hand, which keeps the tool free of an option library.
+// Seven flags: parsed by hand, which keeps the tool free of an option library.
 Result<Args> parse_args(int argc, char** argv) {
   Args a;
   for (int i = 1; i < argc; ++i) {
@@ -114,6 +117,8 @@ Result<Args> parse_args(int argc, char** argv) {
       a.library = argv[++i];
     } else if (arg == "--base" && has_value) {
       a.base = argv[++i];
+    } else if (arg == "--clips" && has_value) {
+      a.clips = argv[++i];
     } else if (arg == "--idle-from" && has_value) {
       a.idle_from = argv[++i];
     } else if ((arg == "-o" || arg == "--output") && has_value) {
@@ -140,6 +145,7 @@ Result<Args> parse_args(int argc, char** argv) {
 Result<RawLibrary> authored(const Args& args) {
   LibraryBuildOptions build;
   build.mirror = args.mirror;
+  build.clips = args.clips;
   auto lib = author_library(args.library, build);
   if (!lib.ok()) return lib.error();
   const std::vector<std::string> failures = check_library(*lib, args.report);

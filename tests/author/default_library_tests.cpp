@@ -14,13 +14,13 @@
 #include "editor_tools/lib/author/motion_checks.h"
 #include "editor_tools/lib/common/file_io.h"
 #include "runtime/io/library_archive.h"
+#include "tests/support/library_sources.h"
 #include "tests/support/require_ok.h"
 
 namespace flinch::tools {
 namespace {
 
-const std::filesystem::path kLibraryDir =
-    std::filesystem::path(FLINCH_SOURCE_DIR) / "assets/library";
+const std::filesystem::path kLibraryDir = testing::library_source_dir();
 const std::filesystem::path kArchive =
     std::filesystem::path(FLINCH_SOURCE_DIR) / "assets/default.flib";
 
@@ -50,11 +50,7 @@ const std::vector<ClipReport>& reports() {
   return r;
 }
 
-std::vector<std::byte> archive_bytes(const RawLibrary& raw) {
-  auto lib = Library::build(raw);
-  REQUIRE_OK(lib);
-  return save_library(*lib);
-}
+using testing::archive_bytes;
 
 const AcceptanceLimits kLimits;
 

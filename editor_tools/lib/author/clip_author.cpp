@@ -393,7 +393,8 @@ Result<RawClip> author_clip(const ClipSource& source, const Stance& stance,
   return clip;
 }
 
-Result<LibrarySources> load_library_sources(const std::filesystem::path& folder) {
+Result<LibrarySources> load_library_sources(const std::filesystem::path& folder,
+                                            const std::string& clips) {
   LibrarySources sources;
   auto stance = load_stance_source(folder / "stance.json", (folder / "stance.json").string());
   if (!stance.ok()) return stance.error();
@@ -403,14 +404,14 @@ Result<LibrarySources> load_library_sources(const std::filesystem::path& folder)
   sources.idle = std::move(idle).value();
   std::vector<std::filesystem::path> files;
   std::error_code ec;
-  for (const auto& entry : std::filesystem::directory_iterator(folder / "clips", ec)) {
+  for (const auto& entry : std::filesystem::directory_iterator(folder / clips, ec)) {
     if (entry.is_regular_file() && entry.path().extension() == ".json") {
       files.push_back(entry.path());
     }
   }
   if (ec) {
     return make_error(ErrorCode::kNotFound,
-                      (folder / "clips").string() + ": cannot list the clips: " + ec.message());
+                      (folder / clips).string() + ": cannot list the clips: " + ec.message());
   }
   std::sort(files.begin(), files.end(), [](const auto& x, const auto& y) {
     return x.filename().string() < y.filename().string();
@@ -451,7 +452,7 @@ Result<AuthoredLibrary> build_library(const LibrarySources& sources,
 
 Result<AuthoredLibrary> author_library(const std::filesystem::path& folder,
                                        const LibraryBuildOptions& options) {
-  auto sources = load_library_sources(folder);
+  auto sources = load_library_sources(folder, options.clips);
   if (!sources.ok()) return sources.error();
   return build_library(*sources, options);
 }

@@ -48,17 +48,20 @@ Result<Stance> resolve_stance(const StanceSource& source, const Skeleton& skelet
 Result<RawClip> author_clip(const ClipSource& source, const Stance& stance,
                             const Skeleton& skeleton);
 
-/// Every source of a library folder: stance.json, idle.json and clips/*.json, sorted by file
-/// name so that the library's clip order does not depend on the file system.
+/// Every source of a library folder: stance.json, idle.json and <clips>/*.json (clips/ for the
+/// anticipation library, reactions/ for the hit reactions), sorted by file name so that the
+/// library's clip order does not depend on the file system.
 struct LibrarySources {
   StanceSource stance;
   ClipSource idle;
   std::vector<ClipSource> clips;
 };
-Result<LibrarySources> load_library_sources(const std::filesystem::path& folder);
+Result<LibrarySources> load_library_sources(const std::filesystem::path& folder,
+                                            const std::string& clips = "clips");
 
 struct LibraryBuildOptions {
   bool mirror = true;  ///< Add mirror_clip() of every clip whose source does not say otherwise.
+  std::string clips = "clips";  ///< The subfolder of the library folder the clips are read from.
 };
 
 /// An authored library and, per clip, the source file it came from (for messages).
