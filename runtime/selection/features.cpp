@@ -125,8 +125,6 @@ bool project_into_training(std::array<double, kFeatureCount>& f, const FeatureSc
       if (along != 0.0) trained_speed = std::min(trained_speed, std::max(room / along, 0.0));
     }
     trained_speed = std::max(trained_speed, training.lo[kSpeed]);
-  }
-  if (speed > 0.0) {
     for (size_t a = 0; a < 3; ++a) f[kVelocity + a] *= trained_speed / speed;
   }
   f[kSpeed] = trained_speed;

@@ -69,7 +69,8 @@ TEST_SUITE("author") {
       CHECK_MESSAGE(c.tags.ends_at_stance, c.name);
     }
     for (Region r : {Region::kHead, Region::kTrunk, Region::kPelvis, Region::kLegs}) {
-      for (Direction d : {Direction::kFront, Direction::kBack, Direction::kLeft, Direction::kRight}) {
+      for (Direction d :
+           {Direction::kFront, Direction::kBack, Direction::kLeft, Direction::kRight}) {
         for (Intensity i : {Intensity::kMild, Intensity::kExaggerated}) {
           CAPTURE(to_string(r));
           CAPTURE(to_string(d));
