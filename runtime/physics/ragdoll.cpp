@@ -399,6 +399,18 @@ float Ragdoll::max_linear_speed() const {
   return m;
 }
 
+float Ragdoll::mass() const {
+  float m = 0.0f;
+  for (const auto& b : bodies_) m += 1.0f / b->getInvMass();
+  return m;
+}
+
+Vec3 Ragdoll::com_velocity() const {
+  Vec3 momentum = Vec3::Zero();
+  for (const auto& b : bodies_) momentum += from_bt(b->getLinearVelocity()) / b->getInvMass();
+  return momentum / mass();
+}
+
 bool Ragdoll::finite() const {
   for (const auto& b : bodies_) {
     const Transform t = from_bt(b->getWorldTransform());

@@ -109,6 +109,10 @@ class Ragdoll {
   float max_angular_speed() const;
   /// Largest body linear speed. [Units: m/s]
   float max_linear_speed() const;
+  /// The whole body's mass. [Units: kg]
+  float mass() const;
+  /// Velocity of the whole body's centre of mass: its momentum over its mass. [Units: m/s]
+  Vec3 com_velocity() const;
   bool finite() const;
 
  private:

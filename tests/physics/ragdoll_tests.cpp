@@ -258,6 +258,44 @@ TEST_SUITE("physics") {
     CHECK(recovered_at - contact_time == doctest::Approx(def.recovery_time).epsilon(0.05));
   }
 
+  TEST_CASE("momentum: in the step of a hit the body gains the ball's impulse over its mass") {
+    const Fixture& fx = fixture();
+    const Skeleton& skeleton = fx.library.skeleton();
+    const Clip& idle = fx.library.clip(fx.library.idle_index());
+    for (float mass : {0.2f, 1.0f, 5.0f}) {
+      for (float speed : {5.0f, 20.0f}) {
+        CAPTURE(mass);
+        CAPTURE(speed);
+        PhysicsWorld world(kStep);
+        auto ragdoll = Ragdoll::build(world, skeleton, fx.body, RagdollDef{},
+                                      fk(skeleton, idle, 0.0f), fk(skeleton, idle, -kStep));
+        REQUIRE(ragdoll.ok());
+        ThreatDef ball;  // at the chest from the front, flying straight
+        ball.mass = mass;
+        ball.radius = 0.1f;
+        ball.position = Vec3(0.0f, 1.25f, 0.6f);
+        ball.velocity = Vec3(0.0f, 0.0f, -speed);
+        ball.gravity = 0.0f;
+        REQUIRE(world.add_threat(ball).ok());
+        Vec3 before = Vec3::Zero();
+        for (int i = 1; i <= 60 && !world.ledger().contact; ++i) {
+          before = (*ragdoll)->com_velocity();
+          (*ragdoll)->track(fk(skeleton, idle, static_cast<float>(i) * kStep));
+          world.step();
+        }
+        REQUIRE(world.ledger().contact);
+        Vec3 impulse = Vec3::Zero();
+        for (const Vec3& j : world.ledger().impulse) impulse += j;
+        const Vec3 expected = impulse / (*ragdoll)->mass();
+        // The hold acts before the step, so the contact's momentum is all there after it (the
+        // feet's friction on the ground takes a little); a few steps later the hold of today
+        // has taken it back (issue 19, docs/decisions.md "What a hit leaves of its momentum").
+        CHECK(((*ragdoll)->com_velocity() - before).z() ==
+              doctest::Approx(expected.z()).epsilon(0.06));
+      }
+    }
+  }
+
   TEST_CASE("stability: random impacts up to 30 m/s at every body part") {
     const Fixture& fx = fixture();
 #if defined(FLINCH_SANITIZED_TESTS)
