@@ -324,12 +324,15 @@ Result<Evaluation> evaluate(const Library& library, uint64_t library_checksum,
     }
     e.libsvm_identical += reference->predict(row) == svm->predict(o.features, scratch) ? 1 : 0;
   }
-  // The runtime's choice: a throw outside the training ranges is classified as the nearest
-  // trained throw (project_into_training); one within them as it is.
-  const auto runtime_features = [&](const Observation& o) {
+  // The runtime's choice: a throw outside a classifier's training ranges is classified as the
+  // nearest trained throw (project_into_training); one within them as it is.
+  const auto features_for = [](const Observation& o, const FeatureScaling& trained) {
     std::array<double, kFeatureCount> f = o.features;
-    project_into_training(f, classifier.def.scaling);
+    project_into_training(f, trained);
     return f;
+  };
+  const auto runtime_features = [&](const Observation& o) {
+    return features_for(o, classifier.def.scaling);
   };
   for (const Observation& o : heldout.observations) {
     e.outside_training += within_training(o.features, classifier.def.scaling) ? 0 : 1;
@@ -399,7 +402,7 @@ Result<Evaluation> evaluate(const Library& library, uint64_t library_checksum,
                    "eval: the other kind's classifier: " + built.error().message};
     ClassifierScratch other_scratch = built->make_scratch();
     const Chooser other_choice = [&](const Observation& o) {
-      return built->predict(o.features, other_scratch);
+      return built->predict(features_for(o, options.other_kind->def.scaling), other_scratch);
     };
     const std::string kind = options.other_kind->response_model.vulnerability.threat_type;
     e.selectors.push_back(
