@@ -158,72 +158,6 @@ Result<std::vector<float>> parse_budgets(const std::string& value) {
   return out;
 }
 
-// The played rows under `heading`; with `targets`, the targets checked below them (the
-// targets are for throws within the training ranges).
-std::string verified_markdown(const VerifiedPlay& v, int candidates, const char* heading,
-                              bool targets) {
-  std::string md;
-  const auto add = [&md](const char* format, auto... args) { append_format(md, format, args...); };
-  add("\n%s\n\n"
-      "The first %d held-out throws, each thrown at a character in a Scene (the game's "
-      "controller, response and physics) with the game's reaction delay, the throw flown back by "
-      "the steps the choice waits so that the choice sees the bake's scenario; once per "
-      "verification budget (modelled CPU per 60 Hz frame of the world; 0 is the classifier "
-      "alone), shortlists of %d. Damage is what the game's response reported; the oracle's "
-      "(%.4f) and keeping idle's (%.4f) are the bake's on the same throws. *Switched*: throws on "
-      "which verification changed the classifier's choice. CPU per threat is the modelled CPU "
-      "the verification spent on the throw.\n\n",
-      heading, v.scenarios, candidates, v.oracle_damage, v.idle_damage);
-  add("| budget / frame | mean damage | regret / oracle | reduction vs idling | head | trunk | "
-      "pelvis | legs | switched | CPU per threat p50 | p95 | largest frame |\n"
-      "|---|---|---|---|---|---|---|---|---|---|---|---|\n");
-  for (const VerifiedPlayRow& r : v.rows) {
-    add("| %.0f us | %.4f | %.1f %% | %.1f %% | %.1f %% | %.1f %% | %.1f %% | %.1f %% | %d | "
-        "%.0f us | %.0f us | %.0f us |\n",
-        r.budget_us, r.mean_damage, 100.0 * r.regret_share, 100.0 * r.reduction_vs_idle,
-        100.0 * r.region_reduction[0], 100.0 * r.region_reduction[1], 100.0 * r.region_reduction[2],
-        100.0 * r.region_reduction[3], r.switched, r.cpu_per_threat_p50_us, r.cpu_per_threat_p95_us,
-        r.largest_frame_us);
-  }
-  const float default_budget = SceneDef{}.verify_budget_us;
-  for (const VerifiedPlayRow& r : v.rows) {
-    if (!targets) break;
-    const bool regions_above_zero = std::all_of(
-        r.region_reduction.begin(), r.region_reduction.end(), [](double x) { return x > 0.0; });
-    if (r.budget_us == default_budget) {
-      add("\n- At the default budget (%.0f us): regret %.1f %% (limit 10 %%): %s; damage of idling "
-          "cut by %.1f %% (at least 45 %%): %s; every region above 0: %s\n",
-          r.budget_us, 100.0 * r.regret_share, r.regret_share <= 0.10 ? "met" : "NOT met",
-          100.0 * r.reduction_vs_idle, r.reduction_vs_idle >= 0.45 ? "met" : "NOT met",
-          regions_above_zero ? "met" : "NOT met");
-    }
-    if (r.budget_us == 0.0f) {
-      add("\n- The classifier alone, played: regret %.1f %% (limit 35 %%): %s\n",
-          100.0 * r.regret_share, r.regret_share <= 0.35 ? "met" : "NOT met");
-    }
-  }
-  return md;
-}
-
-nlohmann::ordered_json verified_json(const VerifiedPlay& v) {
-  nlohmann::ordered_json j;
-  j["scenarios"] = v.scenarios;
-  j["oracle_mean_damage"] = v.oracle_damage;
-  j["keep_idling_mean_damage"] = v.idle_damage;
-  for (const VerifiedPlayRow& r : v.rows) {
-    j["rows"].push_back({{"budget_us", r.budget_us},
-                         {"mean_damage", r.mean_damage},
-                         {"regret_share_of_oracle", r.regret_share},
-                         {"reduction_vs_keep_idling", r.reduction_vs_idle},
-                         {"region_reduction", r.region_reduction},
-                         {"switched", r.switched},
-                         {"cpu_per_threat_p50_us", r.cpu_per_threat_p50_us},
-                         {"cpu_per_threat_p95_us", r.cpu_per_threat_p95_us},
-                         {"largest_frame_us", r.largest_frame_us}});
-  }
-  return j;
-}
-
 // How the out-of-range held-out set was drawn, for its report: its config's distances and
 // speeds, or its file's name.
 std::string outside_description(const std::string& fobs_path, const std::string& config_path) {
@@ -350,7 +284,7 @@ int run(int argc, char** argv) {
     if (!played.ok()) return fail(verify_config + ": " + played.error().message);
     markdown += verified_markdown(*played, verify.verify_candidates,
                                   "## The verified selector, played in the game", true);
-    json["verified_play"] = verified_json(*played);
+    json["verified_play"] = nlohmann::ordered_json::parse(verified_json(*played));
     verified = std::move(played).value();
   }
   if (!outside_path.empty()) {
@@ -373,7 +307,8 @@ int run(int argc, char** argv) {
                                     "### The verified selector on throws outside the training "
                                     "ranges, played in the game",
                                     false);
-      json["outside_training_set"]["verified_play"] = verified_json(*played);
+      json["outside_training_set"]["verified_play"] =
+          nlohmann::ordered_json::parse(verified_json(*played));
     }
   }
   const std::filesystem::path dir(out);

@@ -553,7 +553,7 @@ bool CharacterController::act_on(int64_t now_step, Tracked& tracked, const Scene
   decision.step = now_step;
   decision.frame = framed.frame;
   decision.threat = threat_id;
-  if (!transition_ && fade_length_ == 0.0f && !follow_host_) {
+  if (shows_own_idle()) {
     // From the idle: restart its playback here, so that the motion from now on is the what-if's
     // (whose idle starts at the scenario's phase), step for step.
     idle_.start_time = source_at(now_step).start_time;
@@ -566,8 +566,7 @@ bool CharacterController::act_on(int64_t now_step, Tracked& tracked, const Scene
   if (clip != classifier_clip) decision.switched_step = now_step;
   last_decision_ = decision;
   // The what-if simulates from the idle: a choice made from anything else is played as it is.
-  const bool from_idle = !transition_ && fade_length_ == 0.0f && !follow_host_ && !response_;
-  if (!foreseen && verify_enabled_ && from_idle && kind && !fail && !noisy &&
+  if (!foreseen && verify_enabled_ && shows_own_idle() && !response_ && kind && !fail && !noisy &&
       planted != kNoFootPlanted) {
     start_verification(decision, *kind->what_if, *kind->classifier, features, p.region,
                        now + p.time, threat.path);
@@ -683,8 +682,7 @@ bool CharacterController::foreseen_here(SlotId threat, int64_t now_step, const T
 // classifier's shortlist for that throw is simulated from now on.
 void CharacterController::foresee(int64_t now_step, SlotId id, const SceneThreat& threat,
                                   float decide_at, float impact_at) {
-  const bool idle_only = !transition_ && fade_length_ == 0.0f && !follow_host_ && !response_;
-  if (!verify_enabled_ || !idle_only || verifying_) return;
+  if (!verify_enabled_ || !shows_own_idle() || response_ || verifying_) return;
   const std::optional<KindChoice> kind = kind_choice(threat.kind);
   if (!kind) return;
   const int64_t decide_step =

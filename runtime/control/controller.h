@@ -362,6 +362,9 @@ class CharacterController {
     const WhatIfContext* what_if;  ///< The character's what-ifs scored with `model`.
   };
   std::optional<KindChoice> kind_choice(uint32_t kind) const;
+  // Flinch's own idle is what the character shows: no transition, no crossfade, not the host's
+  // pose. A what-if starts from it, so only a choice made from it can be verified.
+  bool shows_own_idle() const { return !transition_ && fade_length_ == 0.0f && !follow_host_; }
   // The features a choice is made on: the threat's own, or, outside the classifier's training
   // ranges, the nearest trained throw's (`outside` says which).
   std::array<double, kFeatureCount> choice_features(const ThreatDef& ball,

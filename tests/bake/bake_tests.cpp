@@ -439,6 +439,12 @@ TEST_SUITE("bake") {
     CHECK(on.cpu_per_threat_p95_us > 0.0);
     CHECK(on.largest_frame_us <= 4000.0 + WhatIfCost::kMaxOverrun * 1e-3);
     CHECK(on.mean_damage <= off.mean_damage + 1e-6);  // verification never chooses worse here
+    // The report: a row per budget; the targets checked only where asked for.
+    const std::string md = verified_markdown(*played, 8, "## played", true);
+    CHECK(md.find("| 4000 us |") != std::string::npos);
+    CHECK(md.find("The classifier alone, played: regret") != std::string::npos);
+    CHECK(verified_markdown(*played, 8, "## played", false).find("limit") == std::string::npos);
+    CHECK(nlohmann::json::parse(verified_json(*played))["rows"].size() == 2);
     // A held-out set from another config is refused.
     BakeConfig other = config;
     other.seed = 7;

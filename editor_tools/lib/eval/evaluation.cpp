@@ -31,14 +31,6 @@ constexpr size_t kRegionHead = feature_at::kRegionOneHot;
 constexpr std::array<Region, kEvalRegionCount> kRegions = {Region::kHead, Region::kTrunk,
                                                            Region::kPelvis, Region::kLegs};
 
-// The recognised target region, from the features' one-hot.
-int region_slot(const Observation& o) {
-  for (int r = 0; r < kEvalRegionCount; ++r) {
-    if (o.features[kRegionHead + static_cast<size_t>(r)] > 0.5) return r;
-  }
-  return 1;  // unreachable for a bake's observation; the trunk is the middle of the body
-}
-
 // What a choice costs: a candidate outside the mask was never simulated, and is scored as
 // keeping idling (what the runtime does with a choice it cannot play).
 double damage_for(const Observation& o, int32_t choice) {
@@ -288,6 +280,19 @@ SelectorScore score(const std::string& name, const ObservationSet& heldout, cons
 }
 
 }  // namespace
+
+int region_slot(const Observation& o) {
+  for (int r = 0; r < kEvalRegionCount; ++r) {
+    if (o.features[kRegionHead + static_cast<size_t>(r)] > 0.5) return r;
+  }
+  return 1;  // unreachable for a bake's observation; the trunk is the middle of the body
+}
+
+double percentile(std::vector<double> v, double q) {
+  if (v.empty()) return 0.0;
+  std::sort(v.begin(), v.end());
+  return v[static_cast<size_t>(q * static_cast<double>(v.size() - 1) + 0.5)];
+}
 
 Result<Evaluation> evaluate(const Library& library, uint64_t library_checksum,
                             const ClassifierArchive& classifier, const ObservationSet& training,

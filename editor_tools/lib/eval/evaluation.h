@@ -20,6 +20,13 @@ namespace flinch::tools {
 
 inline constexpr int kEvalRegionCount = 4;  ///< head, trunk, pelvis, legs
 
+/// The recognised target region of a held-out throw, from its features' one-hot: 0 head,
+/// 1 trunk, 2 pelvis, 3 legs.
+int region_slot(const Observation& o);
+
+/// The nearest-rank q-quantile of `v` (0 for an empty one).
+double percentile(std::vector<double> v, double q);
+
 struct RegionScore {
   int count = 0;
   double mean_damage = 0.0;

@@ -13,6 +13,7 @@
 
 #include "editor_tools/lib/bake/bake.h"
 #include "editor_tools/lib/common/text_format.h"
+#include "editor_tools/lib/eval/evaluation.h"
 #include "runtime/core/random.h"
 #include "runtime/selection/features.h"
 
@@ -50,12 +51,6 @@ using feature_at::kContact, feature_at::kSpeed, feature_at::kVelocity;
 Vec3 feature_vec3(const std::array<double, kFeatureCount>& f, size_t at) {
   return Vec3(static_cast<float>(f[at]), static_cast<float>(f[at + 1]),
               static_cast<float>(f[at + 2]));
-}
-
-double percentile(std::vector<double> v, double q) {
-  if (v.empty()) return 0.0;
-  std::sort(v.begin(), v.end());
-  return v[static_cast<size_t>(q * static_cast<double>(v.size() - 1) + 0.5)];
 }
 
 Status check_options(const BakeConfig& config, const ObservationSet& heldout,

@@ -3,10 +3,13 @@
 
 #include <algorithm>
 #include <cmath>
+#include <nlohmann/json.hpp>
 #include <optional>
 #include <thread>
 
 #include "editor_tools/lib/bake/bake.h"
+#include "editor_tools/lib/common/text_format.h"
+#include "editor_tools/lib/eval/evaluation.h"
 #include "runtime/control/scene.h"
 
 namespace flinch::tools {
@@ -86,19 +89,6 @@ Result<Played> play_one(const WhatIfContext& context, const Classifier& classifi
   return out;
 }
 
-int region_of(const Observation& o) {
-  for (int r = 0; r < 4; ++r) {
-    if (o.features[feature_at::kRegionOneHot + static_cast<size_t>(r)] > 0.5) return r;
-  }
-  return 1;
-}
-
-double percentile(std::vector<double> v, double p) {
-  if (v.empty()) return 0.0;
-  std::sort(v.begin(), v.end());
-  return v[static_cast<size_t>(p * static_cast<double>(v.size() - 1))];
-}
-
 }  // namespace
 
 Result<VerifiedPlay> play_verified(const WhatIfContext& context, const Classifier& classifier,
@@ -116,12 +106,12 @@ Result<VerifiedPlay> play_verified(const WhatIfContext& context, const Classifie
                        : all.size();
   VerifiedPlay out;
   out.scenarios = static_cast<int>(n);
-  std::array<double, 4> idle_region{};
+  std::array<double, kEvalRegionCount> idle_region{};
   for (size_t i = 0; i < n; ++i) {
     out.oracle_damage += all[i].oracle_damage();
     const double idle = all[i].damage_of(Candidate::kKeepIdling);
     out.idle_damage += idle;
-    idle_region[static_cast<size_t>(region_of(all[i]))] += idle;
+    idle_region[static_cast<size_t>(region_slot(all[i]))] += idle;
   }
   for (float budget : options.budgets_us) {
     std::vector<Played> played(n);
@@ -145,12 +135,12 @@ Result<VerifiedPlay> play_verified(const WhatIfContext& context, const Classifie
     for (std::thread& t : threads) t.join();
     VerifiedPlayRow row;
     row.budget_us = budget;
-    std::array<double, 4> region_damage{};
+    std::array<double, kEvalRegionCount> region_damage{};
     std::vector<double> cpu;
     for (size_t i = 0; i < n; ++i) {
       if (errors[i]) return *errors[i];
       row.mean_damage += played[i].damage;
-      region_damage[static_cast<size_t>(region_of(all[i]))] += played[i].damage;
+      region_damage[static_cast<size_t>(region_slot(all[i]))] += played[i].damage;
       row.switched += played[i].switched ? 1 : 0;
       cpu.push_back(static_cast<double>(played[i].spent) * 1e-3);
       row.largest_frame_us =
@@ -161,7 +151,7 @@ Result<VerifiedPlay> play_verified(const WhatIfContext& context, const Classifie
     const double idle = out.idle_damage / static_cast<double>(n);
     row.regret_share = oracle > 0.0 ? (row.mean_damage - oracle) / oracle : 0.0;
     row.reduction_vs_idle = idle > 0.0 ? 1.0 - row.mean_damage / idle : 0.0;
-    for (size_t r = 0; r < 4; ++r) {
+    for (size_t r = 0; r < kEvalRegionCount; ++r) {
       row.region_reduction[r] =
           idle_region[r] > 0.0 ? 1.0 - region_damage[r] / idle_region[r] : 0.0;
     }
@@ -172,6 +162,70 @@ Result<VerifiedPlay> play_verified(const WhatIfContext& context, const Classifie
   out.oracle_damage /= static_cast<double>(n);
   out.idle_damage /= static_cast<double>(n);
   return out;
+}
+
+std::string verified_markdown(const VerifiedPlay& v, int candidates, const char* heading,
+                              bool targets) {
+  std::string md;
+  const auto add = [&md](const char* format, auto... args) { append_format(md, format, args...); };
+  add("\n%s\n\n"
+      "The first %d held-out throws, each thrown at a character in a Scene (the game's "
+      "controller, response and physics) with the game's reaction delay, the throw flown back by "
+      "the steps the choice waits so that the choice sees the bake's scenario; once per "
+      "verification budget (modelled CPU per 60 Hz frame of the world; 0 is the classifier "
+      "alone), shortlists of %d. Damage is what the game's response reported; the oracle's "
+      "(%.4f) and keeping idle's (%.4f) are the bake's on the same throws. *Switched*: throws on "
+      "which verification changed the classifier's choice. CPU per threat is the modelled CPU "
+      "the verification spent on the throw.\n\n",
+      heading, v.scenarios, candidates, v.oracle_damage, v.idle_damage);
+  add("| budget / frame | mean damage | regret / oracle | reduction vs idling | head | trunk | "
+      "pelvis | legs | switched | CPU per threat p50 | p95 | largest frame |\n"
+      "|---|---|---|---|---|---|---|---|---|---|---|---|\n");
+  for (const VerifiedPlayRow& r : v.rows) {
+    add("| %.0f us | %.4f | %.1f %% | %.1f %% | %.1f %% | %.1f %% | %.1f %% | %.1f %% | %d | "
+        "%.0f us | %.0f us | %.0f us |\n",
+        r.budget_us, r.mean_damage, 100.0 * r.regret_share, 100.0 * r.reduction_vs_idle,
+        100.0 * r.region_reduction[0], 100.0 * r.region_reduction[1], 100.0 * r.region_reduction[2],
+        100.0 * r.region_reduction[3], r.switched, r.cpu_per_threat_p50_us, r.cpu_per_threat_p95_us,
+        r.largest_frame_us);
+  }
+  const float default_budget = SceneDef{}.verify_budget_us;
+  for (const VerifiedPlayRow& r : v.rows) {
+    if (!targets) break;
+    const bool regions_above_zero = std::all_of(
+        r.region_reduction.begin(), r.region_reduction.end(), [](double x) { return x > 0.0; });
+    if (r.budget_us == default_budget) {
+      add("\n- At the default budget (%.0f us): regret %.1f %% (limit 10 %%): %s; damage of idling "
+          "cut by %.1f %% (at least 45 %%): %s; every region above 0: %s\n",
+          r.budget_us, 100.0 * r.regret_share, r.regret_share <= 0.10 ? "met" : "NOT met",
+          100.0 * r.reduction_vs_idle, r.reduction_vs_idle >= 0.45 ? "met" : "NOT met",
+          regions_above_zero ? "met" : "NOT met");
+    }
+    if (r.budget_us == 0.0f) {
+      add("\n- The classifier alone, played: regret %.1f %% (limit 35 %%): %s\n",
+          100.0 * r.regret_share, r.regret_share <= 0.35 ? "met" : "NOT met");
+    }
+  }
+  return md;
+}
+
+std::string verified_json(const VerifiedPlay& v) {
+  nlohmann::ordered_json j;
+  j["scenarios"] = v.scenarios;
+  j["oracle_mean_damage"] = v.oracle_damage;
+  j["keep_idling_mean_damage"] = v.idle_damage;
+  for (const VerifiedPlayRow& r : v.rows) {
+    j["rows"].push_back({{"budget_us", r.budget_us},
+                         {"mean_damage", r.mean_damage},
+                         {"regret_share_of_oracle", r.regret_share},
+                         {"reduction_vs_keep_idling", r.reduction_vs_idle},
+                         {"region_reduction", r.region_reduction},
+                         {"switched", r.switched},
+                         {"cpu_per_threat_p50_us", r.cpu_per_threat_p50_us},
+                         {"cpu_per_threat_p95_us", r.cpu_per_threat_p95_us},
+                         {"largest_frame_us", r.largest_frame_us}});
+  }
+  return j.dump(2);
 }
 
 }  // namespace flinch::tools

@@ -8,10 +8,12 @@
 #pragma once
 
 #include <array>
+#include <string>
 #include <vector>
 
 #include "editor_tools/lib/bake/bake_config.h"
 #include "editor_tools/lib/bake/observations.h"
+#include "editor_tools/lib/eval/evaluation.h"
 #include "runtime/control/controller.h"
 #include "runtime/core/result.h"
 #include "runtime/response/what_if.h"
@@ -35,8 +37,8 @@ struct VerifiedPlayRow {
   double mean_damage = 0.0;
   double regret_share = 0.0;       ///< Over the oracle's mean damage on the same throws.
   double reduction_vs_idle = 0.0;  ///< Against keeping idling's damage on the same throws.
-  std::array<double, 4> region_reduction{};  ///< head, trunk, pelvis, legs
-  int switched = 0;                          ///< Throws on which verification changed the choice.
+  std::array<double, kEvalRegionCount> region_reduction{};  ///< head, trunk, pelvis, legs
+  int switched = 0;  ///< Throws on which verification changed the choice.
   /// Modelled CPU spent verifying per throw (WhatIfCost), median and 95th percentile.
   double cpu_per_threat_p50_us = 0.0, cpu_per_threat_p95_us = 0.0;
   double largest_frame_us = 0.0;  ///< The most one frame spent. [Units: µs, modelled]
@@ -54,5 +56,12 @@ struct VerifiedPlay {
 Result<VerifiedPlay> play_verified(const WhatIfContext& context, const Classifier& classifier,
                                    const BakeConfig& config, const ObservationSet& heldout,
                                    const VerifiedPlayOptions& options);
+
+/// The played rows as a report section under `heading`, shortlists of `candidates`; with
+/// `targets`, issue 18's targets checked below them (they are for throws within the training
+/// ranges).
+std::string verified_markdown(const VerifiedPlay& v, int candidates, const char* heading,
+                              bool targets);
+std::string verified_json(const VerifiedPlay& v);
 
 }  // namespace flinch::tools
