@@ -9,8 +9,9 @@ namespace flinch {
 namespace {
 
 constexpr FourCC kMagic("FCLS");
-constexpr std::array<uint32_t, 1> kAcceptedVersions = {
-    static_cast<uint32_t>(ClassifierFormatVersion::kV2)};
+constexpr std::array<uint32_t, 2> kAcceptedVersions = {
+    static_cast<uint32_t>(ClassifierFormatVersion::kV2),
+    static_cast<uint32_t>(ClassifierFormatVersion::kV3)};
 constexpr FourCC kSchemaTag("SCHM");
 constexpr FourCC kScalingTag("SCAL");
 constexpr FourCC kKernelTag("KERN");
@@ -83,6 +84,14 @@ void put_response_model(ArchiveWriter& w, const ResponseModel& m) {
   w.put_f32(m.step);
   w.put_f32(m.sweep_margin);
   w.put_f32(m.lead_time);
+  w.put_bool(r.pushable);
+  w.put_f32(r.ground_friction);
+  const StanceDef& st = m.stance;
+  for (float v : {st.plant_height, st.plant_speed, st.step_after_feet, st.max_step_legs,
+                  st.step_time, st.step_height, st.watch_time}) {
+    w.put_f32(v);
+  }
+  w.put_u32(static_cast<uint32_t>(st.max_steps));
 }
 
 // A per-segment table's count must be the body model's segment count.
@@ -96,7 +105,37 @@ bool get_segment_count(ChunkCursor& c, std::string_view what) {
   return true;
 }
 
-bool get_response_model(ChunkCursor& c, ResponseModel& m) {
+bool get_stance(ChunkCursor& c, StanceDef& st) {
+  uint32_t max_steps = 0;
+  if (!c.get_finite_f32(st.plant_height, "stance plant_height") ||
+      !c.get_finite_f32(st.plant_speed, "stance plant_speed") ||
+      !c.get_finite_f32(st.step_after_feet, "stance step_after_feet") ||
+      !c.get_finite_f32(st.max_step_legs, "stance max_step_legs") ||
+      !c.get_finite_f32(st.step_time, "stance step_time") ||
+      !c.get_finite_f32(st.step_height, "stance step_height") ||
+      !c.get_finite_f32(st.watch_time, "stance watch_time") ||
+      !c.get_u32(max_steps, "stance max_steps")) {
+    return false;
+  }
+  if (max_steps > 8)
+    return c.fail("stance max_steps is " + std::to_string(max_steps) + "; at most 8");
+  st.max_steps = static_cast<int>(max_steps);
+  return true;
+}
+
+// Version 2 ends after the lead time: its body was held in place (RagdollDef::pushable off, the
+// pushable body's other settings at their defaults, which nothing reads while it is off).
+bool get_pushable_body(ChunkCursor& c, ResponseModel& m, uint32_t version) {
+  if (version < static_cast<uint32_t>(ClassifierFormatVersion::kV3)) {
+    m.ragdoll.pushable = false;
+    return true;
+  }
+  return c.get_bool(m.ragdoll.pushable, "ragdoll pushable") &&
+         c.get_finite_f32(m.ragdoll.ground_friction, "ragdoll ground_friction") &&
+         get_stance(c, m.stance);
+}
+
+bool get_response_model(ChunkCursor& c, ResponseModel& m, uint32_t version) {
   RagdollDef& r = m.ragdoll;
   if (!c.get_finite_f32(r.servo_time, "ragdoll servo_time") ||
       !c.get_finite_f32(r.root_servo, "ragdoll root_servo") ||
@@ -135,7 +174,7 @@ bool get_response_model(ChunkCursor& c, ResponseModel& m) {
          c.get_finite_f32(t.step_lift_m, "timing step_lift_m") &&
          c.get_finite_f32(m.step, "physics step") &&
          c.get_finite_f32(m.sweep_margin, "sweep margin") &&
-         c.get_finite_f32(m.lead_time, "lead time");
+         c.get_finite_f32(m.lead_time, "lead time") && get_pushable_body(c, m, version);
 }
 
 const ArchiveChunk* single(const ArchiveReader& r, FourCC tag, Error& error) {
@@ -289,7 +328,9 @@ Result<ClassifierArchive> load_classifier(std::span<const std::byte> bytes) {
              }
              return true;
            }) &&
-      read(kResponseTag, [&](ChunkCursor& c) { return get_response_model(c, a.response_model); });
+      read(kResponseTag, [&](ChunkCursor& c) {
+        return get_response_model(c, a.response_model, reader->version());
+      });
   if (!ok) return prefixed(error);
   if (Status s = a.def.validate(); !s.ok()) return prefixed(s.error());
   if (Status s = a.response_model.validate(); !s.ok()) return prefixed(s.error());

@@ -19,12 +19,16 @@
 
 namespace flinch {
 
-/// Append-only. The reader accepts kCurrent only: an older archive is refused (kWrongVersion)
+/// Append-only. The reader accepts version 2 and kCurrent: version 1 is refused (kWrongVersion)
 /// with its version and the advice to re-bake it from its config.
 enum class ClassifierFormatVersion : uint32_t {
   kV1 = 1,  ///< Retired: no response model; its game physics came from code defaults.
   kV2 = 2,  ///< Adds the RESP chunk: the response model the bake labelled with.
-  kCurrent = kV2,
+  /// The RESP chunk ends with the pushable body's settings (RagdollDef::pushable, its ground
+  /// friction, the stance). A version 2 archive reads with them at their defaults (pushable
+  /// off: the body held in place), which is the physics it was labelled with.
+  kV3 = 3,
+  kCurrent = kV3,
 };
 
 inline constexpr const char* kKeepIdlingName = "keep_idling";

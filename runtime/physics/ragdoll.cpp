@@ -15,6 +15,12 @@ namespace flinch {
 namespace {
 
 constexpr float kDegToRad = std::numbers::pi_v<float> / 180.0f;
+constexpr int kLeft = 0;
+constexpr int kRight = 1;
+// A foot whose sole is this close to the floor stands on it. [Units: m]
+constexpr float kOnGroundHeight = 0.02f;
+// A fallen body's joint motors brake with this fraction of the joint's strength.
+constexpr float kFallenJointBrake = 0.03f;
 
 btVector3 bt(const Vec3& v) { return btVector3(v.x(), v.y(), v.z()); }
 Vec3 from_bt(const btVector3& v) { return Vec3(v.x(), v.y(), v.z()); }
@@ -50,6 +56,10 @@ Quat channel_frame(Role role) {
   m.col(2) = a.side;
   if (m.determinant() < 0.0f) m.col(2) = -m.col(2);
   return Quat(m).normalized();
+}
+
+size_t foot_body(int side) {
+  return static_cast<size_t>(index_of(side == 0 ? Segment::kFootL : Segment::kFootR));
 }
 
 }  // namespace
@@ -114,6 +124,9 @@ Ragdoll::Ragdoll(PhysicsWorld& world, const BodyModel& body, const RagdollDef& d
 
 Ragdoll::~Ragdoll() {
   btDiscreteDynamicsWorld& w = world_.bullet();
+  for (auto& p : pins_) {
+    if (p) w.removeConstraint(p.get());
+  }
   for (auto& j : joints_) {
     if (j) w.removeConstraint(j.get());
   }
@@ -225,10 +238,20 @@ Result<std::unique_ptr<Ragdoll>> Ragdoll::build(PhysicsWorld& world, const Skele
   return r;
 }
 
-void Ragdoll::soften(float scale) { gain_scale_ = std::clamp(scale, 0.0f, 1.0f); }
+void Ragdoll::soften(float scale) {
+  if (!knocked_down_) gain_scale_ = std::clamp(scale, 0.0f, 1.0f);
+}
 
 void Ragdoll::track(std::span<const Transform> target_joint_model) {
   const float dt = world_.step_size();
+  if (knocked_down_) {
+    for (Segment s : all_segments()) {
+      const size_t i = static_cast<size_t>(index_of(s));
+      previous_target_[i] = target_[i];
+      target_[i] = body_world(body_model_.segment(s), target_joint_model);
+    }
+    return;  // passive: the motors were set slack once, in knock_down()
+  }
   if (world_.ledger().contact && !saw_contact_) {
     saw_contact_ = true;
     soften(def_.impact_gain_scale);
@@ -272,19 +295,52 @@ void Ragdoll::servo_root(float scale) {
   const Vec3 v_target = (t.translation - t0.translation) / dt;
   const Vec3 w_target = rotation_vector(t.rotation * t0.rotation.conjugate()) / dt;
   const Quat q = from_bt(pelvis.getOrientation()).normalized();
-  const Vec3 dv = def_.root_servo * (v_target + (t.translation - x) / def_.servo_time -
-                                     from_bt(pelvis.getLinearVelocity()));
+  // The way back to the target: over servo_time, but horizontally never faster than the feet's
+  // friction could stop again at the target (v = sqrt(2 a d) at half the friction's
+  // deceleration), so that the hold never throws the body past its place and over its toes.
+  Vec3 back = (t.translation - x) / def_.servo_time;
+  const Vec3 away(t.translation.x() - x.x(), 0.0f, t.translation.z() - x.z());
+  const float return_cap = std::sqrt(def_.ground_friction * 9.81f * away.norm());
+  const float return_speed = std::hypot(back.x(), back.z());
+  if (def_.pushable && return_speed > return_cap) {
+    back.x() *= return_cap / return_speed;
+    back.z() *= return_cap / return_speed;
+  }
+  const Vec3 dv = def_.root_servo * (v_target + back - from_bt(pelvis.getLinearVelocity()));
   const Vec3 dw =
       def_.root_servo * (w_target + rotation_vector(t.rotation * q.conjugate()) / def_.servo_time -
                          from_bt(pelvis.getAngularVelocity()));
-  float mass = 0.0f;
-  for (const auto& b : bodies_) mass += 1.0f / b->getInvMass();
-  // Strength: the force and torque the hold may spend this step, scaled on impact.
-  const float force = mass * dv.norm() / dt;
+  const float mass = this->mass();
+  // Strength: the force and torque the hold may spend this step, scaled on impact. The hold is
+  // the ground's reaction on the planted feet: horizontally no more than their friction gives,
+  // and nothing at all while no foot is planted.
+  if (def_.pushable && !foot_on_ground(kLeft) && !foot_on_ground(kRight)) return;
+  // Softened on impact like the joints: the feet's grip is there at once, but the legs' push
+  // against it comes back with the reflexes (recovery_time).
+  const float weight = mass * 9.81f;
+  const float horizontal = Vec3(dv.x(), 0.0f, dv.z()).norm() * mass / dt;
+  const float friction_scale =
+      def_.pushable
+          ? std::min(1.0f, def_.ground_friction * weight * scale / std::max(horizontal, 1e-6f))
+          : 1.0f;
+  const Vec3 dv_ground(friction_scale * dv.x(), dv.y(), friction_scale * dv.z());
+  const float force = mass * dv_ground.norm() / dt;
   const float limit_scale = std::min(1.0f, def_.root_force * scale / std::max(force, 1e-6f));
   const float torque_proxy = mass * 0.1f * dw.norm() / dt;  // ~ whole-body inertia about the pelvis
-  const float turn_scale = std::min(1.0f, def_.root_torque * scale / std::max(torque_proxy, 1e-6f));
-  for (const auto& b : bodies_) {
+  // The feet turn the body no harder than the weight acting at the edge of the sole: the centre
+  // of pressure stays under the feet (half a foot's length from the ankle's line, about).
+  const BodySegment& foot = body_model_.segment(Segment::kFootL);
+  const float sole_torque = weight * (foot.capsule.half_length + foot.capsule.radius);
+  const float torque_limit =
+      def_.pushable ? std::min(def_.root_torque, sole_torque) : def_.root_torque;
+  const float turn_scale = std::min(1.0f, torque_limit * scale / std::max(torque_proxy, 1e-6f));
+  for (size_t i = 0; i < kSegmentCount; ++i) {
+    // A pinned foot stays where it stands: the hold moves the body above it.
+    if ((i == foot_body(kLeft) && foot_pinned(kLeft)) ||
+        (i == foot_body(kRight) && foot_pinned(kRight))) {
+      continue;
+    }
+    btRigidBody* b = bodies_[i].get();
     const float m = 1.0f / b->getInvMass();
     const Vec3 r = from_bt(b->getCenterOfMassPosition()) - x;
     const btMatrix3x3& inv = b->getInvInertiaTensorWorld();
@@ -293,7 +349,7 @@ void Ragdoll::servo_root(float scale) {
       for (int c = 0; c < 3; ++c) inv_e(a, c) = inv[a][c];
     }
     const Vec3 w = turn_scale * dw;
-    b->applyCentralImpulse(bt(Vec3(m * (limit_scale * dv + w.cross(r)))));
+    b->applyCentralImpulse(bt(Vec3(m * (limit_scale * dv_ground + w.cross(r)))));
     b->applyTorqueImpulse(bt(Vec3(inv_e.inverse() * w)));
   }
 }
@@ -324,6 +380,79 @@ void Ragdoll::servo_joint(size_t c, float scale) {
     joint.enableMotor(3 + axis, true);
     joint.setTargetVelocity(3 + axis, rate + gain.servo * error / def_.servo_time);
     joint.setMaxMotorForce(3 + axis, gain.strength * std::max(scale, 0.05f));
+  }
+}
+
+void Ragdoll::pin_foot(int side, bool pinned) {
+  auto& pin = pins_[static_cast<size_t>(side)];
+  if (knocked_down_ || pinned == (pin != nullptr)) return;
+  btDiscreteDynamicsWorld& w = world_.bullet();
+  if (!pinned) {
+    w.removeConstraint(pin.get());
+    pin.reset();
+    return;
+  }
+  WorldArena::Scope scope(world_.arena());
+  // Held on the floor's plane at its centre of mass: it cannot skate, but it is free to turn
+  // (the ankle's motor rolls it onto its toes or heel) and to rise and settle, the floor's
+  // contact bearing it. A point pin would hold the centre a few centimetres above the floor and
+  // turn the toes or heel into it. The frame's axes are the world's, so x and z are the floor's.
+  btRigidBody& foot = *bodies_[foot_body(side)];
+  const btTransform in_foot(foot.getCenterOfMassTransform().getBasis().transpose(),
+                            btVector3(0, 0, 0));
+  pin = std::make_unique<btGeneric6DofSpring2Constraint>(foot, in_foot, RO_XYZ);
+  pin->setLinearLowerLimit(btVector3(0, 1, 0));  // x, z locked; y free (lower above upper)
+  pin->setLinearUpperLimit(btVector3(0, 0, 0));
+  pin->setAngularLowerLimit(btVector3(1, 1, 1));  // free
+  pin->setAngularUpperLimit(btVector3(0, 0, 0));
+  w.addConstraint(pin.get(), true);
+}
+
+bool Ragdoll::foot_on_ground(int side) const {
+  if (foot_pinned(side)) return true;
+  const Segment s = side == kLeft ? Segment::kFootL : Segment::kFootR;
+  const BodySegment& foot = body_model_.segment(s);
+  const Transform capsule = body_transform(s) * body_frame(foot).inverse() *
+                            Transform{foot.capsule.rotation, foot.capsule.center};
+  const Vec3 half = capsule.rotation * Vec3(0.0f, foot.capsule.half_length, 0.0f);
+  const float lowest =
+      std::min(capsule.translation.y() - half.y(), capsule.translation.y() + half.y()) -
+      foot.capsule.radius;
+  return lowest <= kOnGroundHeight;  // the world's floor is the plane y = 0
+}
+
+Vec3 Ragdoll::foot_pin(int side) const {
+  const auto& pin = pins_[static_cast<size_t>(side)];
+  return pin ? from_bt(pin->getFrameOffsetA().getOrigin())
+             : from_bt(bodies_[foot_body(side)]->getCenterOfMassPosition());
+}
+
+void Ragdoll::knock_down() {
+  if (knocked_down_) return;
+  pin_foot(kLeft, false);
+  pin_foot(kRight, false);
+  knocked_down_ = true;
+  gain_scale_ = 0.0f;
+  const btVector3 gravity = world_.bullet().getGravity();
+  for (size_t i = 0; i < kSegmentCount; ++i) {
+    bodies_[i]->setGravity(gravity);
+    // A falling limb meets the floor at several m/s, a centimetre or more per step: swept, it
+    // stops on it instead of sinking in before the contact pushes it out.
+    const float radius = capsules_[i]->getRadius();
+    bodies_[i]->setCcdMotionThreshold(0.1f * radius);
+    bodies_[i]->setCcdSweptSphereRadius(0.8f * radius);
+  }
+  // The joints go slack: a motor that only brakes the relative spin a little, so that the body
+  // folds as a body does and not as a chain of free links.
+  for (Segment s : all_segments()) {
+    if (s == Segment::kPelvis) continue;
+    btGeneric6DofSpring2Constraint& joint = *joints_[static_cast<size_t>(index_of(s))];
+    for (int axis = 0; axis < 3; ++axis) {
+      joint.enableMotor(3 + axis, true);
+      joint.setTargetVelocity(3 + axis, 0.0f);
+      joint.setMaxMotorForce(
+          3 + axis, kFallenJointBrake * def_.joints[static_cast<size_t>(index_of(s))].strength);
+    }
   }
 }
 
@@ -367,6 +496,12 @@ Transform Ragdoll::body_transform(Segment s) const {
   return from_bt(bodies_[static_cast<size_t>(index_of(s))]->getWorldTransform());
 }
 
+float Ragdoll::threat_impulse(Segment s) const { return world_.ledger().magnitude(index_of(s)); }
+
+Vec3 Ragdoll::body_velocity(Segment s) const {
+  return from_bt(bodies_[static_cast<size_t>(index_of(s))]->getLinearVelocity());
+}
+
 float Ragdoll::joint_error(Segment s) const {
   if (s == Segment::kPelvis) {
     return body_transform(s).rotation.angularDistance(target_[0].rotation);
@@ -403,6 +538,12 @@ float Ragdoll::mass() const {
   float m = 0.0f;
   for (const auto& b : bodies_) m += 1.0f / b->getInvMass();
   return m;
+}
+
+Vec3 Ragdoll::com() const {
+  Vec3 moment = Vec3::Zero();
+  for (const auto& b : bodies_) moment += from_bt(b->getCenterOfMassPosition()) / b->getInvMass();
+  return moment / mass();
 }
 
 Vec3 Ragdoll::com_velocity() const {

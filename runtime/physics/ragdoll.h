@@ -11,8 +11,11 @@
 // joint's gain (0..1) and capped by its strength. Unlike explicit PD torques, which blow up at
 // the stiffness tracking needs (engineering facts §1.4), this is stable for any gain <= 1. The
 // root (pelvis) is held the same way with an external impulse on the whole body's mass and
-// inertia ("hand of god"); the tracked body is gravity-compensated because the synthesis keeps
-// it balanced by construction. See docs/decisions.md.
+// inertia; the tracked body is gravity-compensated because the synthesis keeps it balanced by
+// construction. The hold stands for what the feet do against the ground, so it is no stronger
+// than their friction and holds only while a foot is planted: planted feet are pinned where they
+// stand, a hit pushes the body by its impulse, and the stance (runtime/response/stance.h) decides
+// when the body steps or falls (knock_down: passive, under gravity). See docs/decisions.md.
 #pragma once
 
 #include <array>
@@ -44,6 +47,17 @@ struct RagdollDef {
   float root_servo = 0.5f;           ///< Root hold, like JointGain::servo.
   float root_force = 4000.0f;        ///< Largest hold force on the root. [Units: N]
   float root_torque = 1500.0f;       ///< Largest hold torque on the root. [Units: N·m]
+  /// The pushable body (issue 19): the hold below is limited by the ground, planted feet are
+  /// pinned and a stance steps or fells the body (runtime/response/stance.h). Off, the root is
+  /// held in place whatever hits it, as the default classifier was labelled; it stays off by
+  /// default until the controller plays falls and the default classifier is re-baked on it.
+  bool pushable = false;
+  /// With `pushable`, the hold pushes the body the way its feet can push against the ground: its
+  /// horizontal force
+  /// is at most this friction coefficient times the body's weight, and it holds nothing while no
+  /// foot stands on the floor (foot_on_ground). A hit therefore moves the centre of mass by its
+  /// impulse over the body's mass, and only the ground's friction takes that back.
+  float ground_friction = 0.9f;
   /// On a threat contact every gain is multiplied by this, then ramps back to 1 over
   /// recovery_time: the body gives under the hit and then takes its motion up again.
   float impact_gain_scale = 0.1f;
@@ -97,6 +111,10 @@ class Ragdoll {
 
   /// Current world transform of a segment's body frame (COM, principal axes).
   Transform body_transform(Segment s) const;
+  /// The threats' impulse on a segment so far (the world's ledger). [Units: N·s]
+  float threat_impulse(Segment s) const;
+  /// Current velocity of a segment's centre of mass. [Units: m/s]
+  Vec3 body_velocity(Segment s) const;
   /// The same for the target last tracked.
   const Transform& target_transform(Segment s) const {
     return target_[static_cast<size_t>(index_of(s))];
@@ -105,6 +123,21 @@ class Ragdoll {
   float joint_error(Segment s) const;
   /// Distance between the two bodies' copies of a joint's pivot. [Units: m]
   float joint_gap(Segment s) const;
+  /// Pins a foot's body where it is now (a planted foot: it may roll, rise and settle on the
+  /// floor, but not slide),
+  /// or lets it go. The hold spends its force only while a foot stands on the floor (pinned, or
+  /// touching it). No-op once knocked down.
+  void pin_foot(int side, bool pinned);
+  bool foot_pinned(int side) const { return pins_[static_cast<size_t>(side)] != nullptr; }
+  /// Whether a foot stands on the floor: pinned, or its sole within 2 cm of it.
+  bool foot_on_ground(int side) const;
+  /// Where a pinned foot is held (world; its height is where it was pinned). [Units: m]
+  Vec3 foot_pin(int side) const;
+  /// The body falls: every gain goes to zero and stays there, the root is no longer held, the feet
+  /// are let go and gravity acts on every body. Irreversible: a fallen ragdoll stays down.
+  void knock_down();
+  bool knocked_down() const { return knocked_down_; }
+
   /// Largest body angular speed. [Units: rad/s]
   float max_angular_speed() const;
   /// Largest body linear speed. [Units: m/s]
@@ -113,6 +146,8 @@ class Ragdoll {
   float mass() const;
   /// Velocity of the whole body's centre of mass: its momentum over its mass. [Units: m/s]
   Vec3 com_velocity() const;
+  /// The whole body's centre of mass (world). [Units: m]
+  Vec3 com() const;
   bool finite() const;
 
  private:
@@ -127,12 +162,14 @@ class Ragdoll {
   std::array<std::unique_ptr<btCapsuleShape>, kSegmentCount> capsules_;
   std::array<std::unique_ptr<btRigidBody>, kSegmentCount> bodies_;
   std::array<std::unique_ptr<btGeneric6DofSpring2Constraint>, kSegmentCount> joints_;
+  std::array<std::unique_ptr<btGeneric6DofSpring2Constraint>, 2> pins_;  // planted feet, by side
   std::array<Vec3, kSegmentCount> pivot_in_parent_{};  // the joint, in the parent body frame
   std::array<Vec3, kSegmentCount> pivot_in_child_{};   // the joint, in the child body frame
   std::array<Transform, kSegmentCount> target_{};
   std::array<Transform, kSegmentCount> previous_target_{};
   float gain_scale_ = 1.0f;
   bool saw_contact_ = false;
+  bool knocked_down_ = false;
 };
 
 }  // namespace flinch

@@ -17,6 +17,7 @@ Result<std::unique_ptr<PhysicalResponse>> PhysicalResponse::begin(
   auto ragdoll = Ragdoll::build(response->world_, skeleton, body, model.ragdoll, pose, previous);
   if (!ragdoll.ok()) return ragdoll.error();
   response->ragdoll_ = std::move(ragdoll).value();
+  response->stance_ = std::make_unique<Stance>(skeleton, body, model.stance);
   return response;
 }
 
@@ -34,13 +35,21 @@ BallFlight PhysicalResponse::ball(int index) const {
 }
 
 void PhysicalResponse::step(std::span<const Transform> target) {
-  ragdoll_->track(target);
+  const float hit_since = last_hit_ < 0.0f ? -1.0f : world_.time() - last_hit_;
+  ragdoll_->track(model_.ragdoll.pushable
+                      ? stance_->before_step(*ragdoll_, target, model_.step, hit_since)
+                      : target);
   world_.step();
   ++steps_;
+  if (const float total = world_.ledger().total_magnitude(); total > ledger_magnitude_) {
+    ledger_magnitude_ = total;
+    last_hit_ = world_.time();
+  }
 }
 
 void PhysicalResponse::apply_host_impulse(Segment segment, const Vec3& point, const Vec3& impulse) {
   ragdoll_->apply_impulse(segment, point, impulse);
+  last_hit_ = world_.time();
   host_impulse_[static_cast<size_t>(index_of(segment))] += impulse;
   if (!host_contact_) {
     host_contact_ = true;

@@ -16,6 +16,7 @@
 #include "runtime/physics/ragdoll.h"
 #include "runtime/physics/world.h"
 #include "runtime/response/response_model.h"
+#include "runtime/response/stance.h"
 #include "runtime/response/threat_sweep.h"
 
 namespace flinch {
@@ -83,6 +84,8 @@ class PhysicalResponse {
   int steps() const { return steps_; }
   float elapsed() const { return world_.time(); }  ///< Since begin(). [Units: s]
   const Ragdoll& ragdoll() const { return *ragdoll_; }
+  /// Whether the body stands, steps or has fallen, and where its steps took it.
+  const Stance& stance() const { return *stance_; }
   const ImpulseLedger& ledger() const { return world_.ledger(); }
 
   /// What the threats and the host's hits did so far, scored with the model's vulnerability and
@@ -95,7 +98,10 @@ class PhysicalResponse {
   ResponseModel model_;
   PhysicsWorld world_;
   std::unique_ptr<Ragdoll> ragdoll_;
-  std::vector<ThreatDef> held_;  ///< As held: for radius and restitution.
+  std::unique_ptr<Stance> stance_;
+  float last_hit_ = -1.0f;         ///< World time of the last step a hit landed in, -1: none.
+  float ledger_magnitude_ = 0.0f;  ///< The ledger's total when last looked at.
+  std::vector<ThreatDef> held_;    ///< As held: for radius and restitution.
   std::array<Vec3, kSegmentCount> host_impulse_;
   bool host_contact_ = false;
   int host_first_segment_ = -1;

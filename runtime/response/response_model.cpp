@@ -28,6 +28,9 @@ std::string ragdoll_problem(const RagdollDef& r) {
   if (!within(r.limit_margin_deg, 0.0f, 90.0f)) {
     return "ragdoll limit_margin_deg must be within [0, 90] deg";
   }
+  if (!within(r.ground_friction, 0.0f, 10.0f)) {
+    return "ragdoll ground_friction must be within [0, 10]";
+  }
   for (Segment s : all_segments()) {
     const JointGain& g = r.joints[static_cast<size_t>(index_of(s))];
     if (!within(g.servo, 0.0f, 1.0f) || !within(g.strength, 0.0f, 1e5f)) {
@@ -35,6 +38,22 @@ std::string ragdoll_problem(const RagdollDef& r) {
              ": servo must be within [0, 1] and strength within [0, 1e5] N·m";
     }
   }
+  return {};
+}
+
+std::string stance_problem(const StanceDef& d) {
+  if (!within(d.plant_height, 0.0f, 0.5f)) return "stance plant_height must be within [0, 0.5] m";
+  if (!within(d.plant_speed, 0.0f, 10.0f)) return "stance plant_speed must be within [0, 10] m/s";
+  if (!within(d.step_after_feet, 0.0f, 10.0f)) {
+    return "stance step_after_feet must be within [0, 10] foot lengths";
+  }
+  if (!within(d.max_step_legs, 0.0f, 3.0f)) {
+    return "stance max_step_legs must be within [0, 3] leg lengths";
+  }
+  if (!within(d.step_time, 0.05f, 2.0f)) return "stance step_time must be within [0.05, 2] s";
+  if (!within(d.step_height, 0.0f, 0.5f)) return "stance step_height must be within [0, 0.5] m";
+  if (!within(d.watch_time, 0.0f, 5.0f)) return "stance watch_time must be within [0, 5] s";
+  if (d.max_steps < 0 || d.max_steps > 8) return "stance max_steps must be within [0, 8]";
   return {};
 }
 
@@ -52,6 +71,7 @@ Status ResponseModel::validate() const {
     if (auto bad = check(value, limit)) return fail(*bad);
   }
   if (const std::string problem = ragdoll_problem(ragdoll); !problem.empty()) return fail(problem);
+  if (const std::string problem = stance_problem(stance); !problem.empty()) return fail(problem);
   if (Status s = vulnerability.validate(); !s.ok()) return fail(s.error().message);
   if (Status s = damage.validate(); !s.ok()) return fail(s.error().message);
   if (Status s = timing.validate(); !s.ok()) return fail(s.error().message);
@@ -60,6 +80,7 @@ Status ResponseModel::validate() const {
 
 const char* physics_difference(const ResponseModel& a, const ResponseModel& b) {
   if (!(a.ragdoll == b.ragdoll)) return "ragdoll";
+  if (!(a.stance == b.stance)) return "stance";
   if (!(a.timing == b.timing)) return "timing";
   if (a.step != b.step) return "step";
   if (a.sweep_margin != b.sweep_margin) return "sweep_margin";

@@ -9,12 +9,14 @@
 #include "runtime/core/limits.h"
 #include "runtime/core/result.h"
 #include "runtime/physics/ragdoll.h"
+#include "runtime/response/stance.h"
 #include "runtime/synthesis/transition.h"
 
 namespace flinch {
 
 struct ResponseModel {
   RagdollDef ragdoll;  ///< The ragdoll and how it tracks the motion.
+  StanceDef stance;    ///< When a pushed body steps or falls.
   VulnerabilityTable vulnerability = VulnerabilityTable::default_ball();
   DamageSettings damage;    ///< Brawn and the effort's reference speed.
   TransitionTiming timing;  ///< How the anticipation blends in (apex_at is set per threat).
@@ -35,14 +37,15 @@ struct ResponseModel {
   int lead_steps() const;
   /// Rules: the limits above; each part's own validate(); the ragdoll's servo_time within
   /// [1e-4, 1] s, root_servo and impact_gain_scale within [0, 1], root force and torque within
-  /// [0, 1e6], recovery_time within [1e-3, 10] s, limit_margin_deg within [0, 90], and per joint
-  /// a servo within [0, 1] and a strength within [0, 1e5] N·m; every value finite.
+  /// [0, 1e6], recovery_time within [1e-3, 10] s, limit_margin_deg within [0, 90],
+  /// ground_friction within [0, 10], and per joint a servo within [0, 1] and a strength within
+  /// [0, 1e5] N·m; the stance's settings within the ranges its messages name; every value finite.
   Status validate() const;
 };
 
-/// The first part in which two response models' physics differ ("ragdoll", "timing", "step",
-/// "sweep_margin", "lead_time"), or nullptr when they move a body the same way: they may then
-/// differ only in what a hit costs (vulnerability and damage settings). One character responds
+/// The first part in which two response models' physics differ ("ragdoll", "stance", "timing",
+/// "step", "sweep_margin", "lead_time"), or nullptr when they move a body the same way: they may
+/// then differ only in what a hit costs (vulnerability and damage settings). One character responds
 /// with one physics whatever the kind of threat (CharacterController::add_threat_kind).
 const char* physics_difference(const ResponseModel& a, const ResponseModel& b);
 

@@ -1,7 +1,8 @@
 // SPDX-License-Identifier: MIT
-// The classifier archive's response model (RESP, format version 2): every field round trips bit
+// The classifier archive's response model (RESP, format version 3): every field round trips bit
 // for bit, the retired version 1 (tests/data/golden/classifier_v1.fcls, the default classifier as
-// shipped before the chunk existed) is refused with its version and the advice to re-bake, and
+// shipped before the chunk existed) is refused with its version and the advice to re-bake,
+// version 2 reads as the body held in place it was labelled on, and
 // malformed or hostile model bytes give an error naming the field, never a crash.
 #include <doctest/doctest.h>
 
@@ -62,6 +63,17 @@ ResponseModel unusual_model() {
   m.step = 1.0f / 120.0f;
   m.sweep_margin = 0.1f;
   m.lead_time = 0.05f;
+  r.pushable = true;
+  r.ground_friction = 0.7f;
+  StanceDef& st = m.stance;
+  st.plant_height = 0.025f;
+  st.plant_speed = 0.3f;
+  st.step_after_feet = 1.5f;
+  st.max_step_legs = 0.8f;
+  st.step_time = 0.4f;
+  st.step_height = 0.1f;
+  st.watch_time = 0.5f;
+  st.max_steps = 3;
   return m;
 }
 
@@ -123,11 +135,20 @@ void check_same_model(const ResponseModel& a, const ResponseModel& b) {
   CHECK(bits(a.step) == bits(b.step));
   CHECK(bits(a.sweep_margin) == bits(b.sweep_margin));
   CHECK(bits(a.lead_time) == bits(b.lead_time));
+  CHECK(ra.pushable == rb.pushable);
+  CHECK(bits(ra.ground_friction) == bits(rb.ground_friction));
+  const StanceDef &sa = a.stance, &sb = b.stance;
+  for (auto field : {&StanceDef::plant_height, &StanceDef::plant_speed, &StanceDef::step_after_feet,
+                     &StanceDef::max_step_legs, &StanceDef::step_time, &StanceDef::step_height,
+                     &StanceDef::watch_time}) {
+    CHECK(bits(sa.*field) == bits(sb.*field));
+  }
+  CHECK(sa.max_steps == sb.max_steps);
 }
 
 // The archive's RESP chunk.
 ArchiveChunk response_chunk(const Bytes& bytes) {
-  auto reader = ArchiveReader::open(bytes, "FCLS", std::array<uint32_t, 1>{2});
+  auto reader = ArchiveReader::open(bytes, "FCLS", std::array<uint32_t, 1>{3});
   REQUIRE(reader.ok());
   const ArchiveChunk* chunk = reader->find_chunk("RESP");
   REQUIRE(chunk != nullptr);
@@ -146,7 +167,7 @@ Bytes with_float_at(Bytes bytes, size_t offset, float v) {
 }  // namespace
 
 TEST_SUITE("io") {
-  TEST_CASE("classifier archive v2: every field of the response model round trips bit for bit") {
+  TEST_CASE("classifier archive v3: every field of the response model round trips bit for bit") {
     const ResponseModel model = unusual_model();
     REQUIRE_OK(model.validate());
     const Bytes bytes = save_classifier(tiny_archive(model));
@@ -172,12 +193,33 @@ TEST_SUITE("io") {
     INFO(m);
     CHECK(m.rfind("classifier archive: ", 0) == 0);
     CHECK(contains(m, "format version 1 is not accepted"));
-    CHECK(contains(m, "reads version(s) 2"));
+    CHECK(contains(m, "reads version(s) 2, 3"));
     CHECK(contains(m, "re-bake"));
     CHECK(contains(m, "response model"));
   }
 
-  TEST_CASE("classifier archive v2: every truncation and bit flip of the model is refused") {
+  TEST_CASE("a version 2 classifier reads as the body held in place it was labelled on") {
+    // Version 2's RESP chunk is version 3's without its tail (the pushable body's settings:
+    // a bool, the ground friction, seven stance floats and a count: 37 bytes).
+    ResponseModel model = unusual_model();
+    const Bytes v3 = save_classifier(tiny_archive(model));
+    auto reader = ArchiveReader::open(v3, "FCLS", std::array<uint32_t, 1>{3});
+    REQUIRE(reader.ok());
+    ArchiveWriter w("FCLS", 2);
+    for (const ArchiveChunk& c : reader->chunks()) {
+      w.begin_chunk(c.tag);
+      w.put_bytes(c.tag == FourCC("RESP") ? c.payload.first(c.payload.size() - 37) : c.payload);
+      w.end_chunk();
+    }
+    auto v2 = load_classifier(w.finish());
+    REQUIRE_OK(v2);
+    model.ragdoll.pushable = false;
+    model.ragdoll.ground_friction = RagdollDef{}.ground_friction;
+    model.stance = StanceDef{};
+    check_same_model(v2->response_model, model);
+  }
+
+  TEST_CASE("classifier archive v3: every truncation and bit flip of the model is refused") {
     const Bytes bytes = save_classifier(tiny_archive(unusual_model()));
     const ArchiveChunk chunk = response_chunk(bytes);
     for (size_t n = 0; n < bytes.size(); ++n) {
@@ -187,8 +229,8 @@ TEST_SUITE("io") {
     }
     // A truncated RESP chunk with a consistent frame and checksum: the chunk is rebuilt shorter.
     for (size_t keep = 0; keep < chunk.payload.size(); keep += 3) {
-      ArchiveWriter w("FCLS", 2);
-      auto reader = ArchiveReader::open(bytes, "FCLS", std::array<uint32_t, 1>{2});
+      ArchiveWriter w("FCLS", 3);
+      auto reader = ArchiveReader::open(bytes, "FCLS", std::array<uint32_t, 1>{3});
       REQUIRE(reader.ok());
       for (const ArchiveChunk& c : reader->chunks()) {
         w.begin_chunk(c.tag);
@@ -210,7 +252,7 @@ TEST_SUITE("io") {
     }
   }
 
-  TEST_CASE("classifier archive v2: resealed model bytes load valid or fail with a message") {
+  TEST_CASE("classifier archive v3: resealed model bytes load valid or fail with a message") {
     // With the checksum recomputed, every bit of the RESP chunk reaches the field parsers and
     // ResponseModel::validate: the result is a valid model or an error, never a crash.
     const Bytes bytes = save_classifier(tiny_archive(ResponseModel{}));
@@ -235,7 +277,7 @@ TEST_SUITE("io") {
     MESSAGE(refused << " resealed model flips refused, " << loaded_count << " loaded");
   }
 
-  TEST_CASE("classifier archive v2: hostile model values with a valid checksum name the field") {
+  TEST_CASE("classifier archive v3: hostile model values with a valid checksum name the field") {
     const Bytes bytes = save_classifier(tiny_archive(ResponseModel{}));
     const ArchiveChunk chunk = response_chunk(bytes);
     // Offsets in the RESP payload (see put_response_model): 7 ragdoll floats, the joint-limits
@@ -283,12 +325,12 @@ TEST_SUITE("io") {
     CHECK(contains(r.error().message, "ragdoll joint gain count is 15; it must be 16"));
   }
 
-  TEST_CASE("classifier archive v2: a missing or doubled RESP chunk is refused") {
+  TEST_CASE("classifier archive v3: a missing or doubled RESP chunk is refused") {
     const Bytes bytes = save_classifier(tiny_archive(ResponseModel{}));
-    auto reader = ArchiveReader::open(bytes, "FCLS", std::array<uint32_t, 1>{2});
+    auto reader = ArchiveReader::open(bytes, "FCLS", std::array<uint32_t, 1>{3});
     REQUIRE(reader.ok());
     for (int resp_copies : {0, 2}) {
-      ArchiveWriter w("FCLS", 2);
+      ArchiveWriter w("FCLS", 3);
       for (const ArchiveChunk& c : reader->chunks()) {
         const int copies = c.tag == FourCC("RESP") ? resp_copies : 1;
         for (int k = 0; k < copies; ++k) {

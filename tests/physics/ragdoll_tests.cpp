@@ -16,6 +16,7 @@
 #include "runtime/physics/ragdoll.h"
 #include "runtime/response/threat_sweep.h"
 #include "support/default_library.h"
+#include "tests/support/library_body.h"
 #include "tests/support/require_ok.h"
 
 namespace flinch {
@@ -23,27 +24,9 @@ namespace {
 
 constexpr float kStep = 1.0f / 240.0f;
 
-struct Fixture {
-  Library library;
-  BodyModel body;
-};
-
-const Fixture& fixture() {
-  static const Fixture f = [] {
-    Library lib = testing::load_default_library();
-    BodyModel body = BodyModel::build(lib.skeleton()).value();
-    return Fixture{std::move(lib), body};
-  }();
-  return f;
-}
-
-std::vector<Transform> fk(const Skeleton& skeleton, const Clip& clip, float t) {
-  Pose pose(skeleton.joint_count());
-  clip.sample(t, pose);
-  std::vector<Transform> model(static_cast<size_t>(skeleton.joint_count()));
-  local_to_model(skeleton, pose, model);
-  return model;
-}
+using Fixture = testing::LibraryBody;
+using testing::clip_model_at;
+const Fixture& fixture() { return testing::shared_library_body(); }
 
 struct TrackResult {
   double rms_deg = 0.0;
@@ -54,15 +37,16 @@ struct TrackResult {
 TrackResult track_clip(const Fixture& fx, const Clip& clip) {
   const Skeleton& skeleton = fx.library.skeleton();
   PhysicsWorld world(kStep);
-  auto ragdoll = Ragdoll::build(world, skeleton, fx.body, RagdollDef{}, fk(skeleton, clip, 0.0f),
-                                fk(skeleton, clip, -kStep));
+  auto ragdoll =
+      Ragdoll::build(world, skeleton, fx.body, RagdollDef{}, clip_model_at(skeleton, clip, 0.0f),
+                     clip_model_at(skeleton, clip, -kStep));
   REQUIRE_OK(ragdoll);
   TrackResult r;
   double sum = 0.0;
   long count = 0;
   const int steps = static_cast<int>(std::ceil(clip.duration() / kStep));
   for (int i = 1; i <= steps; ++i) {
-    (*ragdoll)->track(fk(skeleton, clip, static_cast<float>(i) * kStep));
+    (*ragdoll)->track(clip_model_at(skeleton, clip, static_cast<float>(i) * kStep));
     world.step();
     for (Segment s : all_segments()) {
       const double e = (*ragdoll)->joint_error(s) * 180.0 / std::numbers::pi;
@@ -123,14 +107,15 @@ ImpactRun run_impact(const Fixture& fx, const Clip& clip, float start, const Thr
                      float duration) {
   const Skeleton& skeleton = fx.library.skeleton();
   PhysicsWorld world(kStep);
-  auto ragdoll = Ragdoll::build(world, skeleton, fx.body, RagdollDef{}, fk(skeleton, clip, start),
-                                fk(skeleton, clip, start - kStep));
+  auto ragdoll =
+      Ragdoll::build(world, skeleton, fx.body, RagdollDef{}, clip_model_at(skeleton, clip, start),
+                     clip_model_at(skeleton, clip, start - kStep));
   REQUIRE(ragdoll.ok());
   REQUIRE(world.add_threat(ball).ok());
   ImpactRun r;
   const int steps = static_cast<int>(std::lround(duration / kStep));
   for (int i = 1; i <= steps; ++i) {
-    (*ragdoll)->track(fk(skeleton, clip, start + static_cast<float>(i) * kStep));
+    (*ragdoll)->track(clip_model_at(skeleton, clip, start + static_cast<float>(i) * kStep));
     world.step();
     r.finite = r.finite && (*ragdoll)->finite();
     r.max_angular_speed = std::max(r.max_angular_speed, (*ragdoll)->max_angular_speed());
@@ -235,8 +220,9 @@ TEST_SUITE("physics") {
     const Clip& idle = fx.library.clip(fx.library.idle_index());
     PhysicsWorld world(kStep);
     const RagdollDef def;
-    auto ragdoll = Ragdoll::build(world, skeleton, fx.body, def, fk(skeleton, idle, 0.0f),
-                                  fk(skeleton, idle, -kStep));
+    auto ragdoll =
+        Ragdoll::build(world, skeleton, fx.body, def, clip_model_at(skeleton, idle, 0.0f),
+                       clip_model_at(skeleton, idle, -kStep));
     REQUIRE(ragdoll.ok());
     ThreatDef ball;
     ball.position = Vec3(0.0f, 1.2f, 1.0f);
@@ -244,7 +230,7 @@ TEST_SUITE("physics") {
     REQUIRE(world.add_threat(ball).ok());
     float lowest = 1.0f, contact_time = -1.0f, recovered_at = -1.0f;
     for (int i = 1; i <= 240; ++i) {
-      (*ragdoll)->track(fk(skeleton, idle, static_cast<float>(i) * kStep));
+      (*ragdoll)->track(clip_model_at(skeleton, idle, static_cast<float>(i) * kStep));
       world.step();
       lowest = std::min(lowest, (*ragdoll)->gain_scale());
       if (world.ledger().contact && contact_time < 0.0f) contact_time = world.time();
@@ -268,7 +254,8 @@ TEST_SUITE("physics") {
         CAPTURE(speed);
         PhysicsWorld world(kStep);
         auto ragdoll = Ragdoll::build(world, skeleton, fx.body, RagdollDef{},
-                                      fk(skeleton, idle, 0.0f), fk(skeleton, idle, -kStep));
+                                      clip_model_at(skeleton, idle, 0.0f),
+                                      clip_model_at(skeleton, idle, -kStep));
         REQUIRE(ragdoll.ok());
         ThreatDef ball;  // at the chest from the front, flying straight
         ball.mass = mass;
@@ -280,7 +267,7 @@ TEST_SUITE("physics") {
         Vec3 before = Vec3::Zero();
         for (int i = 1; i <= 60 && !world.ledger().contact; ++i) {
           before = (*ragdoll)->com_velocity();
-          (*ragdoll)->track(fk(skeleton, idle, static_cast<float>(i) * kStep));
+          (*ragdoll)->track(clip_model_at(skeleton, idle, static_cast<float>(i) * kStep));
           world.step();
         }
         REQUIRE(world.ledger().contact);
@@ -303,33 +290,23 @@ TEST_SUITE("physics") {
 #else
     const int impacts = 10000;
 #endif
-    const Skeleton& skeleton = fx.library.skeleton();
     SplitMix64 rng{12345};
     int hits = 0;
     float worst_w = 0.0f, worst_v = 0.0f, worst_gap = 0.0f;
     for (int k = 0; k < impacts; ++k) {
-      const Clip& clip = fx.library.clip(
-          static_cast<int>(rng.next() % static_cast<uint64_t>(fx.library.clip_count())));
-      const float start = rng.uniform(0.0f, std::min(clip.duration(), 0.6f));
-      const Segment target = segment_at(static_cast<int>(rng.next() % kSegmentCount));
-      const std::vector<Transform> pose = fk(skeleton, clip, start);
-      const Vec3 aim = pose[static_cast<size_t>(index_of(fx.body.segment(target).joint))].apply(
-          fx.body.segment(target).com);
-      const float azimuth = rng.uniform(0.0f, 2.0f * std::numbers::pi_v<float>);
-      const float elevation = rng.uniform(-0.4f, 0.6f);
-      const Vec3 from(std::cos(azimuth) * std::cos(elevation), std::sin(elevation),
-                      std::sin(azimuth) * std::cos(elevation));
-      ThreatDef ball;
-      ball.mass = rng.uniform(0.05f, 1.0f);  // a tennis ball to a heavy medicine-size ball
-      ball.radius = rng.uniform(0.04f, 0.15f);
-      ball.restitution = rng.uniform(0.0f, 0.9f);
-      const float speed = rng.uniform(1.0f, 30.0f);
-      ball.position = aim + from * std::max(0.35f, 0.05f * speed);
-      // It starts in the open: never inside or touching a limb (an arm block can cover the aim).
-      while (nearest_capsule(fx.body, pose, ball.position).clearance < ball.radius + 0.02f)
-        ball.position += 0.05f * from;
-      if (ball.position.y() < ball.radius) ball.position.y() = ball.radius;
-      ball.velocity = (aim - ball.position).normalized() * speed;
+      testing::RandomHit hit = testing::random_hit(fx, rng, 0.05f, 1.0f, 1.0f, 30.0f);
+      // A tennis ball to a heavy medicine-size ball. It starts in the open: never inside or
+      // touching a limb (an arm block can cover the aim).
+      while (nearest_capsule(fx.body, hit.pose, hit.ball.position).clearance <
+             hit.ball.radius + 0.02f) {
+        hit.ball.position += 0.05f * hit.from;
+      }
+      testing::aim_ball(hit);
+      const Clip& clip = *hit.clip;
+      const float start = hit.start;
+      const Segment target = hit.target;
+      const ThreatDef& ball = hit.ball;
+      const float speed = hit.speed;
       const ImpactRun r = run_impact(fx, clip, start, ball, 0.2f);
       hits += r.ledger.contact ? 1 : 0;
       worst_w = std::max(worst_w, r.max_angular_speed);
