@@ -98,7 +98,8 @@ namespace Flinch
         Recovered = 3,
         HostHit = 4,
         ThreatRecognised = 5,
-        ThreatKindUnknown = 6
+        ThreatKindUnknown = 6,
+        KnockedDown = 7
     }
 
     /// <summary>flinch_character_state: what a character is doing.</summary>
@@ -107,7 +108,8 @@ namespace Flinch
         Idle = 0,
         Anticipating = 1,
         Responding = 2,
-        Recovering = 3
+        Recovering = 3,
+        KnockedDown = 4
     }
 
     /// <summary>flinch_pose_space: the frame of Native.CharacterGetPose's transforms.</summary>
@@ -355,7 +357,7 @@ namespace Flinch
     public static class Constants
     {
         public const uint ApiVersionMajor = 0;
-        public const uint ApiVersionMinor = 5;
+        public const uint ApiVersionMinor = 6;
         /// <summary>FLINCH_API_VERSION: (major &lt;&lt; 16) | minor, for ContextDef.apiVersion.</summary>
         public const uint ApiVersion = (ApiVersionMajor << 16) | ApiVersionMinor;
         /// <summary>FLINCH_ROLE_COUNT: the length of a role map.</summary>
@@ -526,6 +528,10 @@ namespace Flinch
         [DllImport(LibraryName, EntryPoint = "flinch_character_report_hit", CallingConvention = CallingConvention.Cdecl)]
         public static extern Result CharacterReportHit(World world, Character character, uint hostJointIndex,
             ref Vec3 point, ref Vec3 impulse);
+
+        // A body that falls gets up when the host says so (API 0.6)
+        [DllImport(LibraryName, EntryPoint = "flinch_character_get_up", CallingConvention = CallingConvention.Cdecl)]
+        public static extern Result CharacterGetUp(World world, Character character);
 
         // Threats
 

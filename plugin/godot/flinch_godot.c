@@ -1343,6 +1343,10 @@ static void character_event(character* c, const flinch_event* e) {
     case FLINCH_EVENT_RECOVERED:
       signal = "recovered";
       break;
+    case FLINCH_EVENT_KNOCKED_DOWN: /* it lies passive until get_up() */
+      signal = "knocked_down";
+      args[argc++] = string_variant(e->segment_name);
+      break;
     default:
       return;
   }
@@ -1360,6 +1364,21 @@ static godot_variant character_state(godot_object* instance, void* method_data, 
     flinch_character_get_state(c->host->world, c->handle, &state);
   }
   api->godot_variant_new_int(&out, c->handle.generation != 0 ? (int64_t)state : -1);
+  return out;
+}
+
+/* get_up(): a knocked-down character stands again where it lies (no get-up motion: the pose
+ * blends back to the animation). True when it was down. */
+static godot_variant character_get_up(godot_object* instance, void* method_data, void* user_data,
+                                      int argc, godot_variant** argv) {
+  character* c = user_data;
+  godot_variant out;
+  bool stood = false;
+  (void)instance, (void)method_data, (void)argc, (void)argv;
+  if (c->host != NULL && c->handle.generation != 0) {
+    stood = flinch_character_get_up(c->host->world, c->handle) == FLINCH_OK;
+  }
+  api->godot_variant_new_bool(&out, stood);
   return out;
 }
 
@@ -1506,6 +1525,7 @@ FLINCH_GODOT_ENTRY void godot_nativescript_init(void* handle) {
   nsapi->godot_nativescript_register_class(handle, "FlinchCharacter", "Node", create, destroy);
   add_method(handle, "FlinchCharacter", "_ready", character_ready);
   add_method(handle, "FlinchCharacter", "state", character_state);
+  add_method(handle, "FlinchCharacter", "get_up", character_get_up);
   api->godot_string_new(&empty);
   api->godot_node_path_new(&empty_path, &empty);
   api->godot_variant_new_node_path(&no_path, &empty_path);
@@ -1525,6 +1545,7 @@ FLINCH_GODOT_ENTRY void godot_nativescript_init(void* handle) {
     add_signal(handle, "contact", 2, contact_names, contact_types);
     add_signal(handle, "host_hit", 1, segment_name, strings);
     add_signal(handle, "recovered", 0, NULL, NULL);
+    add_signal(handle, "knocked_down", 1, segment_name, strings);
   }
   api->godot_variant_destroy(&no_path);
   api->godot_node_path_destroy(&empty_path);

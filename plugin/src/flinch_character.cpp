@@ -327,6 +327,15 @@ flinch_result report_hit(Call& call, World& world, const flinch_character& handl
   return FLINCH_OK;
 }
 
+flinch_result get_up(Call& call, World& world, const flinch_character& handle) {
+  CharacterEntry* c = find_character(call, world, handle);
+  if (c == nullptr) return FLINCH_ERROR_INVALID_HANDLE;
+  const Status s = world.scene().get_up(c->scene_id);
+  if (!s.ok()) return call.fail(to_flinch_result(s.error().code), s.error().message);
+  world.collect_events();
+  return FLINCH_OK;
+}
+
 // A placement from the host: a rotation about its up axis and a point on the ground.
 flinch_result set_placement(Call& call, World& world, const flinch_character& handle,
                             const flinch_transform* placement) {
@@ -445,6 +454,8 @@ flinch_character_state to_c(ControllerState state) {
       return FLINCH_CHARACTER_RESPONDING;
     case ControllerState::kRecover:
       return FLINCH_CHARACTER_RECOVERING;
+    case ControllerState::kKnockedDown:
+      return FLINCH_CHARACTER_KNOCKED_DOWN;
   }
   return FLINCH_CHARACTER_IDLE;
 }
@@ -572,6 +583,11 @@ flinch_result flinch_character_report_hit(flinch_world world, flinch_character c
   return with_world(world, "flinch_character_report_hit", [&](Call& call, World& w) {
     return flinch::capi::report_hit(call, w, character, nullptr, host_joint_index, point, impulse);
   });
+}
+
+flinch_result flinch_character_get_up(flinch_world world, flinch_character character) {
+  return with_world(world, "flinch_character_get_up",
+                    [&](Call& call, World& w) { return flinch::capi::get_up(call, w, character); });
 }
 
 flinch_result flinch_character_report_threat_hit(flinch_world world, flinch_character character,

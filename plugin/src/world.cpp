@@ -23,6 +23,8 @@ flinch_event_type event_type(SceneEvent::Type type) {
       return FLINCH_EVENT_THREAT_RECOGNISED;
     case SceneEvent::Type::kThreatKindUnknown:
       return FLINCH_EVENT_THREAT_KIND_UNKNOWN;
+    case SceneEvent::Type::kKnockedDown:
+      return FLINCH_EVENT_KNOCKED_DOWN;
   }
   return FLINCH_EVENT_NONE;
 }

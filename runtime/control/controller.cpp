@@ -141,6 +141,8 @@ const char* to_string(ControllerState s) {
       return "respond";
     case ControllerState::kRecover:
       return "recover";
+    case ControllerState::kKnockedDown:
+      return "knocked_down";
   }
   return "unknown";
 }
@@ -277,7 +279,21 @@ void CharacterController::update(int64_t step0, int steps, const ThreatMap& thre
   const float now = time_of(now_step);
   run_steps(step0, steps, threats, handovers);
   model_valid_ = false;
-  if (response_) {
+  if (response_ && !knocked_down_ && response_->stance().state() == StanceState::kFallen) {
+    knocked_down_ = true;
+    state_ = ControllerState::kKnockedDown;
+    const ContactReport report = response_->report(assets_.what_if->work_of(active_clip_));
+    SceneEvent e;
+    e.type = SceneEvent::Type::kKnockedDown;
+    e.character = id_;
+    e.threat = response_->ledger().contact ? first_threat_ : host_threat_;
+    e.time = now;
+    e.segment = report.first_segment;
+    e.point = placement_.apply(report.first_point);
+    e.impulse = placement_.rotation * report.total_impulse;
+    out.push_back(e);
+  }
+  if (response_ && !knocked_down_) {
     const bool can_touch = can_touch_soon();
     const float quiet_since = std::max(last_contact_, time_of(response_start_));
     settling_ = !can_touch && now - quiet_since >= def_.settle_after_s;
@@ -288,7 +304,7 @@ void CharacterController::update(int64_t step0, int steps, const ThreatMap& thre
   }
   // Threats are recognised and chosen for during a response too: the ragdoll then tracks the new
   // anticipation (a second ball while the first one's hit plays out).
-  if (def_.anticipate) {
+  if (def_.anticipate && !knocked_down_) {  // a body lying on the floor dodges nothing
     if (follow_host_ && (!candidates.empty() || !tracked_.empty())) track_feet();
     recognise(now_step, threats, candidates);
     decide(now_step, threats, out);
@@ -1081,7 +1097,9 @@ void CharacterController::end_response(int64_t now_step, std::vector<ThreatHando
     if (h.threat == active_threat_) active_threat_ = 0;
   }
   give_back_threats(handovers);
-  // The frame moves to where the walk took the body (carry_host_walk).
+  // The frame moves to where the walk took the body (carry_host_walk) and the response moved it
+  // on the floor (its steps, or where it fell).
+  response_walk_.translation += response_displacement();
   placement_ = placement_ * response_walk_;
   fade_from_ = pose_;
   reframe(response_walk_.inverse(), fade_from_);
@@ -1090,9 +1108,26 @@ void CharacterController::end_response(int64_t now_step, std::vector<ThreatHando
   fade_length_ = def_.return_blend_s;
   if (host_threat_ != 0 && host_threat_ == active_threat_) active_threat_ = 0;
   response_.reset();
+  knocked_down_ = false;
   host_threat_ = 0;
   motion_changed();
   state_ = ControllerState::kRecover;
+}
+
+Vec3 CharacterController::response_displacement() const {
+  if (!knocked_down_) return response_->stance().displacement();
+  const Ragdoll& body = response_->ragdoll();
+  Vec3 lying = body.body_transform(Segment::kPelvis).translation -
+               body.target_transform(Segment::kPelvis).translation;
+  lying.y() = 0.0f;
+  return lying;
+}
+
+bool CharacterController::get_up(int64_t now_step, std::vector<ThreatHandover>& handovers,
+                                 std::vector<SceneEvent>& out) {
+  if (!knocked_down_ || !response_) return false;
+  end_response(now_step, handovers, out);
+  return true;
 }
 
 void CharacterController::give_back_threats(std::vector<ThreatHandover>& handovers) {

@@ -124,7 +124,8 @@ struct ThreatKindAssets {
   const ResponseModel* model = nullptr;
 };
 
-enum class ControllerState : uint8_t { kIdle, kAnticipate, kRespond, kRecover };
+/// kKnockedDown: the response's body fell and lies passive until get_up().
+enum class ControllerState : uint8_t { kIdle, kAnticipate, kRespond, kRecover, kKnockedDown };
 const char* to_string(ControllerState s);
 
 /// A choice the character made, as a what-if sees it: the scenario in the frame of the playback
@@ -206,6 +207,13 @@ class CharacterController {
 
   /// Gives every held threat back (the character is going away).
   void give_back_threats(std::vector<ThreatHandover>& handovers);
+  /// A fallen character stands again: the response ends where the body lies (its pelvis over the
+  /// floor, the facing kept) and the pose blends back to the idle over return_blend_s. There is
+  /// no get-up motion: the host plays its own or hides the blend. Returns false (and does
+  /// nothing) unless the character is knocked down.
+  bool get_up(int64_t now_step, std::vector<ThreatHandover>& handovers,
+              std::vector<SceneEvent>& out);
+  bool knocked_down() const { return knocked_down_; }
 
   /// A placement this far from the character's last one is a teleport (teleport()). Walking or
   /// running moves a character centimetres a frame. [Units: m]
@@ -449,6 +457,9 @@ class CharacterController {
 
   // Response.
   std::unique_ptr<PhysicalResponse> response_;
+  bool knocked_down_ = false;  ///< The response's body fell; it ends only on get_up().
+  // Where the response moved the body on the floor: its steps, or where it fell (model frame).
+  Vec3 response_displacement() const;
   std::vector<Held> held_;
   int64_t response_start_ = 0;
   float last_contact_ = -1.0f;

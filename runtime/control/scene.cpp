@@ -215,6 +215,17 @@ Status Scene::report_hit(SlotId character, Role joint, const Vec3& point, const 
   return Error{ErrorCode::kInternal, "scene: no body segment carries the pelvis"};
 }
 
+Status Scene::get_up(SlotId character) {
+  CharacterController* c = find_character(character);
+  if (c == nullptr) return no_such("character", character);
+  if (!c->get_up(step_count_, handovers_, events_)) {
+    return Error{ErrorCode::kInvalidArgument,
+                 "scene: character " + std::to_string(character) + " is not knocked down"};
+  }
+  apply_handovers(character);
+  return {};
+}
+
 Status Scene::set_character_placement(SlotId id, const Transform& placement) {
   CharacterController* c = find_character(id);
   if (c == nullptr) return no_such("character", id);

@@ -123,6 +123,10 @@ class Scene {
   Status report_hit(SlotId character, Role joint, const Vec3& point, const Vec3& impulse,
                     SlotId threat = 0);
 
+  /// A knocked-down character (SceneEvent::Type::kKnockedDown) stands again where it lies
+  /// (CharacterController::get_up). Fails for an unknown character or one that is not down.
+  Status get_up(SlotId character);
+
   /// Largest distance of a placement from the ground plane. [Units: m]
   static constexpr float kGroundTolerance = 1e-3f;
   /// The host moves the character: its model frame in the scene now, a yaw about +Y and a point

@@ -65,6 +65,9 @@ struct SceneEvent {
     /// As kThreatRecognised, for a threat of a kind the character has no classifier for: it
     /// does not anticipate it (clip -1) and responds physically if it is hit.
     kThreatKindUnknown,
+    /// The body fell (a pushable body's push that no step could catch): it lies passive until
+    /// the host gets it up (Scene::get_up). segment: the one touched first; threat: what hit.
+    kKnockedDown,
   };
   Type type = Type::kAnticipationStarted;
   SlotId character = 0;  ///< Scene character id.

@@ -20,7 +20,7 @@ constexpr int kRight = 1;
 // A foot whose sole is this close to the floor stands on it. [Units: m]
 constexpr float kOnGroundHeight = 0.02f;
 // A fallen body's joint motors brake with this fraction of the joint's strength.
-constexpr float kFallenJointBrake = 0.03f;
+constexpr float kFallenJointBrake = 0.15f;
 
 btVector3 bt(const Vec3& v) { return btVector3(v.x(), v.y(), v.z()); }
 Vec3 from_bt(const btVector3& v) { return Vec3(v.x(), v.y(), v.z()); }
@@ -393,18 +393,19 @@ void Ragdoll::pin_foot(int side, bool pinned) {
     return;
   }
   WorldArena::Scope scope(world_.arena());
-  // Held on the floor's plane at its centre of mass: it cannot skate, but it is free to turn
-  // (the ankle's motor rolls it onto its toes or heel) and to rise and settle, the floor's
-  // contact bearing it. A point pin would hold the centre a few centimetres above the floor and
-  // turn the toes or heel into it. The frame's axes are the world's, so x and z are the floor's.
+  // Welded where it stands, turned as it is: a planted foot neither skates nor rolls. Measured
+  // on 10,000 random hits (docs/decisions.md, "The pushable body"): a point pin let the ankle's
+  // motor turn the toes or the heel into the floor, and a pin free to rise and turn let the
+  // leaning legs press the foot centimetres into it; the weld keeps nine hits in ten within the
+  // issue's 2 mm of slide and 5 mm of floor. The frame's axes are the world's.
   btRigidBody& foot = *bodies_[foot_body(side)];
   const btTransform in_foot(foot.getCenterOfMassTransform().getBasis().transpose(),
                             btVector3(0, 0, 0));
   pin = std::make_unique<btGeneric6DofSpring2Constraint>(foot, in_foot, RO_XYZ);
-  pin->setLinearLowerLimit(btVector3(0, 1, 0));  // x, z locked; y free (lower above upper)
-  pin->setLinearUpperLimit(btVector3(0, 0, 0));
-  pin->setAngularLowerLimit(btVector3(1, 1, 1));  // free
-  pin->setAngularUpperLimit(btVector3(0, 0, 0));
+  for (int axis = 0; axis < 3; ++axis) {
+    pin->setLimit(axis, 0.0f, 0.0f);
+    pin->setLimit(3 + axis, 0.0f, 0.0f);
+  }
   w.addConstraint(pin.get(), true);
 }
 

@@ -123,15 +123,14 @@ class Ragdoll {
   float joint_error(Segment s) const;
   /// Distance between the two bodies' copies of a joint's pivot. [Units: m]
   float joint_gap(Segment s) const;
-  /// Pins a foot's body where it is now (a planted foot: it may roll, rise and settle on the
-  /// floor, but not slide),
+  /// Pins a foot's body where it is now, as it is turned (a planted foot: welded to the floor),
   /// or lets it go. The hold spends its force only while a foot stands on the floor (pinned, or
   /// touching it). No-op once knocked down.
   void pin_foot(int side, bool pinned);
   bool foot_pinned(int side) const { return pins_[static_cast<size_t>(side)] != nullptr; }
   /// Whether a foot stands on the floor: pinned, or its sole within 2 cm of it.
   bool foot_on_ground(int side) const;
-  /// Where a pinned foot is held (world; its height is where it was pinned). [Units: m]
+  /// Where a pinned foot is held (world). [Units: m]
   Vec3 foot_pin(int side) const;
   /// The body falls: every gain goes to zero and stays there, the root is no longer held, the feet
   /// are let go and gravity acts on every body. Irreversible: a fallen ragdoll stays down.

@@ -37,6 +37,13 @@ const testing::DefaultCharacter& assets() {
   return *c;
 }
 
+// The same character on the pushable body (RagdollDef::pushable: the feet welded, the stance).
+const testing::DefaultCharacter& pushable_assets() {
+  static const std::unique_ptr<testing::DefaultCharacter> c =
+      testing::load_default_character(/*pushable=*/true);
+  return *c;
+}
+
 Vec3 spot(int i) { return Vec3(kSpacing * static_cast<float>(i), 0.0f, 0.0f); }
 
 struct Prepared {
@@ -61,7 +68,7 @@ bool all_in(const Prepared& p, int n, Mode mode) {
 }
 
 // A scene of `n` characters in `mode` (and `idle_extra` idle ones beside them).
-Prepared prepare(int n, Mode mode, int idle_extra = 0) {
+Prepared prepare(int n, Mode mode, int idle_extra = 0, bool pushable = false) {
   Prepared p;
   SceneDef classifier_only;
   classifier_only.verify_budget_us = 0.0f;
@@ -72,7 +79,8 @@ Prepared prepare(int n, Mode mode, int idle_extra = 0) {
     Transform at = Transform::identity();
     at.translation = spot(i);
     const float phase = 0.37f * static_cast<float>(i);
-    p.ids.push_back(*p.scene->add_character(assets().assets(), def, at, phase));
+    const CharacterAssets character = (pushable ? pushable_assets() : assets()).assets();
+    p.ids.push_back(*p.scene->add_character(character, def, at, phase));
   }
   if (mode == Mode::kIdle) return p;
   // Anticipating: a head-high ball from 7 m with a long flight (a long anticipation). Responding:
@@ -88,14 +96,14 @@ Prepared prepare(int n, Mode mode, int idle_extra = 0) {
   return p;
 }
 
-void run_frames(benchmark::State& state, Mode mode, int idle_extra = 0) {
+void run_frames(benchmark::State& state, Mode mode, int idle_extra = 0, bool pushable = false) {
   const int n = static_cast<int>(state.range(0));
-  Prepared p = prepare(n, mode, idle_extra);
+  Prepared p = prepare(n, mode, idle_extra, pushable);
   int64_t frames = 0, windows = 1;
   for (auto _ : state) {
     if (!all_in(p, n, mode)) {
       state.PauseTiming();
-      p = prepare(n, mode, idle_extra);
+      p = prepare(n, mode, idle_extra, pushable);
       ++windows;
       if (!all_in(p, n, mode)) {
         state.SkipWithError("could not prepare every character in the wanted state");
@@ -120,6 +128,13 @@ void BM_FrameIdle(benchmark::State& state) { run_frames(state, Mode::kIdle); }
 void BM_FrameAnticipating(benchmark::State& state) { run_frames(state, Mode::kAnticipating); }
 void BM_FrameResponding(benchmark::State& state) { run_frames(state, Mode::kResponding); }
 void BM_FrameImpact(benchmark::State& state) { run_frames(state, Mode::kImpact); }
+// The pushable body's response: the feet's welds and the stance's capture point every step.
+void BM_FrameRespondingPushable(benchmark::State& state) {
+  run_frames(state, Mode::kResponding, 0, /*pushable=*/true);
+}
+void BM_FrameImpactPushable(benchmark::State& state) {
+  run_frames(state, Mode::kImpact, 0, /*pushable=*/true);
+}
 // 50 anticipating characters beside 1,000 idle ones: the target is 2 ms per frame.
 void BM_FrameMixed1000Idle50Anticipating(benchmark::State& state) {
   run_frames(state, Mode::kAnticipating, 1000);
@@ -181,6 +196,8 @@ BENCHMARK(BM_FrameIdle)->Arg(1)->Arg(100)->Arg(1000)->Unit(benchmark::kMicroseco
 BENCHMARK(BM_FrameAnticipating)->Arg(1)->Arg(100)->Arg(1000)->Unit(benchmark::kMicrosecond);
 BENCHMARK(BM_FrameResponding)->Arg(1)->Arg(100)->Arg(1000)->Unit(benchmark::kMicrosecond);
 BENCHMARK(BM_FrameImpact)->Arg(1)->Arg(100)->Arg(1000)->Unit(benchmark::kMicrosecond);
+BENCHMARK(BM_FrameRespondingPushable)->Arg(1)->Arg(100)->Unit(benchmark::kMicrosecond);
+BENCHMARK(BM_FrameImpactPushable)->Arg(1)->Arg(100)->Unit(benchmark::kMicrosecond);
 BENCHMARK(BM_FrameMixed1000Idle50Anticipating)->Arg(50)->Unit(benchmark::kMicrosecond);
 
 // One choice: the frame on which a character recognises a threat after its reaction delay and

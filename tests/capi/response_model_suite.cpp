@@ -7,6 +7,7 @@
 #include <doctest/doctest.h>
 #include <flinch/flinch.h>
 
+#include <algorithm>
 #include <cmath>
 #include <functional>
 #include <string>
@@ -165,6 +166,61 @@ TEST_SUITE("capi response model") {
     CHECK(flinch_character_destroy(s->world, on_default) == FLINCH_OK);
     CHECK(flinch_character_destroy(s->world, second) == FLINCH_OK);
     CHECK(flinch_classifier_destroy(s->ctx, tougher) == FLINCH_OK);
+  }
+
+  TEST_CASE(
+      "a pushable body knocked down lies until the host gets it up, then stands where it fell") {
+    auto stage = make_stage(without_character());
+    Stage& s = *stage;
+    const flinch_classifier cls = load_classifier_bytes(
+        s, default_fcls_with([](ResponseModel& m) { m.ragdoll.pushable = true; }));
+    add_idler(s, cls);
+    step_for(s, 0.3f);
+    CHECK(flinch_character_get_up(s.world, s.character) == FLINCH_ERROR_INVALID_ARGUMENT);
+    CHECK(contains(s.error(), "is not knocked down"));
+    uint32_t chest = 0;
+    while (s.skeleton.names[chest] != "chest") ++chest;
+    const std::vector<flinch_transform> model = pose_of(s, FLINCH_POSE_MODEL);
+    const float point[3] = {model[chest].translation[0], model[chest].translation[1],
+                            model[chest].translation[2] + 0.12f};
+    const float impulse[3] = {0.0f, 0.0f, -250.0f};  // no step catches 250 N s
+    REQUIRE_MESSAGE(
+        flinch_character_report_hit(s.world, s.character, chest, point, impulse) == FLINCH_OK,
+        s.error());
+    std::vector<EventRecord> events =
+        step_for(s, 1.0f, 1.0f / 60.0f, until(FLINCH_EVENT_KNOCKED_DOWN));
+    REQUIRE(until(FLINCH_EVENT_KNOCKED_DOWN)(events));
+    const auto down = std::find_if(events.begin(), events.end(), [](const EventRecord& e) {
+      return e.type == FLINCH_EVENT_KNOCKED_DOWN;
+    });
+    CHECK(down->segment_name == "chest");
+    flinch_character_state state{};
+    REQUIRE(flinch_character_get_state(s.world, s.character, &state) == FLINCH_OK);
+    CHECK(state == FLINCH_CHARACTER_KNOCKED_DOWN);
+    // It stays down: no contact report, no recovery, however long the host waits.
+    events = step_for(s, 5.0f);
+    for (const EventRecord& e : events) {
+      CHECK(e.type != FLINCH_EVENT_CONTACT);
+      CHECK(e.type != FLINCH_EVENT_RECOVERED);
+    }
+    REQUIRE(flinch_character_get_state(s.world, s.character, &state) == FLINCH_OK);
+    CHECK(state == FLINCH_CHARACTER_KNOCKED_DOWN);
+    const std::vector<flinch_transform> lying = pose_of(s, FLINCH_POSE_MODEL);
+    CHECK(lying[0].translation[1] < 0.4f);  // the pelvis on the floor, in the character's frame
+    flinch_transform before{};
+    REQUIRE(flinch_character_get_placement(s.world, s.character, &before) == FLINCH_OK);
+    REQUIRE_MESSAGE(flinch_character_get_up(s.world, s.character) == FLINCH_OK, s.error());
+    events = step_for(s, 3.0f, 1.0f / 60.0f, until(FLINCH_EVENT_RECOVERED));
+    CHECK(until(FLINCH_EVENT_RECOVERED)(events));
+    // The response's contact came with the get-up; the character stands where it fell (pushed
+    // back, -z), facing as before.
+    flinch_transform after{};
+    REQUIRE(flinch_character_get_placement(s.world, s.character, &after) == FLINCH_OK);
+    CHECK(after.translation[2] < before.translation[2] - 0.3f);
+    CHECK(after.rotation[3] == doctest::Approx(before.rotation[3]).epsilon(1e-4));
+    REQUIRE(flinch_character_get_state(s.world, s.character, &state) == FLINCH_OK);
+    CHECK(state == FLINCH_CHARACTER_IDLE);
+    CHECK(pose_of(s, FLINCH_POSE_MODEL)[0].translation[1] > 0.8f);
   }
 }
 

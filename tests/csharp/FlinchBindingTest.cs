@@ -680,6 +680,9 @@ internal static class FlinchBindingTest
             "flinch_character_report_hit made no HostHit on the head with no threat");
         Fails(Native.CharacterReportHit(reference, idler, jointCount, ref head, ref push), Result.ErrorInvalidArgument, ctx,
             "flinch_character_report_hit on a joint past the last", "flinch_character_report_hit");
+        // The default classifier holds the body in place: nothing knocks it down to get up from.
+        Fails(Native.CharacterGetUp(reference, idler), Result.ErrorInvalidArgument, ctx,
+            "flinch_character_get_up on a character that is not down", "flinch_character_get_up");
 
         // ---- 3. the rest of the ABI, in the tour world ---------------------------------------------
 

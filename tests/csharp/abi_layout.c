@@ -133,6 +133,7 @@ static void write_layout(void) {
   VALUE(flinch_event_type, FLINCH_EVENT_HOST_HIT);
   VALUE(flinch_event_type, FLINCH_EVENT_THREAT_RECOGNISED);
   VALUE(flinch_event_type, FLINCH_EVENT_THREAT_KIND_UNKNOWN);
+  VALUE(flinch_event_type, FLINCH_EVENT_KNOCKED_DOWN);
 
   STRUCT(flinch_event);
   FIELD(flinch_event, type);
@@ -171,6 +172,7 @@ static void write_layout(void) {
   VALUE(flinch_character_state, FLINCH_CHARACTER_ANTICIPATING);
   VALUE(flinch_character_state, FLINCH_CHARACTER_RESPONDING);
   VALUE(flinch_character_state, FLINCH_CHARACTER_RECOVERING);
+  VALUE(flinch_character_state, FLINCH_CHARACTER_KNOCKED_DOWN);
 
   ENUM(flinch_pose_space, "FLINCH_POSE_");
   VALUE(flinch_pose_space, FLINCH_POSE_LOCAL);

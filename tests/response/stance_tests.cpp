@@ -17,6 +17,12 @@
 #include "tests/support/library_body.h"
 #include "tests/support/require_ok.h"
 
+#if FLINCH_HAVE_TOOLS
+#include <filesystem>
+
+#include "editor_tools/lib/render/filmstrip.h"
+#endif
+
 namespace flinch {
 namespace {
 
@@ -244,6 +250,7 @@ TEST_SUITE("stance") {
       CHECK(r.final_state == StanceState::kStanding);
       // It ends where the step took it, toward the push, not back on its spot.
       CHECK(r.displacement.dot(push.normalized()) > 0.1f);
+      CHECK(r.worst_slide <= 0.002f);  // the standing foot stays where it stands
       CHECK(r.finite);
     }
   }
@@ -295,19 +302,72 @@ TEST_SUITE("stance") {
                     << mm(sinks, 0.9) << ", p99 " << mm(sinks, 0.99) << ", worst " << mm(sinks, 1.0)
                     << "; body angular speed worst " << worst_w << " rad/s; joint gap worst "
                     << 1000.0f * worst_gap << " mm");
-    // Met: the median hit leaves the unstruck planted feet within 2 mm and the floor within 5 mm,
-    // and no body outruns 250 rad/s. Not met yet (docs/decisions.md, "The pushable body"): one
-    // hit in ten slides a planted foot a little over 2 mm or presses a foot more than 5 mm into
-    // the floor, the worst (heavy balls at the legs) about a centimetre and several centimetres;
-    // so the pushable body stays off by default. The p90 bounds guard what was measured.
+    // Met: nine hits in ten leave the unstruck planted feet within the 2 mm (the guard
+    // allows 2.5: a hundred hits, the sanitized build's, measure 2.3) and the floor within its
+    // 5 mm, and no body outruns 250 rad/s. Not met yet (docs/decisions.md, "The pushable body"):
+    // the worst hits, heavy balls at the feet and shins, press a foot centimetres into the floor
+    // for the step of the strike and drag a standing foot up to 1.5 cm; so the pushable body
+    // stays off by default.
     CHECK(mm(slides, 0.5) <= 2.0f);
     CHECK(mm(sinks, 0.5) <= 5.0f);
-    CHECK(mm(slides, 0.9) <= 3.0f);
-    CHECK(mm(sinks, 0.9) <= 8.0f);
+    CHECK(mm(slides, 0.9) <= 2.5f);
+    CHECK(mm(sinks, 0.9) <= 5.0f);
     CHECK(worst_w <= 250.0f);
     CHECK(stepped > 0);
     CHECK(fell > 0);
   }
+
+#if FLINCH_HAVE_TOOLS
+  // The sheets of docs/stance/ (copied from the build folder when the stance changes): what an
+  // animator judges the step and the fall by.
+  TEST_CASE("pushable body: filmstrips of a caught push and a fall") {
+    const Fixture& fx = fixture();
+    const Skeleton& skeleton = fx.library.skeleton();
+    const Clip& idle = fx.library.clip(fx.library.idle_index());
+    const std::filesystem::path dir = std::filesystem::path(FLINCH_BINARY_DIR) / "stance";
+    std::filesystem::create_directories(dir);
+    struct Sheet {
+      const char* name;
+      Vec3 push;
+      float seconds;
+    };
+    for (const Sheet& sheet : {Sheet{"push_back_80Ns_steps", Vec3(0, 0, -kSteppingPush), 1.2f},
+                               Sheet{"push_left_80Ns_steps", Vec3(kSteppingPush, 0, 0), 1.2f},
+                               Sheet{"push_back_250Ns_falls", Vec3(0, 0, -kFellingPush), 1.6f}}) {
+      auto begun = PhysicalResponse::begin(pushable_model(), skeleton, fx.body,
+                                           clip_model_at(skeleton, idle, 0.0f),
+                                           clip_model_at(skeleton, idle, -kStep));
+      REQUIRE_OK(begun);
+      PhysicalResponse& response = **begun;
+      std::vector<Pose> poses;
+      std::vector<float> times;
+      const int steps = static_cast<int>(std::lround(sheet.seconds / kStep));
+      for (int i = 1; i <= steps; ++i) {
+        const std::vector<Transform> target =
+            clip_model_at(skeleton, idle, static_cast<float>(i) * kStep);
+        if (i == 24) {
+          const Transform chest = response.ragdoll().body_transform(Segment::kChest);
+          response.apply_host_impulse(Segment::kChest, chest.translation, sheet.push);
+        }
+        response.step(target);
+        if (i % 4 == 0) {
+          poses.emplace_back(skeleton.joint_count());
+          response.ragdoll().read_pose(skeleton, target, poses.back());
+          times.push_back(static_cast<float>(i) * kStep);
+        }
+      }
+      tools::FilmstripStyle style;
+      style.frame_count = 10;
+      style.title = std::string("pushable body: ") + sheet.name;
+      style.subtitle = std::string("chest push at 0.1 s; ends ") +
+                       to_string(response.stance().state()) + " after " +
+                       std::to_string(response.stance().steps_taken()) + " step(s)";
+      const std::filesystem::path png = dir / (std::string(sheet.name) + ".png");
+      REQUIRE_OK(tools::render_pose_filmstrip(skeleton, poses, times, style, png));
+      CHECK(std::filesystem::file_size(png) > 10000);
+    }
+  }
+#endif
 }
 
 }  // namespace flinch

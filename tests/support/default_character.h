@@ -26,7 +26,9 @@ struct DefaultCharacter {
   CharacterAssets assets() const { return {&library, &body, &classifier, &what_if}; }
 };
 
-inline std::unique_ptr<DefaultCharacter> load_default_character() {
+/// `pushable`: the classifier's response model with RagdollDef::pushable on (the body that can
+/// be pushed, steps and falls), to measure and test it before a classifier is baked on it.
+inline std::unique_ptr<DefaultCharacter> load_default_character(bool pushable = false) {
   Library library = load_default_library();
   auto body = BodyModel::build(library.skeleton());
   auto archive = load_classifier(read_source_file("assets/default.fcls"));
@@ -35,7 +37,8 @@ inline std::unique_ptr<DefaultCharacter> load_default_character() {
                  (!body.ok() ? body.error() : archive.error()).message.c_str());
     std::abort();
   }
-  const ResponseModel model = archive->response_model;
+  ResponseModel model = archive->response_model;
+  model.ragdoll.pushable = model.ragdoll.pushable || pushable;
   auto classifier = Classifier::build(std::move(archive->def));
   if (!classifier.ok()) std::abort();
   auto* c = new DefaultCharacter{std::move(library), std::move(body).value(), WhatIfContext{},

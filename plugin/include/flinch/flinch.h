@@ -83,7 +83,7 @@ extern "C" {
 /** Major API version: a change here breaks source or binary compatibility. */
 #define FLINCH_API_VERSION_MAJOR 0
 /** Minor API version: grows when functions or def fields are added at the end. */
-#define FLINCH_API_VERSION_MINOR 5
+#define FLINCH_API_VERSION_MINOR 6
 /**
  * The API version this header describes, (major << 16) | minor. Pass it in
  * flinch_context_def.api_version (flinch_default_context_def does). A library accepts a caller
@@ -644,7 +644,13 @@ typedef enum flinch_event_type {
    *  the character has no classifier for: it does not anticipate it (clip_index -1) and responds
    *  physically if it is hit. segment_name and point are the predicted target and the ball's
    *  predicted centre there. Only threats given a kind make it. */
-  FLINCH_EVENT_THREAT_KIND_UNKNOWN
+  FLINCH_EVENT_THREAT_KIND_UNKNOWN,
+  /** (API 0.6) A character fell: a push that no step could catch, on a body whose classifier was
+   *  baked with the pushable body. segment_name is the body segment touched first, point where,
+   *  impulse the threats' and reported hits' impulse so far, `threat` what hit (if a ball). It
+   *  lies passive (FLINCH_CHARACTER_KNOCKED_DOWN), dodges nothing, and stays down until
+   *  flinch_character_get_up. */
+  FLINCH_EVENT_KNOCKED_DOWN
 } flinch_event_type;
 
 /**
@@ -812,7 +818,9 @@ typedef enum flinch_character_state {
   FLINCH_CHARACTER_IDLE = 0,     /**< Playing its idle. */
   FLINCH_CHARACTER_ANTICIPATING, /**< Blending into or holding an anticipation clip. */
   FLINCH_CHARACTER_RESPONDING,   /**< Its physics ragdoll takes a contact. */
-  FLINCH_CHARACTER_RECOVERING    /**< Blending back from the ragdoll, or back to the idle. */
+  FLINCH_CHARACTER_RECOVERING,   /**< Blending back from the ragdoll, or back to the idle. */
+  /** (API 0.6) Fallen (FLINCH_EVENT_KNOCKED_DOWN): lying passive until flinch_character_get_up. */
+  FLINCH_CHARACTER_KNOCKED_DOWN
 } flinch_character_state;
 
 /**
@@ -966,6 +974,19 @@ FLINCH_API flinch_result flinch_character_set_animation_source(flinch_world worl
 FLINCH_API flinch_result flinch_character_report_hit(flinch_world world, flinch_character character,
                                                      uint32_t host_joint_index,
                                                      const float point[3], const float impulse[3]);
+
+/**
+ * (API 0.6) A knocked-down character (FLINCH_EVENT_KNOCKED_DOWN) stands again where it lies: its
+ * placement moves to where its pelvis lies on the floor, facing as before, and its pose blends
+ * from the fallen body back to its idle (or the host's base pose) over the character's return
+ * blend, then a FLINCH_EVENT_RECOVERED follows. Flinch has no get-up motion: a host that wants
+ * one plays its own before calling this, or hides the blend. The response ends with its
+ * FLINCH_EVENT_CONTACT.
+ * @return FLINCH_OK;
+ *         FLINCH_ERROR_INVALID_HANDLE;
+ *         FLINCH_ERROR_INVALID_ARGUMENT when the character is not knocked down (nothing changes).
+ */
+FLINCH_API flinch_result flinch_character_get_up(flinch_world world, flinch_character character);
 
 /* ---------------------------------------------------------------------------------------------
  * Threats

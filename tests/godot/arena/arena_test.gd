@@ -196,6 +196,8 @@ func _idle(_delta):
 	if frame == 20:
 		check(world.is_ready(), "the world loaded its library and classifier")
 		check(character.state() == 0, "the character was created and is idle")
+		check(not character.get_up(), "get_up() on a standing character does nothing")
+		check(character.has_signal("knocked_down"), "the character has the knocked_down signal")
 		for b in range(skeleton.get_bone_count()):
 			idle_pose.append(bone_origin(b))
 	if scenario == "animation":
