@@ -297,7 +297,9 @@ void CharacterController::update(int64_t step0, int steps, const ThreatMap& thre
     const bool can_touch = can_touch_soon();
     const float quiet_since = std::max(last_contact_, time_of(response_start_));
     settling_ = !can_touch && now - quiet_since >= def_.settle_after_s;
-    if ((!can_touch && now - quiet_since >= def_.response_hold_s) ||
+    // A body in mid-step finishes its step first: its feet end where the step puts them.
+    const bool stepping = response_->stance().state() == StanceState::kStepping;
+    if ((!can_touch && !stepping && now - quiet_since >= def_.response_hold_s) ||
         now - time_of(response_start_) >= kMaxResponse) {
       end_response(now_step, handovers, out);
     }

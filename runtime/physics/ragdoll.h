@@ -48,9 +48,10 @@ struct RagdollDef {
   float root_force = 4000.0f;        ///< Largest hold force on the root. [Units: N]
   float root_torque = 1500.0f;       ///< Largest hold torque on the root. [Units: N·m]
   /// The pushable body (issue 19): the hold below is limited by the ground, planted feet are
-  /// pinned and a stance steps or fells the body (runtime/response/stance.h). Off, the root is
+  /// welded and a stance steps or fells the body (runtime/response/stance.h). Off, the root is
   /// held in place whatever hits it, as the default classifier was labelled; it stays off by
-  /// default until the controller plays falls and the default classifier is re-baked on it.
+  /// default until its worst hits keep the feet within their bounds and the default classifier
+  /// is re-baked on it (docs/decisions.md, "The pushable body").
   bool pushable = false;
   /// With `pushable`, the hold pushes the body the way its feet can push against the ground: its
   /// horizontal force
