@@ -406,7 +406,11 @@ void Ragdoll::pin_foot(int side, bool pinned) {
     pin->setLimit(axis, 0.0f, 0.0f);
     pin->setLimit(3 + axis, 0.0f, 0.0f);
   }
-  w.addConstraint(pin.get(), true);
+  // Not "disable collisions between linked bodies": that books the pin on its other body too,
+  // Bullet's static fixed body, whose list would then grow in this world's arena and be freed
+  // into it at exit, long after the arena is gone (AddressSanitizer saw it). The fixed body
+  // collides with nothing anyway.
+  w.addConstraint(pin.get(), false);
 }
 
 bool Ragdoll::foot_on_ground(int side) const {
