@@ -397,19 +397,21 @@ void Ragdoll::pin_foot(int side, bool pinned) {
   // on 10,000 random hits (docs/decisions.md, "The pushable body"): a point pin let the ankle's
   // motor turn the toes or the heel into the floor, and a pin free to rise and turn let the
   // leaning legs press the foot centimetres into it; the weld keeps nine hits in ten within the
-  // issue's 2 mm of slide and 5 mm of floor. The frame's axes are the world's.
+  // issue's 2 mm of slide and 5 mm of floor.
   btRigidBody& foot = *bodies_[foot_body(side)];
   const btTransform in_foot(foot.getCenterOfMassTransform().getBasis().transpose(),
                             btVector3(0, 0, 0));
-  pin = std::make_unique<btGeneric6DofSpring2Constraint>(foot, in_foot, RO_XYZ);
+  // Held to the world's own ground body (at the identity), whose frame is the world's: its
+  // axes are the world's, so x and z are the floor's. Not Bullet's static fixed body, which the
+  // single-body constructor uses: every thread's worlds would share and write it.
+  const btTransform in_ground(btMatrix3x3::getIdentity(), foot.getCenterOfMassPosition());
+  pin = std::make_unique<btGeneric6DofSpring2Constraint>(world_.ground(), foot, in_ground, in_foot,
+                                                         RO_XYZ);
   for (int axis = 0; axis < 3; ++axis) {
     pin->setLimit(axis, 0.0f, 0.0f);
     pin->setLimit(3 + axis, 0.0f, 0.0f);
   }
-  // Not "disable collisions between linked bodies": that books the pin on its other body too,
-  // Bullet's static fixed body, whose list would then grow in this world's arena and be freed
-  // into it at exit, long after the arena is gone (AddressSanitizer saw it). The fixed body
-  // collides with nothing anyway.
+  // The ground and the foot still collide: the floor bears the foot as it bears any body.
   w.addConstraint(pin.get(), false);
 }
 
@@ -428,7 +430,7 @@ bool Ragdoll::foot_on_ground(int side) const {
 
 Vec3 Ragdoll::foot_pin(int side) const {
   const auto& pin = pins_[static_cast<size_t>(side)];
-  return pin ? from_bt(pin->getFrameOffsetA().getOrigin())
+  return pin ? from_bt(pin->getFrameOffsetA().getOrigin())  // the ground's frame is the world's
              : from_bt(bodies_[foot_body(side)]->getCenterOfMassPosition());
 }
 

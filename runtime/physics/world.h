@@ -64,6 +64,9 @@ class PhysicsWorld {
   float step_size() const { return step_; }
   float time() const { return time_; }
   btDiscreteDynamicsWorld& bullet() { return *world_; }
+  /// The ground plane's static body: what a constraint holding a body to the floor attaches to
+  /// (not Bullet's process-wide fixed body, which every world's thread would share).
+  btRigidBody& ground() { return *ground_; }
   /// Where this world's Bullet objects live: hold a WorldArena::Scope on it while adding objects
   /// (Ragdoll::build does), or they go to the general heap.
   WorldArena& arena() { return arena_; }
