@@ -22,6 +22,12 @@ LegRoles leg_roles(int side) {
   return {Role::kThighR, Role::kShinR, Role::kFootR, Role::kToeR};
 }
 
+float leg_length(const Skeleton& skeleton, int side) {
+  const LegRoles leg = leg_roles(side);
+  return skeleton.bind_local(index_of(leg.shin)).translation.norm() +
+         skeleton.bind_local(index_of(leg.foot)).translation.norm();
+}
+
 float solve_leg(const Skeleton& skeleton, int side, const Vec3& ankle_target,
                 const Quat& foot_world, const Quat& foot_heading, Pose& pose,
                 std::span<Transform> model, KneeSeed seed) {

@@ -22,6 +22,10 @@ struct LegRoles {
 };
 LegRoles leg_roles(int side);
 
+/// The leg's length, hip to ankle (thigh plus shin bone), from the skeleton's bind offsets.
+/// [Units: m]
+float leg_length(const Skeleton& skeleton, int side);
+
 /// How the knee's bending plane is chosen.
 enum class KneeSeed {
   kAlongFoot,    ///< Re-seeded along the foot's heading: the knee points over the toes.

@@ -99,11 +99,6 @@ float outside_hull(std::array<Point, 8> points, int n, const Point& p) {
   return inside ? 0.0f : nearest;
 }
 
-float smootherstep(float u) {
-  u = std::clamp(u, 0.0f, 1.0f);
-  return u * u * u * (u * (6.0f * u - 15.0f) + 10.0f);
-}
-
 }  // namespace
 
 const char* to_string(StanceState s) {
@@ -123,13 +118,8 @@ Stance::Stance(const Skeleton& skeleton, const BodyModel& body, const StanceDef&
   model_.resize(static_cast<size_t>(skeleton.joint_count()));
   const BodySegment& foot = body.segment(Segment::kFootL);
   foot_length_ = 2.0f * (foot.capsule.half_length + foot.capsule.radius);
-  // The leg, hip to sole, in the bind pose.
-  local_to_model(skeleton, bind_pose(skeleton), model_);
-  const LegRoles roles = leg_roles(kLeftLeg);
-  const Vec3& hip = model_[joint_index(roles.thigh)].translation;
-  const Vec3& knee = model_[joint_index(roles.shin)].translation;
-  const Vec3& ankle = model_[joint_index(roles.foot)].translation;
-  const float leg = (hip - knee).norm() + (knee - ankle).norm() + foot.capsule.radius;
+  // The leg, hip to sole.
+  const float leg = leg_length(skeleton, kLeftLeg) + foot.capsule.radius;
   max_step_ = def.max_step_legs * leg;
 }
 
@@ -236,7 +226,7 @@ std::span<const Transform> Stance::stepped_target(std::span<const Transform> tar
   if (state_ == StanceState::kStepping) {
     step_clock_ += dt;
     const float u = step_clock_ / def_.step_time;
-    shift[static_cast<size_t>(swing_)] = step_from_ + smootherstep(u) * (step_to_ - step_from_);
+    shift[static_cast<size_t>(swing_)] = step_from_ + ease_in_out(u) * (step_to_ - step_from_);
     lift = def_.step_height * std::sin(std::numbers::pi_v<float> * std::clamp(u, 0.0f, 1.0f));
     if (u >= 1.0f) {
       shift_[static_cast<size_t>(swing_)] = step_to_;
@@ -264,13 +254,8 @@ std::span<const Transform> Stance::stepped_target(std::span<const Transform> tar
   local_to_model(skeleton_, pose_, model_);
   float drop = 0.0f;
   for (int side = 0; side < 2; ++side) {
-    const LegRoles leg = leg_roles(side);
-    const Vec3& hip = model_[joint_index(leg.thigh)].translation;
-    const float reach =
-        0.98f *
-        ((model_[joint_index(leg.shin)].translation - hip).norm() +
-         (model_[joint_index(leg.foot)].translation - model_[joint_index(leg.shin)].translation)
-             .norm());
+    const Vec3& hip = model_[joint_index(leg_roles(side).thigh)].translation;
+    const float reach = 0.98f * leg_length(skeleton_, side);
     const Vec3 to = feet[static_cast<size_t>(side)].ankle - hip;
     const float across = Eigen::Vector2f(to.x(), to.z()).norm();
     if (to.norm() > reach && across < reach) {

@@ -56,12 +56,6 @@ struct PelvisProblem {
   }
 };
 
-float leg_length(const Skeleton& skeleton, int side) {
-  const LegRoles leg = leg_roles(side);
-  return skeleton.bind_local(index_of(leg.shin)).translation.norm() +
-         skeleton.bind_local(index_of(leg.foot)).translation.norm();
-}
-
 float follow_gain(const BodyModel& body) {
   float moved = 0.0f;
   for (const BodySegment& s : body.segments()) moved += s.mass;
