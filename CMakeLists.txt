@@ -1,6 +1,6 @@
 # SPDX-License-Identifier: MIT
 cmake_minimum_required(VERSION 3.25)
-project(flinch VERSION 0.6.0 LANGUAGES C CXX)
+project(flinch VERSION 0.7.0 LANGUAGES C CXX)
 
 # Tests, tools and samples are built by default only when Flinch is the top-level project, so an
 # engine that adds Flinch with add_subdirectory() gets the libraries alone.

@@ -99,7 +99,8 @@ namespace Flinch
         HostHit = 4,
         ThreatRecognised = 5,
         ThreatKindUnknown = 6,
-        KnockedDown = 7
+        KnockedDown = 7,
+        Reaction = 8
     }
 
     /// <summary>flinch_character_state: what a character is doing.</summary>
@@ -357,7 +358,7 @@ namespace Flinch
     public static class Constants
     {
         public const uint ApiVersionMajor = 0;
-        public const uint ApiVersionMinor = 6;
+        public const uint ApiVersionMinor = 7;
         /// <summary>FLINCH_API_VERSION: (major &lt;&lt; 16) | minor, for ContextDef.apiVersion.</summary>
         public const uint ApiVersion = (ApiVersionMajor << 16) | ApiVersionMinor;
         /// <summary>FLINCH_ROLE_COUNT: the length of a role map.</summary>
@@ -532,6 +533,12 @@ namespace Flinch
         // A body that falls gets up when the host says so (API 0.6)
         [DllImport(LibraryName, EntryPoint = "flinch_character_get_up", CallingConvention = CallingConvention.Cdecl)]
         public static extern Result CharacterGetUp(World world, Character character);
+
+        // Hit reactions (API 0.7)
+
+        /// <summary>reactions: a library of the world's context; the null handle removes them.</summary>
+        [DllImport(LibraryName, EntryPoint = "flinch_character_set_reactions", CallingConvention = CallingConvention.Cdecl)]
+        public static extern Result CharacterSetReactions(World world, Character character, Library reactions);
 
         // Threats
 

@@ -3,8 +3,9 @@
  *
  * Two nodes:
  * - FlinchWorld (a Node): owns the Flinch context, the clip library and classifier it loads from
- *   the project (`library` and `classifier`, res:// paths), and the world; it steps the world in
- *   _physics_process, and throws balls (throw_ball) that Flinch flies.
+ *   the project (`library` and `classifier`, res:// paths) and, when `reactions` names one, the
+ *   hit reactions' library that every character of the world plays after a hit, and the world;
+ *   it steps the world in _physics_process, and throws balls (throw_ball) that Flinch flies.
  * - FlinchCharacter (a Node, the child of a Skeleton): maps the skeleton's bones onto Flinch's
  *   roles by name, follows the pose the skeleton's AnimationPlayer gives it as the host's base
  *   pose and the transform of `character_root` (the node the game moves) as the character's
@@ -361,12 +362,14 @@ typedef struct world {
   godot_object* owner;
   godot_string library_path;
   godot_string classifier_path;
+  godot_string reactions_path; /* the hit reactions' library; empty: none */
   /* CPU per world step for checking choices against the throw (flinch_world_def's); read when
    * the world is created. */
   double verify_budget_us;
   flinch_context ctx;
   flinch_library library;
   flinch_classifier classifier;
+  flinch_library reactions; /* the null handle without reactions_path */
   flinch_world world;
   int ready;  /* loaded and created */
   int failed; /* loading failed: said once */
@@ -406,6 +409,7 @@ static void* world_new(godot_object* instance, void* method_data) {
   w->owner = instance;
   api->godot_string_new(&w->library_path);
   api->godot_string_new(&w->classifier_path);
+  api->godot_string_new(&w->reactions_path);
   w->verify_budget_us = flinch_default_world_def().verify_budget_us;
   return w;
 }
@@ -416,9 +420,16 @@ static void world_free(godot_object* instance, void* method_data, void* user_dat
   world* w = user_data;
   (void)instance, (void)method_data;
   for (int i = 0; i < w->character_count; ++i) character_forget_world(w->characters[i]);
-  if (w->ctx.generation != 0) flinch_context_destroy(w->ctx); /* everything in it goes with it */
+  if (w->ctx.generation != 0) {
+    /* The world with its characters, then the reactions they used; the rest goes with the
+     * context. */
+    if (w->world.generation != 0) flinch_world_destroy(w->world);
+    if (w->reactions.generation != 0) flinch_library_destroy(w->ctx, w->reactions);
+    flinch_context_destroy(w->ctx);
+  }
   api->godot_string_destroy(&w->library_path);
   api->godot_string_destroy(&w->classifier_path);
+  api->godot_string_destroy(&w->reactions_path);
   api->godot_free(w);
 }
 
@@ -518,6 +529,16 @@ static int world_start(world* w) {
   if ((r = flinch_classifier_check_library(w->ctx, w->classifier, w->library)) != FLINCH_OK) {
     print_flinch_error("FlinchWorld", w->ctx, "the classifier against the library", r);
     return 0;
+  }
+  if (api->godot_string_length(&w->reactions_path) > 0) {
+    bytes = read_property_file(&w->reactions_path, "the hit reactions", "reactions", path, &size);
+    if (bytes == NULL) return 0;
+    r = flinch_library_load(w->ctx, bytes, size, &w->reactions);
+    free(bytes);
+    if (r != FLINCH_OK) {
+      print_flinch_error("FlinchWorld", w->ctx, path, r);
+      return 0;
+    }
   }
   {
     flinch_world_def def = flinch_default_world_def();
@@ -981,6 +1002,16 @@ static godot_variant world_get_classifier(godot_object* o, void* m, void* user_d
   api->godot_variant_new_string(&v, &((world*)user_data)->classifier_path);
   return v;
 }
+static void world_set_reactions(godot_object* o, void* m, void* user_data, godot_variant* value) {
+  (void)o, (void)m;
+  set_string_property(&((world*)user_data)->reactions_path, value);
+}
+static godot_variant world_get_reactions(godot_object* o, void* m, void* user_data) {
+  godot_variant v;
+  (void)o, (void)m;
+  api->godot_variant_new_string(&v, &((world*)user_data)->reactions_path);
+  return v;
+}
 
 static void world_set_verify_budget(godot_object* o, void* m, void* user_data,
                                     godot_variant* value) {
@@ -1193,6 +1224,15 @@ static int character_start(character* c) {
     print_flinch_error("FlinchCharacter", w->ctx, "creating the character from the Skeleton", r);
     return 0;
   }
+  /* The world's hit reactions, if it has any. A library that does not fit the character is
+   * said, naming the file, and the character goes on without reactions. */
+  if (w->reactions.generation != 0 &&
+      (r = flinch_character_set_reactions(w->world, c->handle, w->reactions)) != FLINCH_OK) {
+    char path[kPathBytes], what[kPathBytes + 100];
+    string_to_utf8(&w->reactions_path, path, sizeof path);
+    snprintf(what, sizeof what, "setting the hit reactions '%s' (property 'reactions')", path);
+    print_flinch_error("FlinchCharacter", w->ctx, what, r);
+  }
   c->failed = 0;
   return 1;
 }
@@ -1345,6 +1385,11 @@ static void character_event(character* c, const flinch_event* e) {
       break;
     case FLINCH_EVENT_KNOCKED_DOWN: /* it lies passive until get_up() */
       signal = "knocked_down";
+      args[argc++] = string_variant(e->segment_name);
+      break;
+    case FLINCH_EVENT_REACTION: /* the world's reactions: the clip it plays after a hit */
+      signal = "reacted";
+      args[argc++] = string_variant(e->clip_name);
       args[argc++] = string_variant(e->segment_name);
       break;
     default:
@@ -1513,6 +1558,8 @@ FLINCH_GODOT_ENTRY void godot_nativescript_init(void* handle) {
                world_set_library, world_get_library);
   add_property(handle, "FlinchWorld", "classifier", GODOT_VARIANT_TYPE_STRING, empty_string,
                world_set_classifier, world_get_classifier);
+  add_property(handle, "FlinchWorld", "reactions", GODOT_VARIANT_TYPE_STRING, empty_string,
+               world_set_reactions, world_get_reactions);
   {
     godot_variant budget;
     api->godot_variant_new_real(&budget, flinch_default_world_def().verify_budget_us);
@@ -1546,6 +1593,7 @@ FLINCH_GODOT_ENTRY void godot_nativescript_init(void* handle) {
     add_signal(handle, "host_hit", 1, segment_name, strings);
     add_signal(handle, "recovered", 0, NULL, NULL);
     add_signal(handle, "knocked_down", 1, segment_name, strings);
+    add_signal(handle, "reacted", 2, two_names, strings);
   }
   api->godot_variant_destroy(&no_path);
   api->godot_node_path_destroy(&empty_path);

@@ -11,6 +11,8 @@
 #include "flinch/flinch.h"
 #include "host_rig.h"
 #include "runtime/anim/humanoid.h"
+#include "runtime/body/sized_body.h"
+#include "runtime/control/hit_reactions.h"
 #include "world.h"
 
 namespace flinch::capi {
@@ -336,6 +338,52 @@ flinch_result get_up(Call& call, World& world, const flinch_character& handle) {
   return FLINCH_OK;
 }
 
+flinch_result set_reactions(Call& call, World& world, const flinch_character& handle,
+                            const flinch_library& lib) {
+  CharacterEntry* c = find_character(call, world, handle);
+  if (c == nullptr) return FLINCH_ERROR_INVALID_HANDLE;
+  LibraryEntry* reactions = nullptr;
+  if (lib.generation != 0) {  // the null handle removes them
+    reactions = call.context().libraries().find(lib);
+    if (reactions == nullptr) {
+      return call.fail(FLINCH_ERROR_INVALID_HANDLE,
+                       "reactions: " + call.context().libraries().describe_invalid(lib));
+    }
+  }
+  // Authored on the library's skeleton, they play on the character's (sized) one.
+  std::optional<Library> sized;
+  if (reactions != nullptr) {
+    if (auto fits = HitReactions::create(reactions->library, c->library->library.skeleton());
+        !fits.ok()) {
+      return call.fail(to_flinch_result(fits.error().code), "reactions: " + fits.error().message);
+    }
+    if (const std::optional<SizedBody>& body = c->body->sized) {
+      auto resized = library_on(reactions->library, body->library.skeleton(), body->root_scale,
+                                call.context().memory());
+      if (!resized.ok()) {
+        return call.fail(to_flinch_result(resized.error().code),
+                         "reactions: " + resized.error().message);
+      }
+      sized.emplace(std::move(resized).value());
+    }
+  }
+  // The controller lets go of the old ones before they move.
+  (void)world.scene().set_reactions(c->scene_id, nullptr);
+  c->sized_reactions = std::move(sized);
+  const Library* playing = nullptr;
+  if (reactions != nullptr) {
+    playing = c->sized_reactions ? &*c->sized_reactions : &reactions->library;
+  }
+  const Status s = world.scene().set_reactions(c->scene_id, playing);
+  if (c->reactions != nullptr) --c->reactions->users;
+  c->reactions = s.ok() ? reactions : nullptr;
+  if (c->reactions != nullptr) ++c->reactions->users;
+  if (!s.ok()) {
+    return call.fail(to_flinch_result(s.error().code), "reactions: " + s.error().message);
+  }
+  return FLINCH_OK;
+}
+
 // A placement from the host: a rotation about its up axis and a point on the ground.
 flinch_result set_placement(Call& call, World& world, const flinch_character& handle,
                             const flinch_transform* placement) {
@@ -588,6 +636,13 @@ flinch_result flinch_character_report_hit(flinch_world world, flinch_character c
 flinch_result flinch_character_get_up(flinch_world world, flinch_character character) {
   return with_world(world, "flinch_character_get_up",
                     [&](Call& call, World& w) { return flinch::capi::get_up(call, w, character); });
+}
+
+flinch_result flinch_character_set_reactions(flinch_world world, flinch_character character,
+                                             flinch_library reactions) {
+  return with_world(world, "flinch_character_set_reactions", [&](Call& call, World& w) {
+    return flinch::capi::set_reactions(call, w, character, reactions);
+  });
 }
 
 flinch_result flinch_character_report_threat_hit(flinch_world world, flinch_character character,

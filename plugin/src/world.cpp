@@ -25,6 +25,8 @@ flinch_event_type event_type(SceneEvent::Type type) {
       return FLINCH_EVENT_THREAT_KIND_UNKNOWN;
     case SceneEvent::Type::kKnockedDown:
       return FLINCH_EVENT_KNOCKED_DOWN;
+    case SceneEvent::Type::kReaction:
+      return FLINCH_EVENT_REACTION;
   }
   return FLINCH_EVENT_NONE;
 }
@@ -55,6 +57,7 @@ CharacterEntry::~CharacterEntry() {
   --classifier->users;
   --body->users;
   for (ClassifierEntry* kind : kind_classifiers) --kind->users;
+  if (reactions != nullptr) --reactions->users;
 }
 
 void CharacterEntry::host_pose(const Pose& canonical, bool model_space) {
@@ -185,8 +188,13 @@ void World::collect_events() {
     out.damage = e.damage;
     // The name is copied now: by the time the host polls, the character (and with it the
     // library's last user) may be gone.
-    if (character != nullptr && e.clip >= 0 && e.clip < character->library->library.clip_count()) {
-      q.clip_name.assign(character->library->library.clip(e.clip).name());
+    // A reaction's clip is of the character's reactions library.
+    const LibraryEntry* clips = nullptr;
+    if (character != nullptr) {
+      clips = e.type == SceneEvent::Type::kReaction ? character->reactions : character->library;
+    }
+    if (clips != nullptr && e.clip >= 0 && e.clip < clips->library.clip_count()) {
+      q.clip_name.assign(clips->library.clip(e.clip).name());
     }
     events_.push_back(std::move(q));
   }

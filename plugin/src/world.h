@@ -7,6 +7,7 @@
 #include <cstdint>
 #include <deque>
 #include <memory_resource>
+#include <optional>
 #include <string_view>
 
 #include "axes.h"
@@ -66,6 +67,12 @@ struct CharacterEntry {
   /// The classifiers of the other kinds of threat it anticipates (flinch_character_add_classifier);
   /// their users counts hold them alive.
   Vector<ClassifierEntry*> kind_classifiers;
+  /// Its hit reactions (flinch_character_set_reactions), null for none; its users count holds it
+  /// alive.
+  LibraryEntry* reactions = nullptr;
+  /// A sized character's reactions: their clips on its own skeleton (library_on), as its body's
+  /// library holds the anticipation clips. Empty for the library's own size.
+  std::optional<Library> sized_reactions;
   Pose scaled;              ///< Scratch: a canonical pose with its root moved to the host's frame.
   Vector<Transform> local;  ///< Scratch: host local transforms.
   Vector<Transform> model;  ///< Scratch: host model transforms.

@@ -41,6 +41,8 @@ float sole_height(const BodyModel& body, const std::vector<Transform>& model) {
   return lowest;
 }
 
+}  // namespace
+
 Result<Library> library_on(const Library& library, const Skeleton& skeleton, float root_scale,
                            std::pmr::memory_resource* memory) {
   RawLibrary raw = library.to_raw();
@@ -50,8 +52,6 @@ Result<Library> library_on(const Library& library, const Skeleton& skeleton, flo
   }
   return Library::build(raw, memory);
 }
-
-}  // namespace
 
 float head_rest_height(const Skeleton& skeleton) {
   return rest_model(skeleton)[at(Role::kHead)].translation.y();

@@ -55,6 +55,13 @@ Result<SizedBody> size_body(const Library& library, std::span<const Vec3> role_o
                             const SizedBodyDef& def = {},
                             std::pmr::memory_resource* memory = default_resource());
 
+/// The clips of `library` on `skeleton` (a sized character's: SizedBody::library's skeleton),
+/// their root translations scaled by `root_scale` (SizedBody::root_scale): how a SizedBody's
+/// library is made, for another library of the same canonical skeleton (the hit reactions).
+/// Fails, naming what, for a skeleton of another joint count.
+Result<Library> library_on(const Library& library, const Skeleton& skeleton, float root_scale,
+                           std::pmr::memory_resource* memory = default_resource());
+
 /// A host skeleton's offsets this close to the library's (per component, times the scale) have the
 /// library's proportions; at scale 1 they are the library's own size. [Units: m]
 inline constexpr float kOwnProportionsTolerance = 1e-4f;

@@ -34,6 +34,9 @@ constexpr float kIgnoreRetry = 0.25f;
 constexpr float kMinSwitchLead = 0.15f;  // [Units: s]
 // What a decision's scenario simulates: the what-if's default duration.
 const float kDecisionDuration = Scenario{}.duration;
+// A hit reaction blends in this fast: the body answers the hit at once (the ragdoll's gains, low
+// after the impact, smooth it further). The head's recoil peaks 0.12 s into its clip.
+constexpr float kReactionBlend = 0.08f;
 // From the host's live pose, a choice waits this long past the reaction delay for a foot to be
 // on the floor (a run's flight phase, a jump): nobody ducks in mid-air. With none by then, the
 // character keeps the host's motion and only responds to a hit.
@@ -295,6 +298,7 @@ void CharacterController::update(int64_t step0, int steps, const ThreatMap& thre
   }
   if (response_ && !knocked_down_) {
     const bool can_touch = can_touch_soon();
+    if (!can_touch) react_to_hit(now_step, out);
     const float quiet_since = std::max(last_contact_, time_of(response_start_));
     settling_ = !can_touch && now - quiet_since >= def_.settle_after_s;
     // A body in mid-step finishes its step first: its feet end where the step puts them.
@@ -794,18 +798,26 @@ bool CharacterController::plan_into(int64_t now_step, int clip, float time_to_im
   // The bake planned every clip from the idle; should one fail from elsewhere, keep the motion.
   if (!planned.ok()) return false;
   // Mid-motion (a re-plan, a fade from the ragdoll): crossfade from what is shown now.
+  play(now_step, std::move(planned).value(), pose_, /*reaction=*/false);
+  active_clip_ = clip;
+  if (!response_) state_ = ControllerState::kAnticipate;
+  return true;
+}
+
+// `planned` plays from now_step on. Mid-motion (a transition or a crossfade playing) it
+// crossfades from `shown` over replan_blend_s, as the motion cannot jump.
+void CharacterController::play(int64_t now_step, Transition&& planned, const Pose& shown,
+                               bool reaction) {
   if (transition_ || fade_length_ > 0.0f) {
-    fade_from_ = pose_;
+    fade_from_ = shown;
     fade_start_ = time_of(now_step);
     fade_length_ = def_.replan_blend_s;
   }
-  transition_.emplace(std::move(planned).value());
+  transition_.emplace(std::move(planned));
   transition_start_ = now_step;
   returning_ = false;
-  active_clip_ = clip;
+  reacting_ = reaction;
   motion_changed();
-  if (!response_) state_ = ControllerState::kAnticipate;
-  return true;
 }
 
 void CharacterController::return_to_idle(int64_t now_step) {
@@ -828,6 +840,7 @@ void CharacterController::return_to_idle(int64_t now_step) {
     transition_.reset();
     stance_in_use_ = -1;
     returning_ = false;
+    reacting_ = false;
     motion_changed();
     return;
   }
@@ -835,9 +848,64 @@ void CharacterController::return_to_idle(int64_t now_step) {
   transition_.emplace(std::move(planned).value());
   transition_start_ = now_step;
   returning_ = true;
+  reacting_ = false;
   motion_changed();
   active_threat_ = 0;
   if (!response_) state_ = ControllerState::kRecover;
+}
+
+// Once the balls that touched the body can touch it no more, the body reacts to the hit: from
+// this step on the ragdoll tracks a reaction clip instead of the motion it was hit in (its gains
+// still ramping back up from the impact), and the reaction returns to the idle as an
+// anticipation does. The what-if a choice was baked with ends when the ball can no longer reach
+// the body, so what the reaction does after that is not part of the damage a choice is scored by.
+void CharacterController::react_to_hit(int64_t now_step, std::vector<SceneEvent>& out) {
+  if (!reactions_ || reacted_) return;
+  const ContactReport report = response_->report(assets_.what_if->work_of(active_clip_));
+  if (!report.contact || report.first_segment < 0) return;
+  reacted_ = true;
+  // An anticipation of another threat, chosen during the response, plays on.
+  const bool hit_by_active = active_threat_ == 0 || active_threat_ == host_threat_ ||
+                             std::any_of(held_.begin(), held_.end(),
+                                         [&](const Held& h) { return h.threat == active_threat_; });
+  if (!hit_by_active) return;
+  const int clip =
+      reactions_->choose(static_cast<Segment>(report.first_segment), report.total_impulse);
+  if (clip < 0) return;
+  TransitionTiming timing = model_def_->timing;
+  timing.balance_time = 0.0f;  // a reaction answers the hit: no weight shift before it
+  timing.blend_time = kReactionBlend;
+  timing.apex_at = -1.0f;  // at its own pace
+  auto planned = Transition::plan(rig_, source_at(now_step), reactions_->library().clip(clip), 0.0f,
+                                  timing, scratch_);
+  if (!planned.ok()) return;  // keep the motion: the body still takes the hit physically
+  // From the motion the ragdoll tracked this step (not its pose), so that its target does not
+  // jump nor give in to the hit.
+  animate(now_step, work_pose_);
+  play(now_step, std::move(planned).value(), work_pose_, /*reaction=*/true);
+  reaction_clip_ = clip;
+  SceneEvent e;
+  e.type = SceneEvent::Type::kReaction;
+  e.character = id_;
+  e.threat = response_->ledger().contact ? first_threat_ : host_threat_;
+  e.time = time_of(now_step);
+  e.clip = clip;
+  e.segment = report.first_segment;
+  e.point = placement_.apply(report.first_point);
+  e.impulse = placement_.rotation * report.total_impulse;
+  out.push_back(e);
+}
+
+Status CharacterController::set_reactions(const Library* reactions) {
+  if (reactions == nullptr) {
+    reactions_.reset();
+    return {};
+  }
+  // The reactions play on the skeleton the character's clips play on (a sized character's own).
+  auto made = HitReactions::create(*reactions, assets_.library->skeleton());
+  if (!made.ok()) return made.error();
+  reactions_.emplace(std::move(made).value());
+  return {};
 }
 
 // Moves the state machine on when nothing new happens: back to the idle after the apex once the
@@ -846,7 +914,13 @@ void CharacterController::settle(int64_t now_step, std::vector<SceneEvent>& out)
   const float now = time_of(now_step);
   if (fade_length_ > 0.0f && now - fade_start_ >= fade_length_) fade_length_ = 0.0f;
   auto local_time = [&] { return static_cast<float>(now_step - transition_start_) * step_; };
-  if (transition_ && !returning_) {
+  if (transition_ && !returning_ && reacting_) {
+    // A reaction plays to its end (each ends at the neutral stance), blending into the idle
+    // over its last moments.
+    if (local_time() >= transition_->end_time() - model_def_->timing.blend_time) {
+      return_to_idle(now_step);
+    }
+  } else if (transition_ && !returning_) {
     const float t = local_time();
     const bool over = active_threat_ == 0 || now > active_impact_ + kThreatOverAfter;
     const bool past_apex =
@@ -1033,6 +1107,7 @@ bool CharacterController::begin_response(int64_t s, const ResponseModel& model) 
   ledger_total_ = 0.0f;
   first_threat_ = 0;
   settling_ = false;
+  reacted_ = false;
   state_ = ControllerState::kRespond;
   return true;
 }
@@ -1280,6 +1355,7 @@ void CharacterController::teleport(int64_t now_step, const Transform& placement,
   transition_.reset();
   stance_in_use_ = -1;
   returning_ = false;
+  reacting_ = false;
   fade_length_ = 0.0f;
   tracked_.clear();
   ignored_.clear();

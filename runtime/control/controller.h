@@ -9,9 +9,12 @@
 //   respond     a ball may touch the body within the response model's lead time (or the host
 //               reported a hit): a PhysicalResponse — the one the bake's what-ifs run — takes
 //               over from the motion's pose and velocities at that very physics step, borrows the
-//               ball from the scene, and tracks the motion with gains lowered on impact;
-//   recover     the ragdoll crossfades back to the animation, and the anticipation transitions
-//               back to the idle (without foot sliding: the same Transition, into the idle clip).
+//               ball from the scene, and tracks the motion with gains lowered on impact; once
+//               the balls can touch the body no more, the motion it tracks is a hit reaction
+//               (set_reactions), chosen by the segment touched first and the hit's side and size;
+//   recover     the ragdoll crossfades back to the animation, and the anticipation (or the
+//               reaction, once played) transitions back to the idle (without foot sliding: the
+//               same Transition, into the idle clip).
 //
 // The Scene owns controllers and threats and calls update() once per host step. Time is counted
 // in physics steps, as the what-if counts it, so that a motion and a response here are the
@@ -30,6 +33,7 @@
 #include "runtime/anim/pose.h"
 #include "runtime/body/body_model.h"
 #include "runtime/body/capsule_distance.h"
+#include "runtime/control/hit_reactions.h"
 #include "runtime/control/host_motion.h"
 #include "runtime/control/scene_records.h"
 #include "runtime/core/limits.h"
@@ -205,6 +209,16 @@ class CharacterController {
   void host_hit(int64_t step, Segment segment, const Vec3& point_scene, const Vec3& impulse_scene,
                 SlotId threat, uint32_t threat_kind, std::vector<SceneEvent>& out);
 
+  /// After a contact the character plays a hit reaction from `reactions` (its clips on the
+  /// skeleton of the character's library: see HitReactions, and resize_library for a sized
+  /// character), instead of going on with the motion it was hit in.
+  /// nullptr: no reactions (the body takes the hit and returns to its motion). Fails, keeping the
+  /// reactions it had, for a library of another skeleton or without reaction clips. The library
+  /// must outlive the character.
+  Status set_reactions(const Library* reactions);
+  /// The reaction clip (of the reactions library) playing, -1 for none.
+  int reaction_clip() const { return reacting_ ? reaction_clip_ : -1; }
+
   /// Gives every held threat back (the character is going away).
   void give_back_threats(std::vector<ThreatHandover>& handovers);
   /// A fallen character stands again: the response ends where the body lies (its pelvis over the
@@ -340,6 +354,7 @@ class CharacterController {
   bool act_on(int64_t now, Tracked& tracked, const SceneThreat& threat,
               std::vector<SceneEvent>& out);
   bool plan_into(int64_t now, int clip, float time_to_impact, int planted_side);
+  void play(int64_t now, Transition&& planned, const Pose& shown, bool reaction);
   void start_verification(const Decision& decision, const WhatIfContext& what_if,
                           const Classifier& classifier, std::span<const double> features,
                           Region region, float impact_at, uint32_t path);
@@ -350,6 +365,7 @@ class CharacterController {
   void foresee(int64_t now_step, SlotId id, const SceneThreat& threat, float decide_at,
                float impact_at);
   void return_to_idle(int64_t now);
+  void react_to_hit(int64_t now, std::vector<SceneEvent>& out);
   void settle(int64_t now, std::vector<SceneEvent>& out);
 
   // Response.
@@ -416,6 +432,7 @@ class CharacterController {
   std::optional<Transition> transition_;
   int64_t transition_start_ = 0;
   bool returning_ = false;  ///< transition_ goes into the idle.
+  bool reacting_ = false;   ///< transition_ goes into a hit reaction (reaction_clip_).
   int active_clip_ = -1;
   SlotId active_threat_ = 0;
   float active_impact_ = 0.0f;
@@ -458,6 +475,10 @@ class CharacterController {
   // Response.
   std::unique_ptr<PhysicalResponse> response_;
   bool knocked_down_ = false;  ///< The response's body fell; it ends only on get_up().
+  // Hit reactions (set_reactions): the one of this response has begun, or was passed over.
+  std::optional<HitReactions> reactions_;
+  bool reacted_ = false;
+  int reaction_clip_ = -1;
   // Where the response moved the body on the floor: its steps, or where it fell (model frame).
   Vec3 response_displacement() const;
   std::vector<Held> held_;

@@ -226,6 +226,16 @@ Status Scene::get_up(SlotId character) {
   return {};
 }
 
+Status Scene::set_reactions(SlotId character, const Library* reactions) {
+  CharacterController* c = find_character(character);
+  if (c == nullptr) return no_such("character", character);
+  if (Status s = c->set_reactions(reactions); !s.ok()) {
+    return Error{s.error().code,
+                 "scene: character " + std::to_string(character) + ": " + s.error().message};
+  }
+  return {};
+}
+
 Status Scene::set_character_placement(SlotId id, const Transform& placement) {
   CharacterController* c = find_character(id);
   if (c == nullptr) return no_such("character", id);

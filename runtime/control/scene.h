@@ -127,6 +127,10 @@ class Scene {
   /// (CharacterController::get_up). Fails for an unknown character or one that is not down.
   Status get_up(SlotId character);
 
+  /// The character's hit reactions from now on (CharacterController::set_reactions; nullptr:
+  /// none). Fails for an unknown character or a library it cannot play.
+  Status set_reactions(SlotId character, const Library* reactions);
+
   /// Largest distance of a placement from the ground plane. [Units: m]
   static constexpr float kGroundTolerance = 1e-3f;
   /// The host moves the character: its model frame in the scene now, a yaw about +Y and a point

@@ -68,6 +68,10 @@ struct SceneEvent {
     /// The body fell (a pushable body's push that no step could catch): it lies passive until
     /// the host gets it up (Scene::get_up). segment: the one touched first; threat: what hit.
     kKnockedDown,
+    /// The contact is over and the body reacts to it: clip is the reaction playing (an index of
+    /// the character's reactions library, CharacterController::set_reactions), segment the one
+    /// touched first, impulse the hit's so far; threat: what hit.
+    kReaction,
   };
   Type type = Type::kAnticipationStarted;
   SlotId character = 0;  ///< Scene character id.
@@ -75,7 +79,7 @@ struct SceneEvent {
   /// Scene time of the event; for kContact, of the first contact (the event itself comes when
   /// the response ends, with the whole impulse). [Units: s]
   float time = 0.0f;
-  int clip = -1;  ///< kAnticipationStarted: the clip chosen.
+  int clip = -1;  ///< kAnticipationStarted: the clip chosen; kReaction: the reaction clip.
   /// kContact and kHostHit: the body segment touched first; kAnticipationStarted: the one the
   /// threat is predicted to hit (the recognised target).
   int segment = -1;

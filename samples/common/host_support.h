@@ -57,6 +57,7 @@ struct LoadedAssets {
   flinch_context ctx{};
   flinch_library lib{};
   flinch_classifier cls{};
+  flinch_library reactions{};  ///< The hit reactions (reactions.flib).
 };
 inline LoadedAssets load_assets(const std::filesystem::path& assets) {
   LoadedAssets out;
@@ -68,6 +69,10 @@ inline LoadedAssets load_assets(const std::filesystem::path& assets) {
         (assets / "default.flib").string());
   check(out.ctx, flinch_classifier_load(out.ctx, cls_bytes.data(), cls_bytes.size(), &out.cls),
         (assets / "default.fcls").string());
+  const std::vector<char> reaction_bytes = read_bytes(assets / "reactions.flib");
+  check(out.ctx,
+        flinch_library_load(out.ctx, reaction_bytes.data(), reaction_bytes.size(), &out.reactions),
+        (assets / "reactions.flib").string());
   return out;
 }
 
@@ -229,9 +234,10 @@ inline void write_take(const std::filesystem::path& out, const Take& take, const
 
 /// Throw `index` (from 1)'s filmstrip, throw_NN.png in `out`, of the take's frames first..last.
 inline void write_throw_filmstrip(const std::filesystem::path& out, size_t index, const Take& take,
-                                  size_t first, size_t last, const FilmstripStyle& style) {
-  char name[32];
-  std::snprintf(name, sizeof name, "throw_%02zu.png", index);
+                                  size_t first, size_t last, const FilmstripStyle& style,
+                                  const char* prefix = "throw") {
+  char name[48];
+  std::snprintf(name, sizeof name, "%s_%02zu.png", prefix, index);
   write_output(out / name, png_bytes(render_filmstrip(take, first, last, style)));
 }
 

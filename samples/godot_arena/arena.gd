@@ -1,7 +1,8 @@
 # SPDX-License-Identifier: MIT
 # The arena: CesiumMan in a FlinchWorld. It plays its own idle when its AnimationPlayer has one
 # (the FlinchCharacter follows it), else Flinch's idle; colliders on its bones let Godot's physics
-# bounce the launcher's balls off it, and a caption says what Flinch chose and what hit.
+# bounce the launcher's balls off it, and a caption says what Flinch chose, what hit and how the
+# character reacted to the hit (the world's hit reactions, res://flinch/reactions.flib).
 extends Spatial
 
 const Hitboxes = preload("res://addons/flinch/hitboxes.gd")
@@ -22,6 +23,7 @@ func _ready():
 	character.connect("anticipation_started", self, "_on_anticipation")
 	character.connect("threat_recognised", self, "_on_recognised")
 	character.connect("host_hit", self, "_on_hit")
+	character.connect("reacted", self, "_on_reacted")
 	character.connect("recovered", self, "_on_recovered")
 	$Launcher.connect("thrown", self, "_on_thrown")
 
@@ -48,6 +50,9 @@ func _on_anticipation(clip, segment):
 
 func _on_hit(segment):
 	caption.text += "  -  hit: %s" % segment
+
+func _on_reacted(clip, segment):
+	caption.text += "  -  reacts: %s" % clip.replace("_", " ")
 
 func _on_recovered():
 	caption.text += "  -  recovered"

@@ -32,6 +32,7 @@ func _ready():
 	character.connect("anticipation_started", self, "_event", ["anticipation_started"])
 	character.connect("host_hit", self, "_event", ["", "host_hit"])
 	character.connect("contact", self, "_event", ["contact"])
+	character.connect("reacted", self, "_event", ["reacted"])
 	character.connect("recovered", self, "_event", ["", "", "recovered"])
 	arena.get_node("Launcher").connect("thrown", self, "_thrown")
 

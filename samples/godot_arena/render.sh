@@ -22,7 +22,8 @@ cp "$source"/samples/godot_arena/{project.godot,arena.tscn,arena.gd,launcher.gd,
 rm -rf "$project/addons/flinch"
 cp -r "$addon" "$project/addons/flinch"
 cmp -s "$model" "$project/CesiumMan.glb" || cp "$model" "$project/CesiumMan.glb"
-cp "$source/assets/default.flib" "$source/assets/default.fcls" "$project/flinch/"
+cp "$source/assets/default.flib" "$source/assets/default.fcls" "$source/assets/reactions.flib" \
+  "$project/flinch/"
 "$source/plugin/godot/import_project.sh" "$project" CesiumMan.glb
 
 rm -rf "$record"

@@ -20,7 +20,8 @@
 // Writes to --out (default out/demo): demo.gltf (the model ducking and blocking, and the balls,
 // for Blender or any glTF viewer; with --model none the skeleton's mannequin), demo_skeleton.gltf
 // (the mannequin of the same take: bones and balls, the diagnostic view), demo.bvh,
-// throw_NN.png (a filmstrip per throw), summary.md (the table, also printed).
+// throw_NN.png (a filmstrip per throw), hit_NN.png (the hits on the character keeping idle and
+// its reactions to them), summary.md (the table, also printed).
 #include <flinch/flinch.h>
 
 #include <algorithm>
@@ -95,9 +96,12 @@ struct Throw {
   bool wide = false;         // aimed to miss by a metre
   flinch_threat_def def{};
   // What happened, from the events.
-  std::string target = "-", clip = "keep idling", contact = "none";
+  std::string target = "-", clip = "keep idling", contact = "none", reaction = "none";
   float damage = 0.0f, idle_damage = 0.0f;
   float contact_time = -1.0f;
+  // The same throw at the character keeping idle: where it hit and how the body reacted.
+  std::string idle_contact = "none", idle_reaction = "none";
+  float idle_contact_time = -1.0f;
   flinch_threat threat{}, idle_threat{};
 };
 
@@ -180,6 +184,8 @@ HostWorld make_world(const sample_files::LoadedAssets& assets, const HostSkeleto
   def.idle_phase = 0.4f;
   def.anticipate = anticipate ? 1 : 0;
   check(assets.ctx, flinch_character_create(w.world, &def, &w.character), "character");
+  check(assets.ctx, flinch_character_set_reactions(w.world, w.character, assets.reactions),
+        "reactions");
   return w;
 }
 
@@ -193,6 +199,17 @@ Throw* throw_at_time(std::vector<Throw>& throws, float time) {
 }
 
 sample_files::Vec3 vec(const float v[3]) { return {v[0], v[1], v[2]}; }
+
+// Where a thrown ball is now, for a take's frame; none once it has left the world.
+sample_files::BallFrame ball_frame(flinch_world world, flinch_threat threat, float radius) {
+  sample_files::BallFrame ball;
+  flinch_threat_state state;
+  if (flinch_threat_get_state(world, threat, &state) == FLINCH_OK && state.in_flight) {
+    ball.position = vec(state.position);
+    ball.radius_m = radius;
+  }
+  return ball;
+}
 
 // The take's skeleton: the host's (the model's skin, or the library's own).
 sample_files::TakeSkeleton take_skeleton(const HostSkeleton& rig) {
@@ -226,7 +243,12 @@ void handle_events(flinch_context ctx, flinch_world world, std::vector<Throw>& t
     Throw* t = throw_at_time(throws, e.time);
     if (t == nullptr) continue;
     if (idle_world) {
-      if (e.type == FLINCH_EVENT_CONTACT) t->idle_damage += e.damage;
+      if (e.type == FLINCH_EVENT_CONTACT) {
+        t->idle_damage += e.damage;
+        t->idle_contact = e.segment_name;
+        if (t->idle_contact_time < 0.0f) t->idle_contact_time = e.time;
+      }
+      if (e.type == FLINCH_EVENT_REACTION) t->idle_reaction = e.clip_name;
       continue;
     }
     switch (e.type) {
@@ -235,6 +257,9 @@ void handle_events(flinch_context ctx, flinch_world world, std::vector<Throw>& t
         break;
       case FLINCH_EVENT_ANTICIPATION_STARTED:
         t->clip = e.clip_name;
+        break;
+      case FLINCH_EVENT_REACTION:
+        t->reaction = e.clip_name;
         break;
       case FLINCH_EVENT_CONTACT:
         t->contact = e.segment_name;
@@ -249,20 +274,43 @@ void handle_events(flinch_context ctx, flinch_world world, std::vector<Throw>& t
 
 std::string summary_table(const std::vector<Throw>& throws) {
   std::ostringstream s;
-  s << "| throw | from | aimed at | speed | recognised target | chosen clip | contact | damage | "
-       "damage keeping idle |\n|---|---|---|---|---|---|---|---|---|\n";
+  s << "| throw | from | aimed at | speed | recognised target | chosen clip | contact | reaction | "
+       "damage | damage keeping idle | hit keeping idle "
+       "|\n|---|---|---|---|---|---|---|---|---|---|---|\n";
   float total = 0.0f, total_idle = 0.0f;
   for (size_t i = 0; i < throws.size(); ++i) {
     const Throw& t = throws[i];
     s << "| " << i + 1 << " | " << direction_name(t.azimuth_deg) << " (" << fixed(t.azimuth_deg, 0)
       << "°) | " << fixed(t.height, 2) << " m" << (t.wide ? ", 1 m wide" : "") << " | "
       << fixed(t.speed, 1) << " m/s | " << t.target << " | " << t.clip << " | " << t.contact
-      << " | " << fixed(t.damage, 2) << " | " << fixed(t.idle_damage, 2) << " |\n";
+      << " | " << t.reaction << " | " << fixed(t.damage, 2) << " | " << fixed(t.idle_damage, 2)
+      << " | " << t.idle_contact << " -> " << t.idle_reaction << " |\n";
     total += t.damage;
     total_idle += t.idle_damage;
   }
-  s << "| all | | | | | | | " << fixed(total, 2) << " | " << fixed(total_idle, 2) << " |\n";
+  s << "| all | | | | | | | | " << fixed(total, 2) << " | " << fixed(total_idle, 2) << " | |\n";
   return s.str();
+}
+
+// hit_NN.png: the throws that hit the character keeping idle, from the contact to 1.6 s later:
+// the hit and the reaction to it (head, trunk, pelvis and legs each react their own way).
+void write_hit_filmstrips(const Options& o, const sample_files::Take& take,
+                          const std::vector<float>& times, const std::vector<Throw>& throws) {
+  for (size_t i = 0; i < throws.size(); ++i) {
+    const Throw& t = throws[i];
+    if (t.idle_contact_time < 0.0f) continue;
+    const auto [first, last] =
+        sample_files::frames_after(times, t.idle_contact_time - 0.1f, 1.6f, kFrame);
+    if (last <= first) continue;
+    sample_files::FilmstripStyle style;
+    style.frame_count = 10;
+    style.title = "throw " + std::to_string(i + 1) + " keeping idle: hit on the " + t.idle_contact +
+                  " from the " + direction_name(t.azimuth_deg);
+    style.subtitle = "reaction " + t.idle_reaction + ", damage " + fixed(t.idle_damage, 2);
+    style.highlight_frame = std::lround(t.idle_contact_time / kFrame) - 1;
+    style.highlight_label = "contact";
+    sample_files::write_throw_filmstrip(o.out, i + 1, take, first, last, style, "hit");
+  }
 }
 
 void write_filmstrips(const Options& o, const sample_files::Take& take,
@@ -327,6 +375,8 @@ int main(int argc, char** argv) {
   take.name = "idle_host";
   take.skeleton = take_skeleton(rig);
   take.frame_rate = 1.0f / kFrame;
+  sample_files::Take idle_take = take;  // the character keeping idle, for hit_NN.png
+  idle_take.name = "idle_host_keeping_idle";
   std::vector<float> times;
   size_t next = 0;
   for (int f = 0; f < frames; ++f) {
@@ -342,23 +392,22 @@ int main(int argc, char** argv) {
     handle_events(ctx, idling.world, throws, true);
     take.frames.push_back(
         sample_files::scene_pose(ctx, game.world, game.character, rig.names.size()));
+    idle_take.frames.push_back(
+        sample_files::scene_pose(ctx, idling.world, idling.character, rig.names.size()));
     times.push_back(now + kFrame);
-    sample_files::BallFrame ball;
-    if (next > 0) {
-      flinch_threat_state state;
-      if (flinch_threat_get_state(game.world, throws[next - 1].threat, &state) == FLINCH_OK &&
-          state.in_flight) {
-        ball.position = vec(state.position);
-        ball.radius_m = throws[next - 1].def.radius;
-      }
-    }
-    take.ball.push_back(ball);
+    take.ball.push_back(
+        next > 0 ? ball_frame(game.world, throws[next - 1].threat, throws[next - 1].def.radius)
+                 : sample_files::BallFrame{});
+    idle_take.ball.push_back(next > 0 ? ball_frame(idling.world, throws[next - 1].idle_threat,
+                                                   throws[next - 1].def.radius)
+                                      : sample_files::BallFrame{});
   }
 
   // Files.
   sample_files::write_take(o.out, take, "demo", model ? "demo_skeleton" : "demo");
   if (model) write_skinned_demo(o, *model, take);
   write_filmstrips(o, take, times, throws);
+  write_hit_filmstrips(o, idle_take, times, throws);
   const std::string table = summary_table(throws);
   const std::string character =
       model ? o.model.filename().string() + "'s skeleton" : "the library's skeleton";
@@ -366,8 +415,8 @@ int main(int argc, char** argv) {
                              std::to_string(o.seed) + ", a character on " + character + "\n\n" +
                              table;
   write_output(o.out / "summary.md", report);
-  std::printf("%s\nwrote %s: demo.gltf%s, demo.bvh, throw_NN.png, summary.md\n", table.c_str(),
-              o.out.string().c_str(), model ? ", demo_skeleton.gltf" : "");
+  std::printf("%s\nwrote %s: demo.gltf%s, demo.bvh, throw_NN.png, hit_NN.png, summary.md\n",
+              table.c_str(), o.out.string().c_str(), model ? ", demo_skeleton.gltf" : "");
   flinch_context_destroy(ctx);
   return 0;
 }

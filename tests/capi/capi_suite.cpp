@@ -82,11 +82,11 @@ void set_raw_log_level(flinch_context_def& def, uint32_t value) {
 TEST_SUITE("c_abi") {
   // ---- versions and results ---------------------------------------------------------------------
 
-  TEST_CASE("the library reports the API version of this header and release 0.6.0") {
+  TEST_CASE("the library reports the API version of this header and release 0.7.0") {
     CHECK(flinch_get_version() == static_cast<uint32_t>(FLINCH_API_VERSION));
     CHECK(FLINCH_API_VERSION == ((FLINCH_API_VERSION_MAJOR << 16) | FLINCH_API_VERSION_MINOR));
-    CHECK(FLINCH_API_VERSION_MINOR == 6);
-    CHECK(std::string(flinch_get_version_string()) == "0.6.0");
+    CHECK(FLINCH_API_VERSION_MINOR == 7);
+    CHECK(std::string(flinch_get_version_string()) == "0.7.0");
   }
 
   TEST_CASE("flinch_result_string names every result, and unknown values too") {
@@ -141,7 +141,7 @@ TEST_SUITE("c_abi") {
     CHECK(ctx.generation == 0);
     const char* message = flinch_last_create_error();
     CHECK_MESSAGE(contains(message, "(1.0)"), message);
-    CHECK_MESSAGE(contains(message, "(0.6)"), message);
+    CHECK_MESSAGE(contains(message, "(0.7)"), message);
     CHECK(log.has(FLINCH_LOG_ERROR, "(1.0)"));
   }
 
@@ -150,11 +150,11 @@ TEST_SUITE("c_abi") {
     def.api_version = static_cast<uint32_t>(FLINCH_API_VERSION) + 1u;
     flinch_context ctx{};
     CHECK(flinch_context_create(&def, &ctx) == FLINCH_ERROR_WRONG_VERSION);
+    CHECK(contains(flinch_last_create_error(), "(0.8)"));
     CHECK(contains(flinch_last_create_error(), "(0.7)"));
-    CHECK(contains(flinch_last_create_error(), "(0.6)"));
 
-    // Hosts compiled against 0.0 to 0.5 (the previous release) still load this library.
-    for (const uint32_t minor : {0u, 1u, 2u, 3u, 4u, 5u}) {
+    // Hosts compiled against 0.0 to 0.6 (the previous release) still load this library.
+    for (const uint32_t minor : {0u, 1u, 2u, 3u, 4u, 5u, 6u}) {
       def.api_version = (static_cast<uint32_t>(FLINCH_API_VERSION_MAJOR) << 16) | minor;
       REQUIRE(flinch_context_create(&def, &ctx) == FLINCH_OK);
       CHECK(flinch_context_destroy(ctx) == FLINCH_OK);

@@ -10,8 +10,8 @@
 //      thrown at its head and 2 s stepped at 60 Hz: it recognises the ball and anticipates, and
 //      its pose leaves the idle that a character of a second world keeps;
 //   3. the rest of the ABI once each (host-flown threats, kinds, gravity, host poses and
-//      placement, reported hits) and its error paths (stale handles, uninitialised defs, small
-//      buffers, versions), each with its result code and last-error message;
+//      placement, reported hits, hit reactions) and its error paths (stale handles, uninitialised
+//      defs, small buffers, versions), each with its result code and last-error message;
 //   4. teardown: every object destroyed, every byte given to Flinch freed again.
 //
 // usage: mono FlinchBindingTest.exe <abi_layout.txt> <assets dir> <expected version string>
@@ -434,7 +434,20 @@ internal static class FlinchBindingTest
 
     private static List<Event> Poll(World world, Context ctx)
     {
-        var events = new List<Event>();
+        return PollNamed(world, ctx).ConvertAll(p => p.e);
+    }
+
+    // An event with its names, copied as it is polled: they are valid until the next poll.
+    private struct Polled
+    {
+        public Event e;
+        public string clip;
+        public string segment;
+    }
+
+    private static List<Polled> PollNamed(World world, Context ctx)
+    {
+        var events = new List<Polled>();
         while (true)
         {
             Event e;
@@ -446,7 +459,7 @@ internal static class FlinchBindingTest
                 return events;
             }
             Check(has == 1, "flinch_world_poll_event wrote has_event " + has);
-            events.Add(e);
+            events.Add(new Polled { e = e, clip = e.GetClipName(), segment = e.GetSegmentName() });
         }
     }
 
@@ -455,6 +468,7 @@ internal static class FlinchBindingTest
         byte[] libraryBytes = File.ReadAllBytes(Path.Combine(assets, "default.flib"));
         byte[] classifierBytes = File.ReadAllBytes(Path.Combine(assets, "default.fcls"));
         byte[] rockBytes = File.ReadAllBytes(Path.Combine(assets, "rock.fcls"));
+        byte[] reactionsBytes = File.ReadAllBytes(Path.Combine(assets, "reactions.flib"));
 
         // A context that fails: a newer major API version, and no context to hold the message.
         ContextDef def = Native.DefaultContextDef();
@@ -501,6 +515,10 @@ internal static class FlinchBindingTest
         }
         Ok(Native.ClassifierLoad(ctx, rockBytes, new UIntPtr((uint)rockBytes.Length), out rock), ctx,
             "flinch_classifier_load (rock)");
+        // The hit reactions: a clip library of their own (API 0.7).
+        Library reactions;
+        Ok(Native.LibraryLoad(ctx, reactionsBytes, new UIntPtr((uint)reactionsBytes.Length), out reactions), ctx,
+            "flinch_library_load (reactions)");
         Ok(Native.ClassifierCheckLibrary(ctx, classifier, library), ctx, "flinch_classifier_check_library");
         Check(messagesLogged_ > 0, "nothing was logged at LogLevel.Info");
         IntPtr kind;
@@ -668,21 +686,65 @@ internal static class FlinchBindingTest
         Fails(Native.WorldStep(world, -1.0f), Result.ErrorInvalidArgument, ctx, "flinch_world_step(-1)",
             "flinch_world_step");
 
-        // A hit the host's physics reports, with no threat.
+        // A hit the host's physics reports, with no threat, to a character with hit reactions.
+        Ok(Native.CharacterSetReactions(reference, idler, reactions), ctx, "flinch_character_set_reactions");
+        Fails(Native.CharacterSetReactions(reference, idler, new Library { index = 77, generation = 5 }),
+            Result.ErrorInvalidHandle, ctx, "flinch_character_set_reactions with an invalid library",
+            "flinch_character_set_reactions");
+        Fails(Native.LibraryDestroy(ctx, reactions), Result.ErrorInvalidArgument, ctx,
+            "flinch_library_destroy of the reactions while a character uses them", "flinch_library_destroy");
         var head = new Vec3(0.0f, 1.6f, 0.1f);
         var push = new Vec3(0.0f, 0.0f, -1.0f);
         Ok(Native.CharacterReportHit(reference, idler, (uint)Role.Head, ref head, ref push), ctx,
             "flinch_character_report_hit");
         Ok(Native.WorldStep(reference, Dt), ctx, "flinch_world_step (reference)");
-        List<Event> hits = Poll(reference, ctx);
-        Check(hits.Count >= 1 && hits[0].type == EventType.HostHit && Same(hits[0].character, idler) &&
-            hits[0].threat.IsNull && hits[0].GetSegmentName() == "head",
+        List<Polled> reported = PollNamed(reference, ctx);
+        Check(reported.Count >= 1 && reported[0].e.type == EventType.HostHit && Same(reported[0].e.character, idler) &&
+            reported[0].e.threat.IsNull && reported[0].segment == "head",
             "flinch_character_report_hit made no HostHit on the head with no threat");
         Fails(Native.CharacterReportHit(reference, idler, jointCount, ref head, ref push), Result.ErrorInvalidArgument, ctx,
             "flinch_character_report_hit on a joint past the last", "flinch_character_report_hit");
         // The default classifier holds the body in place: nothing knocks it down to get up from.
         Fails(Native.CharacterGetUp(reference, idler), Result.ErrorInvalidArgument, ctx,
             "flinch_character_get_up on a character that is not down", "flinch_character_get_up");
+        // Once the contact is over, the character plays a reaction to the hit on its head from the
+        // front: among the events of the hit's step, or of a later one.
+        var afterHit = new List<string>();
+        Polled reaction = new Polled();
+        bool reacted = false;
+        for (int frame = 0; frame < 90 && !reacted; ++frame)
+        {
+            if (frame > 0)
+            {
+                Ok(Native.WorldStep(reference, Dt), ctx, "flinch_world_step (reference)");
+                reported = PollNamed(reference, ctx);
+            }
+            foreach (Polled p in reported)
+            {
+                afterHit.Add(p.e.type.ToString());
+                if (p.e.type == EventType.Reaction && !reacted)
+                {
+                    reaction = p;
+                    reacted = true;
+                }
+            }
+        }
+        Check(reacted, "no Reaction event in 1.5 s after the reported hit; events: " + string.Join(", ", afterHit));
+        uint reactionCount;
+        Ok(Native.LibraryClipCount(ctx, reactions, out reactionCount), ctx, "flinch_library_clip_count (reactions)");
+        Check(Same(reaction.e.character, idler) && reaction.e.threat.IsNull && reaction.clip.Length > 0 &&
+            reaction.e.clipIndex >= 0 && reaction.e.clipIndex < reactionCount &&
+            reaction.clip == ClipName(ctx, reactions, (uint)reaction.e.clipIndex),
+            "the Reaction's clip " + reaction.e.clipIndex + " \"" + reaction.clip + "\" is not of the reactions library");
+        Check(reaction.clip.StartsWith("recoil_head") && reaction.segment == "head",
+            "a hit on the head from the front played \"" + reaction.clip + "\" at the \"" + reaction.segment + "\"");
+        Console.WriteLine("reactions: a reported hit on the head played {0} (events: {1})", reaction.clip,
+            string.Join(", ", afterHit));
+        // The null handle removes them: the library is free to go.
+        Ok(Native.CharacterSetReactions(reference, idler, new Library()), ctx, "flinch_character_set_reactions (null)");
+        Ok(Native.LibraryDestroy(ctx, reactions), ctx, "flinch_library_destroy (reactions)");
+        Fails(Native.CharacterSetReactions(reference, idler, reactions), Result.ErrorInvalidHandle, ctx,
+            "flinch_character_set_reactions with a destroyed library", "stale");
 
         // ---- 3. the rest of the ABI, in the tour world ---------------------------------------------
 
@@ -748,7 +810,7 @@ internal static class FlinchBindingTest
         Ok(Native.CharacterReportThreatHit(tour, toured, stone, (uint)Role.Head, ref head, ref push), ctx,
             "flinch_character_report_threat_hit");
         Ok(Native.WorldStep(tour, Dt), ctx, "flinch_world_step (tour)");
-        hits = Poll(tour, ctx);
+        List<Event> hits = Poll(tour, ctx);
         Check(hits.Count >= 1 && hits[0].type == EventType.HostHit && Same(hits[0].threat, stone) &&
             Same(hits[0].character, toured), "flinch_character_report_threat_hit made no HostHit naming the stone");
         CharacterState touredState;

@@ -134,6 +134,7 @@ static void write_layout(void) {
   VALUE(flinch_event_type, FLINCH_EVENT_THREAT_RECOGNISED);
   VALUE(flinch_event_type, FLINCH_EVENT_THREAT_KIND_UNKNOWN);
   VALUE(flinch_event_type, FLINCH_EVENT_KNOCKED_DOWN);
+  VALUE(flinch_event_type, FLINCH_EVENT_REACTION);
 
   STRUCT(flinch_event);
   FIELD(flinch_event, type);

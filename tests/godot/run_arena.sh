@@ -18,7 +18,8 @@ cp "$source/tests/godot/arena/project.godot" "$source/tests/godot/arena/arena_te
 rm -rf "$work/addons/flinch"
 cp -r "$addon" "$work/addons/flinch"
 cp "$source/tests/data/models/CesiumMan.glb" "$work/"
-cp "$source/assets/default.flib" "$source/assets/default.fcls" "$work/flinch/"
+cp "$source/assets/default.flib" "$source/assets/default.fcls" "$source/assets/reactions.flib" \
+  "$work/flinch/"
 rm -f "$work/flinch/other.flib"
 [[ "$other_library" != - ]] && cp "$other_library" "$work/flinch/other.flib"
 models=(CesiumMan.glb)
@@ -41,6 +42,8 @@ grep -q "FLINCH_GODOT_TEST PASS $scenario" "$log" || { echo "FAILED: $scenario (
 if [[ "$scenario" == bad_input ]]; then
   # Each bad input is named in a Godot error.
   messages=("cannot read the clip library 'res://flinch/missing.flib'"
+            "cannot read the hit reactions 'res://flinch/missing_reactions.flib'"
+            "res://flinch/default.fcls failed"
             "creating the character from the Skeleton failed" "lacks")
   [[ "$other_library" != - ]] && messages+=("the classifier against the library failed")
   for message in "${messages[@]}"; do

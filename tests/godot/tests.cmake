@@ -7,10 +7,12 @@
 #   godot_arena_own_idle    the same with CesiumMan following an idle animation of its own
 #                           (Flinch's idle written into the model by godot_arena_assets)
 #   godot_arena_rigid_body  the balls are RigidBodies of Godot's physics (FlinchWorld.track_body),
-#                           their contacts with bone colliders reported as hits
-#   godot_arena_bad_input   a missing library, an unmappable Skeleton and (with the tools) a
-#                           classifier that does not fit its library: Godot errors name them,
-#                           nothing crashes, the model's own walk plays on
+#                           their contacts with bone colliders reported as hits, each followed by
+#                           the world's hit reaction (the reacted signal)
+#   godot_arena_bad_input   a missing library, missing or unreadable hit reactions, an unmappable
+#                           Skeleton and (with the tools) a classifier that does not fit its
+#                           library: Godot errors name them, nothing crashes, the model's own walk
+#                           plays on
 #   godot_arena_render      samples/godot_arena rendered in Godot (GLES3 under Xvfb) for two
 #                           throws: frames of each anticipation differ from the idle frame where
 #                           the character is (render_check.gd)

@@ -1,6 +1,7 @@
 // SPDX-License-Identifier: MIT
-// The committed default library (assets/default.flib) and other assets, for tests and benchmarks.
-// Aborts with the reader's message when the file is missing or unreadable: every caller needs it.
+// The committed default library (assets/default.flib), the hit reactions and other assets, for
+// tests and benchmarks. Aborts with the reader's message when the file is missing or unreadable:
+// every caller needs it.
 #pragma once
 
 #include <cstdio>
@@ -25,13 +26,18 @@ inline std::vector<std::byte> read_source_file(const char* relative) {
   return bytes;
 }
 
-inline Library load_default_library() {
-  auto library = load_library(read_source_file("assets/default.flib"));
+/// A committed library archive (path relative to the source tree).
+inline Library load_source_library(const char* relative) {
+  auto library = load_library(read_source_file(relative));
   if (!library.ok()) {
-    std::fprintf(stderr, "assets/default.flib: %s\n", library.error().message.c_str());
+    std::fprintf(stderr, "%s: %s\n", relative, library.error().message.c_str());
     std::abort();
   }
   return std::move(library).value();
 }
+
+inline Library load_default_library() { return load_source_library("assets/default.flib"); }
+/// The hit reactions (assets/reactions.flib).
+inline Library load_reactions_library() { return load_source_library("assets/reactions.flib"); }
 
 }  // namespace flinch::testing

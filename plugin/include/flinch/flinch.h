@@ -83,7 +83,7 @@ extern "C" {
 /** Major API version: a change here breaks source or binary compatibility. */
 #define FLINCH_API_VERSION_MAJOR 0
 /** Minor API version: grows when functions or def fields are added at the end. */
-#define FLINCH_API_VERSION_MINOR 6
+#define FLINCH_API_VERSION_MINOR 7
 /**
  * The API version this header describes, (major << 16) | minor. Pass it in
  * flinch_context_def.api_version (flinch_default_context_def does). A library accepts a caller
@@ -650,7 +650,12 @@ typedef enum flinch_event_type {
    *  impulse the threats' and reported hits' impulse so far, `threat` what hit (if a ball). It
    *  lies passive (FLINCH_CHARACTER_KNOCKED_DOWN), dodges nothing, and stays down until
    *  flinch_character_get_up. */
-  FLINCH_EVENT_KNOCKED_DOWN
+  FLINCH_EVENT_KNOCKED_DOWN,
+  /** (API 0.7) A character reacts to a hit (flinch_character_set_reactions): the contact is over
+   *  and the body plays clip_index / clip_name of its reactions library (not its anticipation
+   *  library). segment_name is the body segment touched first, point where, impulse the hit's
+   *  so far, `threat` what hit (if a ball). The FLINCH_EVENT_CONTACT of the response follows. */
+  FLINCH_EVENT_REACTION
 } flinch_event_type;
 
 /**
@@ -1219,6 +1224,40 @@ FLINCH_API flinch_result flinch_threat_get_kind(flinch_world world, flinch_threa
  */
 FLINCH_API flinch_result flinch_threat_set_gravity(flinch_world world, flinch_threat threat,
                                                    float gravity);
+
+/* ---------------------------------------------------------------------------------------------
+ * Hit reactions (API 0.7)
+ *
+ * Once a contact is over, a character with reactions plays one: the head recoiling, a hand to the
+ * hit spot, the trunk flinching, a limp step. Its ragdoll tracks the reaction (its gains still
+ * ramping back up after the impact) instead of the motion it was hit in, and the reaction then
+ * returns to the idle (or the host's pose) as an anticipation does. The reaction is chosen by the
+ * region of the body segment touched first (head, trunk with the arms, pelvis, legs), the side the
+ * hit came from (front, back, left, right) and its size (the exaggerated clip of a cell from
+ * 6 N·s of impulse, the mild one below). A FLINCH_EVENT_REACTION names it. The reactions are a
+ * clip library of their own: assets/reactions.flib holds the default ones, 32 clips, one per
+ * region, side and size. A character without reactions takes the hit physically and goes back to
+ * its motion.
+ *
+ *   flinch_library_load(ctx, reactions_bytes, reactions_size, &reactions);   // once
+ *   flinch_character_set_reactions(world, guard, reactions);
+ * ------------------------------------------------------------------------------------------- */
+
+/**
+ * The character's hit reactions from now on: the clips of `reactions`, a library loaded into the
+ * world's context whose skeleton is the character's library's (the same joints and rest pose);
+ * the null handle removes them (a reaction playing plays on). The library cannot be destroyed
+ * while a character uses it.
+ * @return FLINCH_OK;
+ *         FLINCH_ERROR_INVALID_HANDLE for an invalid world or character, or a library that is not
+ *         of the world's context;
+ *         FLINCH_ERROR_INVALID_ARGUMENT for a library of another skeleton (the first joint that
+ *         differs is named) or without reaction clips (clips tagged with a region); the
+ *         character keeps the reactions it had.
+ */
+FLINCH_API flinch_result flinch_character_set_reactions(flinch_world world,
+                                                        flinch_character character,
+                                                        flinch_library reactions);
 
 #ifdef __cplusplus
 } /* extern "C" */

@@ -2,7 +2,8 @@
 # The Godot plugin, headless: CesiumMan (glTF, skinned) stands in a FlinchWorld with a
 # FlinchCharacter on its Skeleton. Balls are thrown at its head and chest from around it; the
 # test asserts that the signals came and that the skeleton's bones moved away from the idle and
-# came back. Scenarios (the first user argument, after "--"):
+# came back. The world has the hit reactions (res://flinch/reactions.flib): a hit is followed by
+# the `reacted` signal naming the reaction's clip. Scenarios (the first user argument, after "--"):
 #   anticipate  Flinch plays its idle (follow_animation off) and the character anticipates.
 #   animation   the character follows its AnimationPlayer's walk in place, and anticipates.
 #   own_idle    the character follows an idle of its own (res://CesiumManIdle.glb: CesiumMan with
@@ -12,7 +13,8 @@
 #               bouncing off colliders on the bones (hitboxes.gd): the character anticipates
 #               them, and their contacts reach Flinch as hits. A ball freed in flight is
 #               forgotten.
-#   bad_input   a missing library, a Skeleton Flinch cannot map, and (when the test project has
+#   bad_input   a missing library, missing hit reactions, a reactions file that is no clip
+#               library, a Skeleton Flinch cannot map, and (when the test project has
 #               res://flinch/other.flib, a library the classifier was not baked on) a classifier
 #               that does not fit its library: clear errors, no crash, and CesiumMan under the
 #               unfit world keeps playing its own walk.
@@ -63,11 +65,17 @@ func check(condition, what):
 func bone_origin(b):
 	return skeleton.global_transform.xform(skeleton.get_bone_global_pose(b).origin)
 
-func make_world(library, classifier):
+# A point of the world in the character's own frame: its root node, which the plugin moves where
+# Flinch's motion takes it (a reaction may end a step away from where the character stood).
+func in_character(point):
+	return man.global_transform.affine_inverse().xform(point)
+
+func make_world(library, classifier, reactions = ""):
 	var w = Node.new()
 	w.set_script(load("res://addons/flinch/FlinchWorld.gdns"))
 	w.library = library
 	w.classifier = classifier
+	w.reactions = reactions
 	get_root().add_child(w)
 	return w
 
@@ -80,6 +88,7 @@ func make_character(parent_skeleton, follow):
 	c.connect("anticipation_started", self, "record", ["anticipation_started"])
 	c.connect("contact", self, "record", ["contact"])
 	c.connect("host_hit", self, "record_hit", ["host_hit"])
+	c.connect("reacted", self, "record", ["reacted"])
 	c.connect("recovered", self, "record_recovered", ["recovered"])
 	return c
 
@@ -91,7 +100,8 @@ func _init():
 	if scenario == "bad_input":
 		bad_input()
 		return
-	world = make_world("res://flinch/default.flib", "res://flinch/default.fcls")
+	world = make_world("res://flinch/default.flib", "res://flinch/default.fcls",
+			"res://flinch/reactions.flib")
 	man = load("res://CesiumManIdle.glb" if scenario == "own_idle" else "res://CesiumMan.glb").instance()
 	world.add_child(man)
 	skeleton = man.find_node("Skeleton", true, false)
@@ -140,6 +150,13 @@ func rigid_ball(at, velocity):
 func bad_input():
 	var w = make_world("res://flinch/missing.flib", "res://flinch/default.fcls")
 	check(not w.is_ready(), "a world with a missing library is not ready")
+	check(w.reactions == "", "a world has no hit reactions by default")
+	var no_reactions = make_world("res://flinch/default.flib", "res://flinch/default.fcls",
+			"res://flinch/missing_reactions.flib")
+	check(not no_reactions.is_ready(), "a world with missing hit reactions is not ready")
+	var not_a_library = make_world("res://flinch/default.flib", "res://flinch/default.fcls",
+			"res://flinch/default.fcls")
+	check(not not_a_library.is_ready(), "a world whose reactions file is no library is not ready")
 	var checked = make_world("res://flinch/default.flib", "res://flinch/default.fcls")
 	check(checked.verify_budget_us == 1000.0, "a world checks choices in 1000 us a step by default")
 	checked.verify_budget_us = -5.0
@@ -198,8 +215,10 @@ func _idle(_delta):
 		check(character.state() == 0, "the character was created and is idle")
 		check(not character.get_up(), "get_up() on a standing character does nothing")
 		check(character.has_signal("knocked_down"), "the character has the knocked_down signal")
+		check(character.has_signal("reacted"), "the character has the reacted signal")
+		check(world.reactions == "res://flinch/reactions.flib", "the world keeps its reactions path")
 		for b in range(skeleton.get_bone_count()):
-			idle_pose.append(bone_origin(b))
+			idle_pose.append(in_character(bone_origin(b)))
 	if scenario == "animation":
 		walk_along()
 	var t = frame - first_throw
@@ -266,16 +285,17 @@ func animated_origin(b, cache):
 func animated_transform(b, cache):
 	return animated_origin(b, cache)
 
-# How far the bones are from what the character shows without Flinch (its idle, or its own
-# animation this frame): the most over the run, and the most at the end of each throw's time.
+# How far the bones are, in the character's own frame, from what it shows without Flinch (its
+# idle, or its own animation this frame): the most over the run, and the most at the end of
+# each throw's time.
 func measure():
 	var most = 0.0
 	var cache = {}
 	for b in range(skeleton.get_bone_count()):
 		var reference = idle_pose[b]
 		if follows_animation():
-			reference = skeleton.global_transform.xform(animated_origin(b, cache).origin)
-		most = max(most, bone_origin(b).distance_to(reference))
+			reference = in_character(skeleton.global_transform.xform(animated_origin(b, cache).origin))
+		most = max(most, in_character(bone_origin(b)).distance_to(reference))
 	farthest = max(farthest, most)
 	var t = frame - first_throw
 	if t % FRAMES_PER_THROW == FRAMES_PER_THROW - 1:
@@ -295,6 +315,10 @@ func finish():
 		if scenario == "rigid_body":
 			check(count("host_hit") >= 1, "a ball's contact with the colliders reached Flinch")
 			check(count("contact") >= 1, "the response to it reported its damage")
+			check(count("reacted") >= 1, "the character reacted to a hit")
+		for e in events:
+			if e[0] == "reacted":
+				check(e[1] != "" and e[2] != "", "a reaction names its clip and segment: %s" % [e])
 		print("bones moved up to ", farthest, " m from the character's own motion; back within ",
 				back_within, " m at the end of each throw")
 		check(farthest > 0.15, "the bones moved away from the character's own motion")
