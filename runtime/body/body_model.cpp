@@ -1,6 +1,7 @@
 // SPDX-License-Identifier: MIT
 #include "runtime/body/body_model.h"
 
+#include <algorithm>
 #include <cassert>
 #include <cmath>
 #include <limits>
@@ -537,6 +538,13 @@ std::array<float, kSegmentCount> clip_work(const BodyModel& model, const Skeleto
     work[s] = static_cast<float>(static_cast<double>(model.segments()[s].mass) * per_kg[s]);
   }
   return work;
+}
+
+float capsule_lowest_point(const BodySegment& segment, const Transform& joint) {
+  const Transform capsule = joint * Transform{segment.capsule.rotation, segment.capsule.center};
+  const Vec3 half = capsule.rotation * Vec3(0.0f, segment.capsule.half_length, 0.0f);
+  return std::min(capsule.translation.y() - half.y(), capsule.translation.y() + half.y()) -
+         segment.capsule.radius;
 }
 
 }  // namespace flinch

@@ -79,6 +79,10 @@ struct BodySegment {
   Quat inertia_rotation = Quat::Identity();
 };
 
+/// The height of the lowest point of `segment`'s capsule when its joint stands at `joint` (a model
+/// or world transform: the floor is the plane y = 0). [Units: m]
+float capsule_lowest_point(const BodySegment& segment, const Transform& joint);
+
 struct BodyModelDef {
   /// From a child's to a giant's (runtime/body/sized_body.h). [Units: kg]
   static constexpr float kMinMass = 5.0f;

@@ -295,6 +295,10 @@ void Ragdoll::servo_root(float scale) {
   const Vec3 v_target = (t.translation - t0.translation) / dt;
   const Vec3 w_target = rotation_vector(t.rotation * t0.rotation.conjugate()) / dt;
   const Quat q = from_bt(pelvis.getOrientation()).normalized();
+  // A pushable body is held as its feet can push against the ground. In the air of a hop the
+  // motion authors (both of its feet off the floor), the legs have already pushed: the body is
+  // carried along the motion as the held body is.
+  const bool ground_limited = def_.pushable && motion_on_ground();
   // The way back to the target: over servo_time, but horizontally never faster than the feet's
   // friction could stop again at the target (v = sqrt(2 a d) at half the friction's
   // deceleration), so that the hold never throws the body past its place and over its toes.
@@ -302,7 +306,7 @@ void Ragdoll::servo_root(float scale) {
   const Vec3 away(t.translation.x() - x.x(), 0.0f, t.translation.z() - x.z());
   const float return_cap = std::sqrt(def_.ground_friction * 9.81f * away.norm());
   const float return_speed = std::hypot(back.x(), back.z());
-  if (def_.pushable && return_speed > return_cap) {
+  if (ground_limited && return_speed > return_cap) {
     back.x() *= return_cap / return_speed;
     back.z() *= return_cap / return_speed;
   }
@@ -314,26 +318,37 @@ void Ragdoll::servo_root(float scale) {
   // Strength: the force and torque the hold may spend this step, scaled on impact. The hold is
   // the ground's reaction on the planted feet: horizontally no more than their friction gives,
   // and nothing at all while no foot is planted.
-  if (def_.pushable && !foot_on_ground(kLeft) && !foot_on_ground(kRight)) return;
+  if (ground_limited && !foot_on_ground(kLeft) && !foot_on_ground(kRight)) return;
   // Softened on impact like the joints: the feet's grip is there at once, but the legs' push
   // against it comes back with the reflexes (recovery_time).
   const float weight = mass * 9.81f;
   const float horizontal = Vec3(dv.x(), 0.0f, dv.z()).norm() * mass / dt;
   const float friction_scale =
-      def_.pushable
+      ground_limited
           ? std::min(1.0f, def_.ground_friction * weight * scale / std::max(horizontal, 1e-6f))
           : 1.0f;
   const Vec3 dv_ground(friction_scale * dv.x(), dv.y(), friction_scale * dv.z());
   const float force = mass * dv_ground.norm() / dt;
   const float limit_scale = std::min(1.0f, def_.root_force * scale / std::max(force, 1e-6f));
-  const float torque_proxy = mass * 0.1f * dw.norm() / dt;  // ~ whole-body inertia about the pelvis
-  // The feet turn the body no harder than the weight acting at the edge of the sole: the centre
-  // of pressure stays under the feet (half a foot's length from the ankle's line, about).
-  const BodySegment& foot = body_model_.segment(Segment::kFootL);
-  const float sole_torque = weight * (foot.capsule.half_length + foot.capsule.radius);
-  const float torque_limit =
-      def_.pushable ? std::min(def_.root_torque, sole_torque) : def_.root_torque;
-  const float turn_scale = std::min(1.0f, torque_limit * scale / std::max(torque_proxy, 1e-6f));
+  // ~ whole-body inertia about the pelvis
+  auto torque_of = [&](const Vec3& turn) { return mass * 0.1f * turn.norm() / dt; };
+  auto scale_to = [&](float limit, const Vec3& turn) {
+    return std::min(1.0f, limit * scale / std::max(torque_of(turn), 1e-6f));
+  };
+  Vec3 turn = scale_to(def_.root_torque, dw) * dw;
+  if (ground_limited) {
+    // The feet tip the body no harder than the weight acting at the edge of the sole: the centre
+    // of pressure stays under the feet (half a foot's length from the ankle's line, about). They
+    // turn it about the vertical no harder either, separately: a twist of the motion is not held
+    // back by how far it leans (capping both together took the pelvis twists past the 3-degree
+    // tracking bound), and a stronger twist drags a welded foot (2.2 mm under an 80 N·s push).
+    const BodySegment& foot = body_model_.segment(Segment::kFootL);
+    const float sole_torque = weight * (foot.capsule.half_length + foot.capsule.radius);
+    const Vec3 tip(dw.x(), 0.0f, dw.z());
+    const Vec3 yaw(0.0f, dw.y(), 0.0f);
+    turn = scale_to(std::min(def_.root_torque, sole_torque), tip) * tip +
+           scale_to(std::min(def_.root_torque, sole_torque), yaw) * yaw;
+  }
   for (size_t i = 0; i < kSegmentCount; ++i) {
     // A pinned foot stays where it stands: the hold moves the body above it.
     if ((i == foot_body(kLeft) && foot_pinned(kLeft)) ||
@@ -348,7 +363,7 @@ void Ragdoll::servo_root(float scale) {
     for (int a = 0; a < 3; ++a) {
       for (int c = 0; c < 3; ++c) inv_e(a, c) = inv[a][c];
     }
-    const Vec3 w = turn_scale * dw;
+    const Vec3& w = turn;
     b->applyCentralImpulse(bt(Vec3(m * (limit_scale * dv_ground + w.cross(r)))));
     b->applyTorqueImpulse(bt(Vec3(inv_e.inverse() * w)));
   }
@@ -419,13 +434,19 @@ bool Ragdoll::foot_on_ground(int side) const {
   if (foot_pinned(side)) return true;
   const Segment s = side == kLeft ? Segment::kFootL : Segment::kFootR;
   const BodySegment& foot = body_model_.segment(s);
-  const Transform capsule = body_transform(s) * body_frame(foot).inverse() *
-                            Transform{foot.capsule.rotation, foot.capsule.center};
-  const Vec3 half = capsule.rotation * Vec3(0.0f, foot.capsule.half_length, 0.0f);
-  const float lowest =
-      std::min(capsule.translation.y() - half.y(), capsule.translation.y() + half.y()) -
-      foot.capsule.radius;
-  return lowest <= kOnGroundHeight;  // the world's floor is the plane y = 0
+  return capsule_lowest_point(foot, body_transform(s) * body_frame(foot).inverse()) <=
+         kOnGroundHeight;  // the world's floor is the plane y = 0
+}
+
+bool Ragdoll::motion_on_ground() const {
+  for (Segment s : {Segment::kFootL, Segment::kFootR}) {
+    const BodySegment& foot = body_model_.segment(s);
+    const Transform& target = target_[static_cast<size_t>(index_of(s))];
+    if (capsule_lowest_point(foot, target * body_frame(foot).inverse()) <= kOnGroundHeight) {
+      return true;
+    }
+  }
+  return false;
 }
 
 Vec3 Ragdoll::foot_pin(int side) const {

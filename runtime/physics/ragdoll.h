@@ -132,6 +132,9 @@ class Ragdoll {
   bool foot_pinned(int side) const { return pins_[static_cast<size_t>(side)] != nullptr; }
   /// Whether a foot stands on the floor: pinned, or its sole within 2 cm of it.
   bool foot_on_ground(int side) const;
+  /// Whether the motion tracked has a foot on the floor (its sole within 2 cm of it): false in
+  /// the air of an authored hop.
+  bool motion_on_ground() const;
   /// Where a pinned foot is held (world). [Units: m]
   Vec3 foot_pin(int side) const;
   /// The body falls: every gain goes to zero and stays there, the root is no longer held, the feet

@@ -9,6 +9,7 @@
 #include <algorithm>
 #include <cmath>
 #include <numbers>
+#include <string>
 #include <vector>
 
 #include "runtime/core/random.h"
@@ -62,11 +63,9 @@ float lowest_point(const BodyModel& body, const Ragdoll& r) {
   float lowest = 1e9f;
   for (Segment s : all_segments()) {
     const BodySegment& seg = body.segment(s);
-    const Transform c = r.body_transform(s) * Transform{seg.inertia_rotation, seg.com}.inverse() *
-                        Transform{seg.capsule.rotation, seg.capsule.center};
-    const Vec3 half = c.rotation * Vec3(0.0f, seg.capsule.half_length, 0.0f);
-    lowest = std::min(lowest, std::min(c.translation.y() - half.y(), c.translation.y() + half.y()) -
-                                  seg.capsule.radius);
+    const Transform joint =
+        r.body_transform(s) * Transform{seg.inertia_rotation, seg.com}.inverse();
+    lowest = std::min(lowest, capsule_lowest_point(seg, joint));
   }
   return lowest;
 }
@@ -203,6 +202,53 @@ TEST_SUITE("stance") {
         }
       }
     }
+  }
+
+  TEST_CASE("pushable body: with no threat it tracks every clip as the held body does") {
+    // The hold a pushable body gets from its feet must still carry the motions the library
+    // authors: hops (both feet off the floor by the motion's own push), twists, steps.
+    const Fixture& fx = fixture();
+    const Skeleton& skeleton = fx.library.skeleton();
+#if defined(FLINCH_SANITIZED_TESTS)
+    const int stride = 6;  // a sample under the ~20x slower sanitizer build; release: every clip
+#else
+    const int stride = 1;
+#endif
+    double worst_rms = 0.0, worst_held = 0.0;
+    for (int i = 0; i < fx.library.clip_count(); i += stride) {
+      const Clip& clip = fx.library.clip(i);
+      CAPTURE(std::string(clip.name()));
+      double rms[2] = {0.0, 0.0};
+      for (int pushable = 0; pushable < 2; ++pushable) {
+        ResponseModel model;
+        model.ragdoll.pushable = pushable == 1;
+        auto begun =
+            PhysicalResponse::begin(model, skeleton, fx.body, clip_model_at(skeleton, clip, 0.0f),
+                                    clip_model_at(skeleton, clip, -kStep));
+        REQUIRE_OK(begun);
+        double sum = 0.0;
+        long count = 0;
+        const int steps = static_cast<int>(std::ceil(clip.duration() / kStep));
+        for (int k = 1; k <= steps; ++k) {
+          (*begun)->step(clip_model_at(skeleton, clip, static_cast<float>(k) * kStep));
+          for (Segment s : all_segments()) {
+            const double e = (*begun)->ragdoll().joint_error(s) * 180.0 / std::numbers::pi;
+            sum += e * e;
+            ++count;
+          }
+        }
+        rms[pushable] = std::sqrt(sum / static_cast<double>(count));
+      }
+      // The held body's bound (tests/physics/ragdoll_tests.cpp), and never far worse than it
+      // (the exaggerated pelvis twists lag most, 2.3 against 0.3 degrees: the feet turn the body
+      // about the vertical no harder than they tip it).
+      CHECK(rms[1] <= 3.0);
+      CHECK(rms[1] <= rms[0] + 2.5);
+      worst_rms = std::max(worst_rms, rms[1]);
+      worst_held = std::max(worst_held, rms[0]);
+    }
+    MESSAGE("tracking every clip: worst clip RMS " << worst_rms << " deg pushable, " << worst_held
+                                                   << " deg held");
   }
 
   TEST_CASE("pushable body: a light ball never makes the character step") {
