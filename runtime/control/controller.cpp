@@ -296,6 +296,12 @@ void CharacterController::update(int64_t step0, int steps, const ThreatMap& thre
     e.impulse = placement_.rotation * report.total_impulse;
     out.push_back(e);
   }
+  if (response_ && knocked_down_ && !held_.empty() && !can_touch_soon()) {
+    // A body lying on the floor lets go of the balls that can touch it no more: the scene flies
+    // them on (and retires them), however long the host leaves the body down.
+    for (const Held& h : held_) response_->release(h.index);
+    give_back_threats(handovers);
+  }
   if (response_ && !knocked_down_) {
     const bool can_touch = can_touch_soon();
     if (!can_touch) react_to_hit(now_step, out);
@@ -798,25 +804,26 @@ bool CharacterController::plan_into(int64_t now_step, int clip, float time_to_im
   // The bake planned every clip from the idle; should one fail from elsewhere, keep the motion.
   if (!planned.ok()) return false;
   // Mid-motion (a re-plan, a fade from the ragdoll): crossfade from what is shown now.
-  play(now_step, std::move(planned).value(), pose_, /*reaction=*/false);
+  play(now_step, std::move(planned).value(), &pose_, Playing::kAnticipation);
   active_clip_ = clip;
   if (!response_) state_ = ControllerState::kAnticipate;
   return true;
 }
 
-// `planned` plays from now_step on. Mid-motion (a transition or a crossfade playing) it
-// crossfades from `shown` over replan_blend_s, as the motion cannot jump.
-void CharacterController::play(int64_t now_step, Transition&& planned, const Pose& shown,
-                               bool reaction) {
-  if (transition_ || fade_length_ > 0.0f) {
-    fade_from_ = shown;
+// `planned`, a transition into `kind`, plays from now_step on. With `crossfade_from`, and mid-
+// motion (a transition or a crossfade playing), it crossfades from that pose over replan_blend_s,
+// as the motion cannot jump; without, the transition starts on what is shown.
+void CharacterController::play(int64_t now_step, Transition&& planned, const Pose* crossfade_from,
+                               Playing kind) {
+  if (crossfade_from != nullptr && (transition_ || fade_length_ > 0.0f)) {
+    fade_from_ = *crossfade_from;
     fade_start_ = time_of(now_step);
     fade_length_ = def_.replan_blend_s;
   }
   transition_.emplace(std::move(planned));
   transition_start_ = now_step;
-  returning_ = false;
-  reacting_ = reaction;
+  returning_ = kind == Playing::kReturn;
+  reacting_ = kind == Playing::kReaction;
   motion_changed();
 }
 
@@ -845,11 +852,7 @@ void CharacterController::return_to_idle(int64_t now_step) {
     return;
   }
   stance_in_use_ = stance;
-  transition_.emplace(std::move(planned).value());
-  transition_start_ = now_step;
-  returning_ = true;
-  reacting_ = false;
-  motion_changed();
+  play(now_step, std::move(planned).value(), nullptr, Playing::kReturn);
   active_threat_ = 0;
   if (!response_) state_ = ControllerState::kRecover;
 }
@@ -882,7 +885,7 @@ void CharacterController::react_to_hit(int64_t now_step, std::vector<SceneEvent>
   // From the motion the ragdoll tracked this step (not its pose), so that its target does not
   // jump nor give in to the hit.
   animate(now_step, work_pose_);
-  play(now_step, std::move(planned).value(), work_pose_, /*reaction=*/true);
+  play(now_step, std::move(planned).value(), &work_pose_, Playing::kReaction);
   reaction_clip_ = clip;
   SceneEvent e;
   e.type = SceneEvent::Type::kReaction;
@@ -1180,15 +1183,56 @@ void CharacterController::end_response(int64_t now_step, std::vector<ThreatHando
   placement_ = placement_ * response_walk_;
   fade_from_ = pose_;
   reframe(response_walk_.inverse(), fade_from_);
+  // What the host reads this step is the same body in the moved frame, not a jump.
+  pose_ = fade_from_;
+  model_valid_ = false;
   response_walk_ = Transform::identity();
-  fade_start_ = time_of(now_step);
-  fade_length_ = def_.return_blend_s;
+  const bool stepped = !knocked_down_ && response_->stance().steps_taken() > 0 && !follow_host_;
+  if (stepped && step_into_motion(now_step, fade_from_)) {
+    fade_length_ = 0.0f;  // the transition starts on the body's own stance
+  } else {
+    fade_start_ = time_of(now_step);
+    fade_length_ = def_.return_blend_s;
+  }
   if (host_threat_ != 0 && host_threat_ == active_threat_) active_threat_ = 0;
   response_.reset();
   knocked_down_ = false;
   host_threat_ = 0;
   motion_changed();
   state_ = ControllerState::kRecover;
+}
+
+// A body that stepped ends its response with its feet where the steps put them, wider or
+// narrower than the motion's. A crossfade into the motion would slide them there (0.4 m and more
+// after a caught push); a transition from the body's stance into the motion aligns the motion on
+// the support foot and steps the other one, as the return from a host's pose does. The motion
+// goes on from where it is: the idle, or the reaction or anticipation playing.
+bool CharacterController::step_into_motion(int64_t now_step, const Pose& stance) {
+  const Library& lib = *assets_.library;
+  const Clip* into = &lib.clip(lib.idle_index());
+  float into_time = idle_.clip_time(static_cast<float>(now_step - base_start_) * step_);
+  if (transition_) {
+    const ClipPlayback playing =
+        transition_->example_playback_at(static_cast<float>(now_step - transition_start_) * step_);
+    into = playing.clip;
+    into_time = playing.start_time;
+  }
+  const int slot = freeze_stance(stance);
+  if (slot < 0) return false;
+  const ClipPlayback from{&*stances_[static_cast<size_t>(slot)], 0.0f, 1.0f, Transform::identity()};
+  TransitionTiming timing = model_def_->timing;
+  timing.apex_at = -1.0f;
+  auto planned = Transition::plan(rig_, from, *into, into_time, timing, scratch_);
+  if (!planned.ok()) return false;
+  Playing kind = Playing::kAnticipation;
+  if (!transition_ || returning_) {
+    kind = Playing::kReturn;
+  } else if (reacting_) {
+    kind = Playing::kReaction;
+  }
+  stance_in_use_ = slot;
+  play(now_step, std::move(planned).value(), nullptr, kind);
+  return true;
 }
 
 Vec3 CharacterController::response_displacement() const {
@@ -1307,6 +1351,23 @@ int CharacterController::capture_stance(bool coasting) {
     stances_[static_cast<size_t>(slot)].emplace(std::move(clip).value());
   }
   stance_in_use_ = slot;
+  return slot;
+}
+
+// `pose` held still as a clip, in the slot no transition plays; -1 if it makes no clip.
+int CharacterController::freeze_stance(const Pose& pose) {
+  const int slot = stance_in_use_ == 0 ? 1 : 0;
+  RawClip raw;
+  raw.name = "stance";
+  raw.frame_rate = kCoastFrameRate;
+  raw.root_translations = {pose.root_translation, pose.root_translation};
+  raw.rotations.reserve(2 * pose.rotations.size());
+  for (int f = 0; f < 2; ++f) {
+    raw.rotations.insert(raw.rotations.end(), pose.rotations.begin(), pose.rotations.end());
+  }
+  auto clip = Clip::build(raw, rig_.skeleton->joint_count());
+  if (!clip.ok()) return -1;
+  stances_[static_cast<size_t>(slot)].emplace(std::move(clip).value());
   return slot;
 }
 

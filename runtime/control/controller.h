@@ -354,7 +354,8 @@ class CharacterController {
   bool act_on(int64_t now, Tracked& tracked, const SceneThreat& threat,
               std::vector<SceneEvent>& out);
   bool plan_into(int64_t now, int clip, float time_to_impact, int planted_side);
-  void play(int64_t now, Transition&& planned, const Pose& shown, bool reaction);
+  enum class Playing : uint8_t { kAnticipation, kReaction, kReturn };
+  void play(int64_t now, Transition&& planned, const Pose* crossfade_from, Playing kind);
   void start_verification(const Decision& decision, const WhatIfContext& what_if,
                           const Classifier& classifier, std::span<const double> features,
                           Region region, float impact_at, uint32_t path);
@@ -481,6 +482,8 @@ class CharacterController {
   int reaction_clip_ = -1;
   // Where the response moved the body on the floor: its steps, or where it fell (model frame).
   Vec3 response_displacement() const;
+  bool step_into_motion(int64_t now, const Pose& stance);
+  int freeze_stance(const Pose& pose);
   std::vector<Held> held_;
   int64_t response_start_ = 0;
   float last_contact_ = -1.0f;

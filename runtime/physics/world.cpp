@@ -63,7 +63,9 @@ PhysicsWorld::PhysicsWorld(float step) : step_(step) {
 }
 
 PhysicsWorld::~PhysicsWorld() {
-  for (Threat& t : threats_) world_->removeRigidBody(t.body.get());
+  for (Threat& t : threats_) {
+    if (t.body->isInWorld()) world_->removeRigidBody(t.body.get());  // not a released one
+  }
   world_->removeRigidBody(ground_.get());
   // Character bodies and constraints are removed by their owner (Ragdoll) before this runs.
 }
@@ -93,6 +95,12 @@ Result<int> PhysicsWorld::add_threat(const ThreatDef& def) {
   t.body->setGravity(btVector3(0, -def.gravity, 0));
   threats_.push_back(std::move(t));
   return index;
+}
+
+void PhysicsWorld::release_threat(int threat) {
+  WorldArena::Scope scope(arena_);
+  btRigidBody* body = threats_[static_cast<size_t>(threat)].body.get();
+  if (body->isInWorld()) world_->removeRigidBody(body);
 }
 
 Vec3 PhysicsWorld::threat_position(int threat) const {

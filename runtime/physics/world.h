@@ -74,6 +74,9 @@ class PhysicsWorld {
   /// Adds a ball; CCD is on so that a 30 m/s throw does not pass through a forearm in one step.
   /// Returns its index. Fails on an invalid def.
   Result<int> add_threat(const ThreatDef& def);
+  /// The ball leaves the simulation: it no longer moves nor touches anything here, and its
+  /// index stays its own (threat_position and the ledger still name it). Once only.
+  void release_threat(int threat);
   Vec3 threat_position(int threat) const;
   Vec3 threat_velocity(int threat) const;
 

@@ -54,6 +54,9 @@ class PhysicalResponse {
   /// Takes a ball (model frame, its state now) into the response's world; returns its index.
   Result<int> hold(const ThreatDef& ball);
   int held_count() const { return static_cast<int>(held_.size()); }
+  /// A held ball leaves the response's world (the scene flies it on from its state now): it
+  /// touches the body no more. Its contacts so far stay in the report.
+  void release(int index) { world_.release_threat(index); }
   /// A held ball's state now, as a free flight.
   BallFlight ball(int index) const;
   /// A held ball as it was held, with its state now (model frame).

@@ -44,6 +44,12 @@ const testing::DefaultCharacter& pushable_assets() {
   return *c;
 }
 
+// The hit reactions (assets/reactions.flib).
+const Library& reactions() {
+  static const Library library = testing::load_reactions_library();
+  return library;
+}
+
 Vec3 spot(int i) { return Vec3(kSpacing * static_cast<float>(i), 0.0f, 0.0f); }
 
 struct Prepared {
@@ -68,7 +74,8 @@ bool all_in(const Prepared& p, int n, Mode mode) {
 }
 
 // A scene of `n` characters in `mode` (and `idle_extra` idle ones beside them).
-Prepared prepare(int n, Mode mode, int idle_extra = 0, bool pushable = false) {
+Prepared prepare(int n, Mode mode, int idle_extra = 0, bool pushable = false,
+                 bool reacting = false) {
   Prepared p;
   SceneDef classifier_only;
   classifier_only.verify_budget_us = 0.0f;
@@ -81,6 +88,7 @@ Prepared prepare(int n, Mode mode, int idle_extra = 0, bool pushable = false) {
     const float phase = 0.37f * static_cast<float>(i);
     const CharacterAssets character = (pushable ? pushable_assets() : assets()).assets();
     p.ids.push_back(*p.scene->add_character(character, def, at, phase));
+    if (reacting) (void)p.scene->set_reactions(p.ids.back(), &reactions());
   }
   if (mode == Mode::kIdle) return p;
   // Anticipating: a head-high ball from 7 m with a long flight (a long anticipation). Responding:
@@ -96,14 +104,15 @@ Prepared prepare(int n, Mode mode, int idle_extra = 0, bool pushable = false) {
   return p;
 }
 
-void run_frames(benchmark::State& state, Mode mode, int idle_extra = 0, bool pushable = false) {
+void run_frames(benchmark::State& state, Mode mode, int idle_extra = 0, bool pushable = false,
+                bool reacting = false) {
   const int n = static_cast<int>(state.range(0));
-  Prepared p = prepare(n, mode, idle_extra, pushable);
+  Prepared p = prepare(n, mode, idle_extra, pushable, reacting);
   int64_t frames = 0, windows = 1;
   for (auto _ : state) {
     if (!all_in(p, n, mode)) {
       state.PauseTiming();
-      p = prepare(n, mode, idle_extra, pushable);
+      p = prepare(n, mode, idle_extra, pushable, reacting);
       ++windows;
       if (!all_in(p, n, mode)) {
         state.SkipWithError("could not prepare every character in the wanted state");
@@ -134,6 +143,10 @@ void BM_FrameRespondingPushable(benchmark::State& state) {
 }
 void BM_FrameImpactPushable(benchmark::State& state) {
   run_frames(state, Mode::kImpact, 0, /*pushable=*/true);
+}
+// A hit as it looks with everything on: the pushable body playing its hit reaction.
+void BM_FrameRespondingReacting(benchmark::State& state) {
+  run_frames(state, Mode::kResponding, 0, /*pushable=*/true, /*reacting=*/true);
 }
 // 50 anticipating characters beside 1,000 idle ones: the target is 2 ms per frame.
 void BM_FrameMixed1000Idle50Anticipating(benchmark::State& state) {
@@ -198,6 +211,7 @@ BENCHMARK(BM_FrameResponding)->Arg(1)->Arg(100)->Arg(1000)->Unit(benchmark::kMic
 BENCHMARK(BM_FrameImpact)->Arg(1)->Arg(100)->Arg(1000)->Unit(benchmark::kMicrosecond);
 BENCHMARK(BM_FrameRespondingPushable)->Arg(1)->Arg(100)->Unit(benchmark::kMicrosecond);
 BENCHMARK(BM_FrameImpactPushable)->Arg(1)->Arg(100)->Unit(benchmark::kMicrosecond);
+BENCHMARK(BM_FrameRespondingReacting)->Arg(1)->Arg(100)->Unit(benchmark::kMicrosecond);
 BENCHMARK(BM_FrameMixed1000Idle50Anticipating)->Arg(50)->Unit(benchmark::kMicrosecond);
 
 // One choice: the frame on which a character recognises a threat after its reaction delay and
