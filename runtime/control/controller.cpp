@@ -599,6 +599,12 @@ bool CharacterController::act_on(int64_t now_step, Tracked& tracked, const Scene
     start_verification(decision, *kind->what_if, *kind->classifier, features, p.region,
                        now + p.time, threat.path);
   }
+  // A switch to a verified candidate names the target this recognition predicted, as this
+  // choice's anticipation does.
+  if (verifying_ && verifying_->threat == threat_id) {
+    verifying_->target_segment = e.segment;
+    verifying_->target_point = e.point;
+  }
   if (clip == Candidate::kKeepIdling) return false;
   if (from_host_pose) capture_stance(/*coasting=*/true);
   if (!plan_into(now_step, clip, p.time, planted)) return false;
@@ -790,6 +796,8 @@ void CharacterController::switch_to_verified(int64_t now_step, const VerifiedCan
   e.threat = threat;
   e.time = time_of(now_step);
   e.clip = clip;
+  e.segment = verifying_->target_segment;
+  e.point = verifying_->target_point;
   e.impact_time = verifying_->impact_at;
   out.push_back(e);
 }

@@ -449,6 +449,10 @@ class CharacterController {
     /// Foreseen at recognition (foresee()): the scene step of the choice it is for; -1 when it
     /// began at the choice.
     int64_t decide_step = -1;
+    /// The target the choice's recognition predicted (index_of(Segment), -1 before the choice)
+    /// and the ball's centre there (scene frame), for the events of a switch.
+    int target_segment = -1;
+    Vec3 target_point = Vec3::Zero();
   };
   bool verify_enabled_ = false;
   std::optional<Verifying> verifying_;

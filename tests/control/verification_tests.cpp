@@ -78,6 +78,15 @@ TEST_SUITE("control") {
       CHECK(d.candidate.clip != d.classifier_choice.clip);
       CHECK(damage_of(d, d.candidate) < damage_of(d, d.classifier_choice));
       CHECK(d.switched_step >= d.step);
+      // Every anticipation it starts names the target the recognition predicted.
+      int recognised = -1;
+      for (const SceneEvent& e : p.events) {
+        if (e.type == SceneEvent::Type::kThreatRecognised) recognised = e.segment;
+        if (e.type == SceneEvent::Type::kAnticipationStarted) {
+          CHECK(e.segment >= 0);
+          CHECK(e.segment == recognised);
+        }
+      }
     }
     MESSAGE(switched << " of " << decided << " choices were replaced by a verified candidate");
     CHECK(decided >= 25);
