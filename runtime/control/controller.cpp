@@ -883,6 +883,8 @@ void CharacterController::react_to_hit(int64_t now_step, std::vector<SceneEvent>
   const int clip =
       reactions_->choose(static_cast<Segment>(report.first_segment), report.total_impulse);
   if (clip < 0) return;
+  // On the host's animation, the reaction starts from the host's pose now.
+  if (follow_host_ && !transition_) capture_stance(/*coasting=*/false);
   TransitionTiming timing = model_def_->timing;
   timing.balance_time = 0.0f;  // a reaction answers the hit: no weight shift before it
   timing.blend_time = kReactionBlend;

@@ -61,20 +61,34 @@ struct Played {
   ControllerState final_state = ControllerState::kIdle;
 };
 
+// `host_posed`: the character follows the host's own animation (the idle clip, sampled by the
+// host each frame) instead of playing Flinch's idle.
 Played play_hit(const testing::DefaultCharacter& c, const Library* reactions, Role role,
-                const Vec3& point, const Vec3& impulse) {
+                const Vec3& point, const Vec3& impulse, bool host_posed = false) {
   Scene scene{SceneDef{}};
   ControllerDef def;
   def.anticipate = false;
   auto id = scene.add_character(c.assets(), def, Transform::identity(), 0.0f);
   REQUIRE_OK(id);
   REQUIRE_OK(scene.set_reactions(*id, reactions));
-  for (int f = 0; f < 30; ++f) REQUIRE_OK(scene.step(1.0f / 60.0f));
+  const Clip& idle = c.library.clip(c.library.idle_index());
+  Pose host(c.library.skeleton().joint_count());
+  int frame = 0;
+  auto step = [&] {
+    if (host_posed) {
+      idle.sample(static_cast<float>(frame) / 60.0f, host);
+      REQUIRE_OK(scene.set_character_host_pose(*id, host));
+      if (frame == 0) REQUIRE_OK(scene.set_character_follows_host(*id, true));
+    }
+    ++frame;
+    REQUIRE_OK(scene.step(1.0f / 60.0f));
+  };
+  for (int f = 0; f < 30; ++f) step();
   scene.clear_events();
   REQUIRE_OK(scene.report_hit(*id, role, point, impulse));
   Played out;
   for (int f = 0; f < 180; ++f) {
-    REQUIRE_OK(scene.step(1.0f / 60.0f));
+    step();
     out.poses.push_back(scene.character(*id)->pose());
     for (const SceneEvent& e : scene.events()) out.events.push_back(e);
     scene.clear_events();
@@ -166,6 +180,29 @@ TEST_SUITE("control") {
     REQUIRE(arm >= 0);
     CHECK(library.clip(arm).tags().region == Region::kTrunk);
     CHECK(library.clip(arm).tags().direction == Direction::kFront);
+  }
+
+  TEST_CASE("reactions: a character on the host's animation reacts and returns to it") {
+    const testing::DefaultCharacter& c = testing::shared_default_character();
+    const HitCase& head = kHits[0];
+    const Vec3 impulse(0.0f, 0.0f, -10.0f);
+    const Played reacting =
+        play_hit(c, &reactions_library(), head.role, head.point, impulse, /*host_posed=*/true);
+    const Played plain = play_hit(c, nullptr, head.role, head.point, impulse, /*host_posed=*/true);
+    const SceneEvent* reaction = find_event(reacting, SceneEvent::Type::kReaction);
+    REQUIRE(reaction != nullptr);
+    CHECK(reactions_library().clip(reaction->clip).tags().region == Region::kHead);
+    const float region_turn = largest_difference(reacting, plain, joints_of(Region::kHead));
+    const Clip& clip = reactions_library().clip(reaction->clip);
+    const float authored = largest_frame_turn(clip, reactions_library().skeleton().joint_count());
+    MESSAGE("host-posed head hit: region joints " << region_turn << " deg from the plain "
+                                                  << "response; largest frame-to-frame turn "
+                                                  << largest_frame_turn(reacting) << " deg");
+    CHECK(region_turn >= 8.0f);
+    // It starts from the host's pose now, not from a stance captured before: no jump.
+    CHECK(largest_frame_turn(reacting) <= 1.25f * authored + largest_frame_turn(plain));
+    CHECK(find_event(reacting, SceneEvent::Type::kRecovered) != nullptr);
+    CHECK(reacting.final_state == ControllerState::kIdle);
   }
 
   TEST_CASE("reactions: a library of another skeleton is refused, naming the joint") {
