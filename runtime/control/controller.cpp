@@ -871,7 +871,8 @@ void CharacterController::return_to_idle(int64_t now_step) {
 // anticipation does. The what-if a choice was baked with ends when the ball can no longer reach
 // the body, so what the reaction does after that is not part of the damage a choice is scored by.
 void CharacterController::react_to_hit(int64_t now_step, std::vector<SceneEvent>& out) {
-  if (!reactions_ || reacted_) return;
+  // Nothing has touched the body yet (a claimed ball that missed): nothing to react to.
+  if (!reactions_ || reacted_ || last_contact_ < 0.0f) return;
   const ContactReport report = response_->report(assets_.what_if->work_of(active_clip_));
   if (!report.contact || report.first_segment < 0) return;
   reacted_ = true;
@@ -896,7 +897,6 @@ void CharacterController::react_to_hit(int64_t now_step, std::vector<SceneEvent>
   // jump nor give in to the hit.
   animate(now_step, work_pose_);
   play(now_step, std::move(planned).value(), &work_pose_, Playing::kReaction);
-  reaction_clip_ = clip;
   SceneEvent e;
   e.type = SceneEvent::Type::kReaction;
   e.character = id_;
@@ -1324,15 +1324,20 @@ int CharacterController::planted_foot_side() const {
 // kCoastTime, so that an anticipation from a walk does not start with a jolt; else one pose held.
 int CharacterController::capture_stance(bool coasting) {
   const int slot = stance_in_use_ == 0 ? 1 : 0;
+  if (!coasting || host_pose_steps_ == 0) {
+    // The host's pose was validated on the way in, so this does not fail; if it did, the slot's
+    // earlier stance (or none, and the plan then fails) would stay.
+    (void)freeze_stance(host_pose_);
+    stance_in_use_ = slot;
+    return slot;
+  }
   const size_t joints = host_pose_.rotations.size();
-  const bool moving = coasting && host_pose_steps_ > 0;
-  const int frames = moving ? static_cast<int>(kCoastTime * kCoastFrameRate) + 1 : 2;
+  const int frames = static_cast<int>(kCoastTime * kCoastFrameRate) + 1;
   const float host_dt = static_cast<float>(host_pose_steps_) * step_;
   // The root's velocity in the character's frame: the pose's own, plus the frame's walk.
   const Vec3 root_velocity =
-      moving ? Vec3((host_pose_.root_translation - host_pose_before_.root_translation) / host_dt +
-                    placement_.rotation.conjugate() * frame_velocity_)
-             : Vec3::Zero();
+      (host_pose_.root_translation - host_pose_before_.root_translation) / host_dt +
+      placement_.rotation.conjugate() * frame_velocity_;
   RawClip raw;
   raw.name = "host_pose";
   raw.frame_rate = kCoastFrameRate;
@@ -1340,23 +1345,20 @@ int CharacterController::capture_stance(bool coasting) {
   raw.rotations.reserve(static_cast<size_t>(frames) * joints);
   for (int f = 0; f < frames; ++f) {
     // Distance covered at a velocity falling linearly to zero at kCoastTime, in host steps.
-    const float t = moving ? static_cast<float>(f) / kCoastFrameRate : 0.0f;
+    const float t = static_cast<float>(f) / kCoastFrameRate;
     const float covered = t - t * t / (2.0f * kCoastTime);
     raw.root_translations.push_back(host_pose_.root_translation + covered * root_velocity);
     for (size_t j = 0; j < joints; ++j) {
-      Quat q = host_pose_.rotations[j];
-      if (moving) {
-        Quat delta = q * host_pose_before_.rotations[j].conjugate();
-        if (delta.w() < 0.0f) delta.coeffs() = -delta.coeffs();
-        const Eigen::AngleAxisf turn(delta);
-        q = (Quat(Eigen::AngleAxisf(turn.angle() * covered / host_dt, turn.axis())) * q)
-                .normalized();
-      }
-      raw.rotations.push_back(q);
+      const Quat q = host_pose_.rotations[j];
+      Quat delta = q * host_pose_before_.rotations[j].conjugate();
+      if (delta.w() < 0.0f) delta.coeffs() = -delta.coeffs();
+      const Eigen::AngleAxisf turn(delta);
+      raw.rotations.push_back(
+          (Quat(Eigen::AngleAxisf(turn.angle() * covered / host_dt, turn.axis())) * q)
+              .normalized());
     }
   }
-  // The host's pose was validated on the way in, so the build does not fail; if it did, the
-  // slot's earlier stance (or none, and the plan then fails) would stay.
+  // As above: validated input; a failed build leaves the slot as it was.
   if (auto clip = Clip::build(raw, rig_.skeleton->joint_count()); clip.ok()) {
     stances_[static_cast<size_t>(slot)].emplace(std::move(clip).value());
   }

@@ -216,8 +216,6 @@ class CharacterController {
   /// reactions it had, for a library of another skeleton or without reaction clips. The library
   /// must outlive the character.
   Status set_reactions(const Library* reactions);
-  /// The reaction clip (of the reactions library) playing, -1 for none.
-  int reaction_clip() const { return reacting_ ? reaction_clip_ : -1; }
 
   /// Gives every held threat back (the character is going away).
   void give_back_threats(std::vector<ThreatHandover>& handovers);
@@ -433,7 +431,7 @@ class CharacterController {
   std::optional<Transition> transition_;
   int64_t transition_start_ = 0;
   bool returning_ = false;  ///< transition_ goes into the idle.
-  bool reacting_ = false;   ///< transition_ goes into a hit reaction (reaction_clip_).
+  bool reacting_ = false;   ///< transition_ goes into a hit reaction.
   int active_clip_ = -1;
   SlotId active_threat_ = 0;
   float active_impact_ = 0.0f;
@@ -483,7 +481,6 @@ class CharacterController {
   // Hit reactions (set_reactions): the one of this response has begun, or was passed over.
   std::optional<HitReactions> reactions_;
   bool reacted_ = false;
-  int reaction_clip_ = -1;
   // Where the response moved the body on the floor: its steps, or where it fell (model frame).
   Vec3 response_displacement() const;
   bool step_into_motion(int64_t now, const Pose& stance);
