@@ -1109,6 +1109,12 @@ bool CharacterController::begin_response(int64_t s, const ResponseModel& model) 
   const Skeleton& skeleton = *rig_.skeleton;
   motion_model_at(s, work_model_);
   motion_model_at(s - 1, previous_model_);
+  // The host walks the frame: one step earlier the body stood the frame's travel back, so that
+  // the ragdoll begins at the walk's speed, as carry_host_walk goes on to carry it.
+  if (follow_host_ && !transition_) {
+    const Vec3 travel = placement_.rotation.conjugate() * (frame_velocity_ * step_);
+    for (Transform& t : previous_model_) t.translation -= travel;
+  }
   auto begun =
       PhysicalResponse::begin(model, skeleton, *assets_.body, work_model_, previous_model_);
   if (!begun.ok()) return false;
