@@ -430,6 +430,32 @@ void Ragdoll::pin_foot(int side, bool pinned) {
   w.addConstraint(pin.get(), false);
 }
 
+// The floor as a position constraint after the solver's step. The solver meets a body's contact
+// with the floor through the joints of the whole chain above it, and in the hardest steps (a
+// heavy ball pressing a foot down, a body landing on a foot after a step or a hop) it leaves the
+// foot centimetres under the floor for a step or more: over 10,000 random hits, 3 % sank a foot
+// more than 5 mm (7 % at a fixed 14 iterations), the worst 5 cm (docs/decisions.md, "The
+// pushable body"). Lifting the body out and stopping its fall is what the floor would have done
+// had the solver converged; the host never sees a foot in the floor.
+void Ragdoll::keep_above_floor() {
+  if (!def_.pushable) return;
+  for (Segment s : all_segments()) {
+    const BodySegment& segment = body_model_.segment(s);
+    const float lowest =
+        capsule_lowest_point(segment, body_transform(s) * body_frame(segment).inverse());
+    if (lowest >= 0.0f) continue;
+    btRigidBody& b = *bodies_[static_cast<size_t>(index_of(s))];
+    btTransform t = b.getCenterOfMassTransform();
+    t.getOrigin() += btVector3(0, -lowest, 0);
+    b.setCenterOfMassTransform(t);
+    btVector3 v = b.getLinearVelocity();
+    if (v.y() < 0) {
+      v.setY(0);
+      b.setLinearVelocity(v);
+    }
+  }
+}
+
 bool Ragdoll::foot_on_ground(int side) const {
   if (foot_pinned(side)) return true;
   const Segment s = side == kLeft ? Segment::kFootL : Segment::kFootR;

@@ -140,6 +140,9 @@ class Ragdoll {
   /// The body falls: every gain goes to zero and stays there, the root is no longer held, the feet
   /// are let go and gravity acts on every body. Irreversible: a fallen ragdoll stays down.
   void knock_down();
+  /// A pushable body: lifts every body that the step left below the floor back onto it and
+  /// stops it sinking further; call after each PhysicsWorld::step(). No-op for a held body.
+  void keep_above_floor();
   bool knocked_down() const { return knocked_down_; }
 
   /// Largest body angular speed. [Units: rad/s]

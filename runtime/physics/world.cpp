@@ -45,10 +45,11 @@ PhysicsWorld::PhysicsWorld(float step) : step_(step) {
                                                      solver_.get(), config_.get());
   world_->setGravity(btVector3(0, -9.81f, 0));
   world_->getDispatchInfo().m_deterministicOverlappingPairs = true;
-  // Above Bullet's default 10 solver iterations: with 10, one of 10,000 random impacts (a 1 kg
-  // ball on a foot pressed to the floor) stretched a joint 3.8 cm; with 12, 14 or 20 the worst is
-  // 2.6 cm. 14 keeps a margin and costs a fifth less per step than 20 (docs/decisions.md).
+  // Iterated until converged rather than a fixed count: a fixed 14 left the hardest steps (a
+  // body landing on a foot, a heavy ball on a planted one) unconverged, so welded feet slid and
+  // sank, while the easy ones, most steps, paid for 14 they did not need (docs/decisions.md).
   world_->getSolverInfo().m_numIterations = kSolverIterations;
+  world_->getSolverInfo().m_leastSquaresResidualThreshold = kSolverResidual;
   // Every penetration is resolved by split impulse (Bullet's default does so only past 4 cm), so
   // pushing bodies apart never shows as a contact impulse: the ledger holds momentum exchange only.
   world_->getSolverInfo().m_splitImpulse = true;

@@ -49,9 +49,14 @@ enum CollisionGroup : int {
   kGroupThreat = 1 << 2,
 };
 
-/// Solver iterations of every world, the bake's what-ifs included (docs/decisions.md, "Bake
-/// speed").
-inline constexpr int kSolverIterations = 14;
+/// Solver iterations of every world at most, the bake's what-ifs included: the solver stops
+/// earlier once an iteration changes the impulses by less than kSolverResidual (docs/decisions.md,
+/// "Ragdoll step cost"). A body standing on its motion converges in a few; a heavy ball on a foot
+/// pressed to the floor takes them all.
+inline constexpr int kSolverIterations = 40;
+/// The solver's stop: the sum over its constraints of the squared change of impulse in one
+/// iteration. [Units: N²·s²]
+inline constexpr float kSolverResidual = 1.0f;
 
 class PhysicsWorld {
  public:

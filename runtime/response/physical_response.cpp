@@ -40,6 +40,7 @@ void PhysicalResponse::step(std::span<const Transform> target) {
                       ? stance_->before_step(*ragdoll_, target, model_.step, hit_since)
                       : target);
   world_.step();
+  ragdoll_->keep_above_floor();
   ++steps_;
   if (const float total = world_.ledger().total_magnitude(); total > ledger_magnitude_) {
     ledger_magnitude_ = total;

@@ -348,16 +348,18 @@ TEST_SUITE("stance") {
                     << mm(sinks, 0.9) << ", p99 " << mm(sinks, 0.99) << ", worst " << mm(sinks, 1.0)
                     << "; body angular speed worst " << worst_w << " rad/s; joint gap worst "
                     << 1000.0f * worst_gap << " mm");
-    // Met: nine hits in ten leave the unstruck planted feet within the 2 mm (the guard
-    // allows 2.5: a hundred hits, the sanitized build's, measure 2.3) and the floor within its
-    // 5 mm, and no body outruns 250 rad/s. Not met yet (docs/decisions.md, "The pushable body"):
-    // the worst hits, heavy balls at the feet and shins, press a foot centimetres into the floor
-    // for the step of the strike and drag a standing foot up to 1.5 cm; so the pushable body
-    // stays off by default.
+    // The bounds (docs/decisions.md, "The pushable body"): an unstruck planted foot
+    // slides no more than 2 mm in 99 hits of 100 (measured 1.7, the worst 3.9), no body shows
+    // below the floor by more than 5 mm (the floor is kept after each step:
+    // Ragdoll::keep_above_floor), and no body outruns 250 rad/s. The sanitized build's hundred
+    // hits hold nine in ten to it.
     CHECK(mm(slides, 0.5) <= 2.0f);
-    CHECK(mm(sinks, 0.5) <= 5.0f);
-    CHECK(mm(slides, 0.9) <= 2.5f);
-    CHECK(mm(sinks, 0.9) <= 5.0f);
+#if defined(FLINCH_SANITIZED_TESTS)
+    CHECK(mm(slides, 0.9) <= 2.0f);
+#else
+    CHECK(mm(slides, 0.99) <= 2.0f);
+#endif
+    CHECK(mm(sinks, 1.0) <= 5.0f);
     CHECK(worst_w <= 250.0f);
     CHECK(stepped > 0);
     CHECK(fell > 0);
