@@ -49,11 +49,9 @@ struct RagdollDef {
   float root_torque = 1500.0f;       ///< Largest hold torque on the root. [Units: N·m]
   /// The pushable body (issue 19): the hold below is limited by the ground, planted feet are
   /// welded and a stance steps or fells the body (runtime/response/stance.h). Off, the root is
-  /// held in place whatever hits it, as the default classifier was labelled; it stays off by
-  /// default until it tracks every clip and a walk as the held body does, its worst hits keep
-  /// the feet within their bounds, and the default classifier is re-baked on it
-  /// (docs/decisions.md, "The pushable body").
-  bool pushable = false;
+  /// held in place whatever hits it, as classifiers before it were labelled (a version 2
+  /// `.fcls` reads with it off) (docs/decisions.md, "The pushable body").
+  bool pushable = true;
   /// With `pushable`, the hold pushes the body the way its feet can push against the ground: its
   /// horizontal force
   /// is at most this friction coefficient times the body's weight, and it holds nothing while no

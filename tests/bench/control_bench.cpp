@@ -37,10 +37,11 @@ const testing::DefaultCharacter& assets() {
   return *c;
 }
 
-// The same character on the pushable body (RagdollDef::pushable: the feet welded, the stance).
-const testing::DefaultCharacter& pushable_assets() {
+// The same character on the body held in place (RagdollDef::pushable off: no welds, no stance),
+// to measure what the pushable body costs.
+const testing::DefaultCharacter& held_assets() {
   static const std::unique_ptr<testing::DefaultCharacter> c =
-      testing::load_default_character(/*pushable=*/true);
+      testing::load_default_character(testing::TestBody::kHeld);
   return *c;
 }
 
@@ -74,8 +75,7 @@ bool all_in(const Prepared& p, int n, Mode mode) {
 }
 
 // A scene of `n` characters in `mode` (and `idle_extra` idle ones beside them).
-Prepared prepare(int n, Mode mode, int idle_extra = 0, bool pushable = false,
-                 bool reacting = false) {
+Prepared prepare(int n, Mode mode, int idle_extra = 0, bool held = false, bool reacting = false) {
   Prepared p;
   SceneDef classifier_only;
   classifier_only.verify_budget_us = 0.0f;
@@ -86,7 +86,7 @@ Prepared prepare(int n, Mode mode, int idle_extra = 0, bool pushable = false,
     Transform at = Transform::identity();
     at.translation = spot(i);
     const float phase = 0.37f * static_cast<float>(i);
-    const CharacterAssets character = (pushable ? pushable_assets() : assets()).assets();
+    const CharacterAssets character = (held ? held_assets() : assets()).assets();
     p.ids.push_back(*p.scene->add_character(character, def, at, phase));
     if (reacting) (void)p.scene->set_reactions(p.ids.back(), &reactions());
   }
@@ -104,15 +104,15 @@ Prepared prepare(int n, Mode mode, int idle_extra = 0, bool pushable = false,
   return p;
 }
 
-void run_frames(benchmark::State& state, Mode mode, int idle_extra = 0, bool pushable = false,
+void run_frames(benchmark::State& state, Mode mode, int idle_extra = 0, bool held = false,
                 bool reacting = false) {
   const int n = static_cast<int>(state.range(0));
-  Prepared p = prepare(n, mode, idle_extra, pushable, reacting);
+  Prepared p = prepare(n, mode, idle_extra, held, reacting);
   int64_t frames = 0, windows = 1;
   for (auto _ : state) {
     if (!all_in(p, n, mode)) {
       state.PauseTiming();
-      p = prepare(n, mode, idle_extra, pushable, reacting);
+      p = prepare(n, mode, idle_extra, held, reacting);
       ++windows;
       if (!all_in(p, n, mode)) {
         state.SkipWithError("could not prepare every character in the wanted state");
@@ -137,16 +137,17 @@ void BM_FrameIdle(benchmark::State& state) { run_frames(state, Mode::kIdle); }
 void BM_FrameAnticipating(benchmark::State& state) { run_frames(state, Mode::kAnticipating); }
 void BM_FrameResponding(benchmark::State& state) { run_frames(state, Mode::kResponding); }
 void BM_FrameImpact(benchmark::State& state) { run_frames(state, Mode::kImpact); }
-// The pushable body's response: the feet's welds and the stance's capture point every step.
-void BM_FrameRespondingPushable(benchmark::State& state) {
-  run_frames(state, Mode::kResponding, 0, /*pushable=*/true);
+// The body held in place, beside the default pushable one: what the feet's welds and the
+// stance's capture point cost every step.
+void BM_FrameRespondingHeld(benchmark::State& state) {
+  run_frames(state, Mode::kResponding, 0, /*held=*/true);
 }
-void BM_FrameImpactPushable(benchmark::State& state) {
-  run_frames(state, Mode::kImpact, 0, /*pushable=*/true);
+void BM_FrameImpactHeld(benchmark::State& state) {
+  run_frames(state, Mode::kImpact, 0, /*held=*/true);
 }
-// A hit as it looks with everything on: the pushable body playing its hit reaction.
+// A hit as it looks with everything on: the body playing its hit reaction.
 void BM_FrameRespondingReacting(benchmark::State& state) {
-  run_frames(state, Mode::kResponding, 0, /*pushable=*/true, /*reacting=*/true);
+  run_frames(state, Mode::kResponding, 0, /*held=*/false, /*reacting=*/true);
 }
 // 50 anticipating characters beside 1,000 idle ones: the target is 2 ms per frame.
 void BM_FrameMixed1000Idle50Anticipating(benchmark::State& state) {
@@ -209,8 +210,8 @@ BENCHMARK(BM_FrameIdle)->Arg(1)->Arg(100)->Arg(1000)->Unit(benchmark::kMicroseco
 BENCHMARK(BM_FrameAnticipating)->Arg(1)->Arg(100)->Arg(1000)->Unit(benchmark::kMicrosecond);
 BENCHMARK(BM_FrameResponding)->Arg(1)->Arg(100)->Arg(1000)->Unit(benchmark::kMicrosecond);
 BENCHMARK(BM_FrameImpact)->Arg(1)->Arg(100)->Arg(1000)->Unit(benchmark::kMicrosecond);
-BENCHMARK(BM_FrameRespondingPushable)->Arg(1)->Arg(100)->Unit(benchmark::kMicrosecond);
-BENCHMARK(BM_FrameImpactPushable)->Arg(1)->Arg(100)->Unit(benchmark::kMicrosecond);
+BENCHMARK(BM_FrameRespondingHeld)->Arg(1)->Arg(100)->Unit(benchmark::kMicrosecond);
+BENCHMARK(BM_FrameImpactHeld)->Arg(1)->Arg(100)->Unit(benchmark::kMicrosecond);
 BENCHMARK(BM_FrameRespondingReacting)->Arg(1)->Arg(100)->Unit(benchmark::kMicrosecond);
 BENCHMARK(BM_FrameMixed1000Idle50Anticipating)->Arg(50)->Unit(benchmark::kMicrosecond);
 

@@ -75,10 +75,14 @@ std::vector<Transform> idle_fk(const Setup& s, float t) {
   return model;
 }
 
-// A ragdoll built at rest in the idle's first frame.
+// A ragdoll built at rest in the idle's first frame, held in place: the bodies, joints and
+// motors alone, as the step was measured since issue 5 (the pushable body's welds and stance
+// come with a response: BM_FrameResponding against BM_FrameRespondingHeld).
 std::unique_ptr<Ragdoll> idle_ragdoll(PhysicsWorld& world, const Setup& s) {
   const std::vector<Transform> pose = idle_fk(s, 0.0f);
-  return Ragdoll::build(world, s.library.skeleton(), s.body, RagdollDef{}, pose, pose).value();
+  RagdollDef held;
+  held.pushable = false;
+  return Ragdoll::build(world, s.library.skeleton(), s.body, held, pose, pose).value();
 }
 
 void BM_RagdollStepPassive(benchmark::State& state) {

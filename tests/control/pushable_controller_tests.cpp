@@ -11,6 +11,7 @@
 
 #include "runtime/control/scene.h"
 #include "tests/support/default_character.h"
+#include "tests/support/default_library.h"
 #include "tests/support/require_ok.h"
 
 #if FLINCH_HAVE_TOOLS
@@ -23,8 +24,7 @@ namespace flinch {
 
 TEST_SUITE("control") {
   TEST_CASE("pushable body: a response in mid-step lands its step, and the character stays there") {
-    const std::unique_ptr<testing::DefaultCharacter> c =
-        testing::load_default_character(/*pushable=*/true);
+    const std::unique_ptr<testing::DefaultCharacter> c = testing::load_default_character();
     Scene scene{SceneDef{}};
     ControllerDef def;
     def.anticipate = false;
@@ -50,8 +50,7 @@ TEST_SUITE("control") {
   }
 
   TEST_CASE("pushable body: after a caught push the feet step back into the idle, not slide") {
-    const std::unique_ptr<testing::DefaultCharacter> c =
-        testing::load_default_character(/*pushable=*/true);
+    const std::unique_ptr<testing::DefaultCharacter> c = testing::load_default_character();
     const Skeleton& skeleton = c->library.skeleton();
     Scene scene{SceneDef{}};
     ControllerDef def;
@@ -121,8 +120,7 @@ TEST_SUITE("control") {
   }
 
   TEST_CASE("pushable body: a body lying down lets go of a ball that bounced off it") {
-    const std::unique_ptr<testing::DefaultCharacter> c =
-        testing::load_default_character(/*pushable=*/true);
+    const std::unique_ptr<testing::DefaultCharacter> c = testing::load_default_character();
     Scene scene{SceneDef{}};
     ControllerDef def;
     def.anticipate = false;
@@ -143,6 +141,68 @@ TEST_SUITE("control") {
     for (int f = 0; f < 12 * 60; ++f) REQUIRE_OK(scene.step(1.0f / 60.0f));
     CHECK(scene.character(*id)->knocked_down());  // the host never got it up
     CHECK(scene.threat_count() == 0);
+  }
+
+  TEST_CASE("pushable body: a push caught by a step plays its reaction and comes back to idle") {
+    const std::unique_ptr<testing::DefaultCharacter> c = testing::load_default_character();
+    const Library reactions = testing::load_reactions_library();
+    Scene scene{SceneDef{}};
+    ControllerDef def;
+    def.anticipate = false;
+    auto id = scene.add_character(c->assets(), def, Transform::identity(), 0.0f);
+    REQUIRE_OK(id);
+    REQUIRE_OK(scene.set_reactions(*id, &reactions));
+    for (int f = 0; f < 20; ++f) REQUIRE_OK(scene.step(1.0f / 60.0f));
+    REQUIRE_OK(scene.report_hit(*id, Role::kChest, Vec3(0.0f, 1.3f, 0.1f), Vec3(0, 0, -80.0f)));
+    bool reacted = false, ended = false, recovered = false;
+    for (int f = 0; f < 6 * 60 && !recovered; ++f) {
+      REQUIRE_OK(scene.step(1.0f / 60.0f));
+      for (const SceneEvent& e : scene.take_events()) {
+        reacted |= e.type == SceneEvent::Type::kReaction;
+        ended |= e.type == SceneEvent::Type::kContact;
+        recovered |= e.type == SceneEvent::Type::kRecovered;
+      }
+    }
+    CHECK(reacted);
+    CHECK(ended);
+    CHECK(recovered);
+    CHECK(*scene.character_state(*id) == ControllerState::kIdle);
+  }
+
+  // The default character anticipates balls from four sides at the head and the chest, light and
+  // heavy, with its reactions on: hit or not, stepping or not, it comes back to its idle.
+  TEST_CASE("pushable body: anticipating characters hit with reactions on come back to idle") {
+    const std::unique_ptr<testing::DefaultCharacter> c = testing::load_default_character();
+    const Library reactions = testing::load_reactions_library();
+    for (float azimuth : {0.0f, 90.0f, -90.0f, 180.0f}) {
+      for (float height : {1.62f, 1.3f}) {
+        for (float mass : {0.45f, 2.0f}) {
+          CAPTURE(azimuth);
+          CAPTURE(height);
+          CAPTURE(mass);
+          Scene scene{SceneDef{}};
+          auto id = scene.add_character(c->assets(), ControllerDef{}, Transform::identity(), 0.0f);
+          REQUIRE_OK(id);
+          REQUIRE_OK(scene.set_reactions(*id, &reactions));
+          ThreatDef ball = testing::throw_at(Vec3::Zero(), azimuth, 5.0f, height, 5.0f / 9.0f);
+          ball.mass = mass;
+          for (int f = 0; f < 10; ++f) REQUIRE_OK(scene.step(1.0f / 60.0f));
+          REQUIRE_OK(scene.spawn_threat(ball));
+          bool recovered = false;
+          int contacts = 0;
+          for (int f = 0; f < 6 * 60 && !recovered; ++f) {
+            REQUIRE_OK(scene.step(1.0f / 60.0f));
+            for (const SceneEvent& e : scene.take_events()) {
+              contacts += e.type == SceneEvent::Type::kContact ? 1 : 0;
+              recovered |= e.type == SceneEvent::Type::kRecovered;
+              if (e.type == SceneEvent::Type::kKnockedDown) REQUIRE_OK(scene.get_up(*id));
+            }
+          }
+          CHECK(contacts <= 1);
+          CHECK(recovered);
+        }
+      }
+    }
   }
 }
 

@@ -28,6 +28,14 @@ using Fixture = testing::LibraryBody;
 using testing::clip_model_at;
 const Fixture& fixture() { return testing::shared_library_body(); }
 
+// The ragdoll on its own is the body held in place: the pushable body, the default, needs the
+// stance that a PhysicalResponse runs with it (its tests: tests/response/stance_tests.cpp).
+RagdollDef held_body() {
+  RagdollDef def;
+  def.pushable = false;
+  return def;
+}
+
 struct TrackResult {
   double rms_deg = 0.0;
   double worst_deg = 0.0;
@@ -38,7 +46,7 @@ TrackResult track_clip(const Fixture& fx, const Clip& clip) {
   const Skeleton& skeleton = fx.library.skeleton();
   PhysicsWorld world(kStep);
   auto ragdoll =
-      Ragdoll::build(world, skeleton, fx.body, RagdollDef{}, clip_model_at(skeleton, clip, 0.0f),
+      Ragdoll::build(world, skeleton, fx.body, held_body(), clip_model_at(skeleton, clip, 0.0f),
                      clip_model_at(skeleton, clip, -kStep));
   REQUIRE_OK(ragdoll);
   TrackResult r;
@@ -108,7 +116,7 @@ ImpactRun run_impact(const Fixture& fx, const Clip& clip, float start, const Thr
   const Skeleton& skeleton = fx.library.skeleton();
   PhysicsWorld world(kStep);
   auto ragdoll =
-      Ragdoll::build(world, skeleton, fx.body, RagdollDef{}, clip_model_at(skeleton, clip, start),
+      Ragdoll::build(world, skeleton, fx.body, held_body(), clip_model_at(skeleton, clip, start),
                      clip_model_at(skeleton, clip, start - kStep));
   REQUIRE(ragdoll.ok());
   REQUIRE(world.add_threat(ball).ok());
@@ -219,7 +227,7 @@ TEST_SUITE("physics") {
     const Skeleton& skeleton = fx.library.skeleton();
     const Clip& idle = fx.library.clip(fx.library.idle_index());
     PhysicsWorld world(kStep);
-    const RagdollDef def;
+    const RagdollDef def = held_body();
     auto ragdoll =
         Ragdoll::build(world, skeleton, fx.body, def, clip_model_at(skeleton, idle, 0.0f),
                        clip_model_at(skeleton, idle, -kStep));
@@ -253,7 +261,7 @@ TEST_SUITE("physics") {
         CAPTURE(mass);
         CAPTURE(speed);
         PhysicsWorld world(kStep);
-        auto ragdoll = Ragdoll::build(world, skeleton, fx.body, RagdollDef{},
+        auto ragdoll = Ragdoll::build(world, skeleton, fx.body, held_body(),
                                       clip_model_at(skeleton, idle, 0.0f),
                                       clip_model_at(skeleton, idle, -kStep));
         REQUIRE(ragdoll.ok());

@@ -28,6 +28,7 @@ struct GameOutcome {
   std::optional<Decision> decision;
   std::optional<SceneEvent> contact;  ///< The first response's.
   int responses = 0;                  ///< Responses that ended with a contact.
+  bool knocked_down = false;          ///< The hit felled the body; the host got it up.
 };
 
 // One character at the origin (the playback frame is the model frame), no reaction delay: the
@@ -48,11 +49,14 @@ GameOutcome play(const ThreatDef& ball, float idle_phase, float verify_budget_us
   for (int frame = 0; frame < 4 * 60; ++frame) {
     REQUIRE_OK(scene.step(1.0f / 60.0f));
     for (const SceneEvent& e : scene.events()) {
+      // A felled body reports its contact once the host gets it up, as a game would at once.
+      if (e.type == SceneEvent::Type::kKnockedDown) out.knocked_down = true;
       if (e.type != SceneEvent::Type::kContact) continue;
       if (!out.contact) out.contact = e;
       ++out.responses;
     }
     scene.clear_events();
+    if (out.knocked_down && !out.contact) REQUIRE_OK(scene.get_up(*id));
     // The first choice, as verification leaves it.
     const auto& d = scene.character(*id)->last_decision();
     if (d && (!out.decision || out.decision->step == d->step)) out.decision = d;

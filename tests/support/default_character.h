@@ -26,9 +26,13 @@ struct DefaultCharacter {
   CharacterAssets assets() const { return {&library, &body, &classifier, &what_if}; }
 };
 
-/// `pushable`: the classifier's response model with RagdollDef::pushable on (the body that can
-/// be pushed, steps and falls), to measure and test it before a classifier is baked on it.
-inline std::unique_ptr<DefaultCharacter> load_default_character(bool pushable = false) {
+/// The body a test character stands on: the one its classifier was baked on (the pushable body
+/// since issue 19), or the body held in place the classifiers before it were labelled on, to
+/// measure the one beside the other.
+enum class TestBody { kAsBaked, kHeld };
+
+inline std::unique_ptr<DefaultCharacter> load_default_character(
+    TestBody body_choice = TestBody::kAsBaked) {
   Library library = load_default_library();
   auto body = BodyModel::build(library.skeleton());
   auto archive = load_classifier(read_source_file("assets/default.fcls"));
@@ -38,7 +42,7 @@ inline std::unique_ptr<DefaultCharacter> load_default_character(bool pushable = 
     std::abort();
   }
   ResponseModel model = archive->response_model;
-  model.ragdoll.pushable = model.ragdoll.pushable || pushable;
+  if (body_choice == TestBody::kHeld) model.ragdoll.pushable = false;
   auto classifier = Classifier::build(std::move(archive->def));
   if (!classifier.ok()) std::abort();
   auto* c = new DefaultCharacter{std::move(library), std::move(body).value(), WhatIfContext{},

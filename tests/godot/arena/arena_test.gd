@@ -23,7 +23,7 @@ extends SceneTree
 
 const Scene = preload("res://flinch_scene.gd")
 
-const FRAMES_PER_THROW = 150
+const FRAMES_PER_THROW = 240
 const THROWS = 3
 
 var scenario = "anticipate"
@@ -287,15 +287,31 @@ func animated_transform(b, cache):
 
 # How far the bones are, in the character's own frame, from what it shows without Flinch (its
 # idle, or its own animation this frame): the most over the run, and the most at the end of
-# each throw's time.
+# each throw's time. Where a push made the body step, it stands where and as its feet took it:
+# the pose is compared with the pelvis moved over the floor, and turned about it, by as much.
 func measure():
 	var most = 0.0
 	var cache = {}
+	var references = []
 	for b in range(skeleton.get_bone_count()):
 		var reference = idle_pose[b]
 		if follows_animation():
 			reference = in_character(skeleton.global_transform.xform(animated_origin(b, cache).origin))
-		most = max(most, in_character(bone_origin(b)).distance_to(reference))
+		references.append(reference)
+	var pelvis = skeleton.find_bone("Skeleton_torso_joint_1")
+	var hips = [skeleton.find_bone("leg_joint_L_1"), skeleton.find_bone("leg_joint_R_1")]
+	var now = []
+	for b in range(skeleton.get_bone_count()):
+		now.append(in_character(bone_origin(b)))
+	# Turned about the vertical by as much as the hips' line turned, about the pelvis.
+	var across_now = now[hips[1]] - now[hips[0]]
+	var across_then = references[hips[1]] - references[hips[0]]
+	var turn = atan2(across_now.x, across_now.z) - atan2(across_then.x, across_then.z)
+	var pelvis_floor = Vector3(now[pelvis].x, 0.0, now[pelvis].z)
+	var reference_floor = Vector3(references[pelvis].x, 0.0, references[pelvis].z)
+	for b in range(skeleton.get_bone_count()):
+		var standing = (now[b] - pelvis_floor).rotated(Vector3.UP, -turn) + reference_floor
+		most = max(most, standing.distance_to(references[b]))
 	farthest = max(farthest, most)
 	var t = frame - first_throw
 	if t % FRAMES_PER_THROW == FRAMES_PER_THROW - 1:
