@@ -12,6 +12,7 @@
 #include <cstdio>
 #include <memory>
 #include <optional>
+#include <utility>
 #include <vector>
 
 #include "common/walk_cycle.h"
@@ -104,6 +105,8 @@ struct Outcome {
   // The region a sweep against the walk as it really goes on touches (-1: none): what a
   // perfect foresight of the host's motion would predict.
   int hindsight_segment = -1;
+  // How far the body's root was from the walk's at the step of the first contact. [Units: m]
+  float root_off_walk = 0.0f;
 };
 
 // The segment a sweep of `ball` (thrown at walk time `t0`) against the walk as it goes on
@@ -162,6 +165,8 @@ Outcome throw_at_walker(WalkingHost& host, float start, float azimuth_deg, float
   REQUIRE(scene.spawn_threat(ball).ok());
   Outcome out;
   out.hindsight_segment = hindsight_contact(host, ball, t);
+  // The root of what the character shows, beside the walk's, frame by frame (scene time, m).
+  std::vector<std::pair<float, float>> root_off;
   for (int f = 0; f < 180; ++f) {
     // As a game's animation system does, the host walks on whatever Flinch does; the placement
     // is Flinch's while a response holds the body.
@@ -170,6 +175,9 @@ Outcome throw_at_walker(WalkingHost& host, float start, float azimuth_deg, float
     REQUIRE(scene.set_character_placement(id, placement).ok());
     REQUIRE(scene.set_character_host_pose(id, pose).ok());
     REQUIRE(scene.step(kFrame).ok());
+    const Vec3 shown =
+        (*scene.character_placement(id)).apply((*scene.character_pose(id))->root_translation);
+    root_off.emplace_back(scene.time(), (shown - placement.apply(pose.root_translation)).norm());
     for (const SceneEvent& e : scene.take_events()) {
       if (e.type == SceneEvent::Type::kThreatRecognised && !out.recognised) {
         out.recognised = true;
@@ -183,6 +191,9 @@ Outcome throw_at_walker(WalkingHost& host, float start, float azimuth_deg, float
       }
     }
     if (out.hit) break;
+  }
+  for (const auto& [time, off] : root_off) {
+    if (time <= out.contact_time + 1e-4f) out.root_off_walk = off;
   }
   return out;
 }
@@ -202,7 +213,7 @@ TEST_SUITE("walking_prediction") {
     // hindsight_right: the perfect foresight's region is the one touched; foreseen: the
     // prediction's region is the perfect foresight's.
     int hits = 0, on_time = 0, right_region = 0, hindsight_right = 0, foreseen = 0;
-    std::vector<float> errors;
+    std::vector<float> errors, root_offs;
     for (int i = 0; i < throws; ++i) {
       const auto start = static_cast<float>(rng.uniform(0.5, 2.0));
       const auto azimuth = static_cast<float>(rng.uniform(-120.0, 120.0));
@@ -214,6 +225,7 @@ TEST_SUITE("walking_prediction") {
       ++hits;
       const float error = std::abs(o.predicted_time - o.contact_time);
       errors.push_back(error);
+      root_offs.push_back(o.root_off_walk);
       if (error <= 0.020f) ++on_time;
       if (o.predicted == o.touched) ++right_region;
       if (o.hindsight_segment >= 0) {
@@ -226,11 +238,15 @@ TEST_SUITE("walking_prediction") {
     REQUIRE(hits > throws / 2);
     const float median = errors[errors.size() / 2];
     const float p90 = errors[errors.size() * 9 / 10];
+    std::sort(root_offs.begin(), root_offs.end());
+    const float root_off_median = root_offs[root_offs.size() / 2];
     MESSAGE(hits << " of " << throws << " throws hit; time within 20 ms in " << on_time
                  << ", median error " << 1000.0f * median << " ms, 90th percentile "
                  << 1000.0f * p90 << " ms; region right in " << right_region
                  << "; a perfect foresight of the walk would be right in " << hindsight_right
-                 << ", and the prediction is the same as it in " << foreseen);
+                 << ", and the prediction is the same as it in " << foreseen
+                 << "; the body's root off the walk at contact, median " << 100.0f * root_off_median
+                 << " cm");
     CHECK(median <= 0.020f);
     // Measured (docs/decisions.md, "Prediction for a walking character"): over the 200 throws
     // at the pushable body, the time within 20 ms in 93 % and the region right in 80 % (147 of
@@ -240,6 +256,9 @@ TEST_SUITE("walking_prediction") {
     // place: 84 % of regions, its foresight 90 %).
     CHECK(10 * on_time >= 9 * hits);
     CHECK(100 * right_region >= 78 * hits);
+    // The response walks the body on at the walk's speed from its first step: 1.9 cm (median)
+    // from the walk at contact; a ragdoll begun at the frame's rest lagged 5.7 cm.
+    CHECK(root_off_median <= 0.03f);
     CHECK(10 * foreseen >= 9 * hits);
   }
 }
