@@ -456,6 +456,29 @@ void Ragdoll::keep_above_floor() {
   }
 }
 
+// The weld as a position constraint after the solver's step, for the same reason as the floor
+// above: in the hardest steps (a heavy ball on the leg above a planted foot, a body landing after
+// a step) the solver leaves the weld a few millimetres open, and a foot that creeps while it
+// stands is the skate an animator sees first. Over 10,000 random hits the weld alone let one
+// unstruck planted foot in a hundred slide more than 1.7 mm, the worst 3.6 mm (docs/decisions.md,
+// "The pushable body"); put back, none moves. What the foot gives up goes into its ankle, whose
+// pivots part no more than they did with the weld alone.
+void Ragdoll::keep_planted_feet() {
+  if (!def_.pushable) return;
+  for (int side : {kLeft, kRight}) {
+    const auto& pin = pins_[static_cast<size_t>(side)];
+    if (!pin) continue;
+    btRigidBody& foot = *bodies_[foot_body(side)];
+    // The pin's frames: the ground's holds the foot's centre where it was pinned, with the world's
+    // axes; the foot's is its turn at the pin, undone.
+    const btTransform pinned(pin->getFrameOffsetB().getBasis().transpose(),
+                             pin->getFrameOffsetA().getOrigin());
+    foot.setCenterOfMassTransform(pinned);
+    foot.setLinearVelocity(btVector3(0, 0, 0));
+    foot.setAngularVelocity(btVector3(0, 0, 0));
+  }
+}
+
 bool Ragdoll::foot_on_ground(int side) const {
   if (foot_pinned(side)) return true;
   const Segment s = side == kLeft ? Segment::kFootL : Segment::kFootR;

@@ -141,6 +141,9 @@ class Ragdoll {
   /// A pushable body: lifts every body that the step left below the floor back onto it and
   /// stops it sinking further; call after each PhysicsWorld::step(). No-op for a held body.
   void keep_above_floor();
+  /// A pushable body: puts every pinned foot back where and as it was pinned and stops it; call
+  /// after each PhysicsWorld::step(), before keep_above_floor(). No-op for a held body.
+  void keep_planted_feet();
   bool knocked_down() const { return knocked_down_; }
 
   /// Largest body angular speed. [Units: rad/s]

@@ -40,6 +40,8 @@ void PhysicalResponse::step(std::span<const Transform> target) {
                       ? stance_->before_step(*ragdoll_, target, model_.step, hit_since)
                       : target);
   world_.step();
+  // The feet first: a foot pinned as it settled into the floor is lifted back onto it.
+  ragdoll_->keep_planted_feet();
   ragdoll_->keep_above_floor();
   ++steps_;
   if (const float total = world_.ledger().total_magnitude(); total > ledger_magnitude_) {

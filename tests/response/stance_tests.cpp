@@ -54,6 +54,7 @@ struct HitRun {
   float worst_penetration = 0.0f;  ///< Of any body capsule below the floor. [Units: m]
   float worst_angular_speed = 0.0f;
   float worst_gap = 0.0f;
+  float worst_planted_ankle_gap = 0.0f;  ///< Of an unstruck pinned foot's ankle. [Units: m]
   bool finite = true;
   Vec3 displacement = Vec3::Zero();
   Vec3 final_com = Vec3::Zero();
@@ -131,6 +132,8 @@ HitRun run_hit(const Clip& clip, float start, const ThreatDef* ball, float durat
         const Vec3 d = at - pinned_at[static_cast<size_t>(side)];
         const float slide = Eigen::Vector2f(d.x(), d.z()).norm();
         r.worst_slide = std::max(r.worst_slide, slide);
+        // What the foot kept still gives up goes into its ankle (Ragdoll::keep_planted_feet).
+        r.worst_planted_ankle_gap = std::max(r.worst_planted_ankle_gap, rag.joint_gap(s));
       }
       was_pinned[static_cast<size_t>(side)] = pinned;
     }
@@ -320,7 +323,7 @@ TEST_SUITE("stance") {
     const int impacts = 10000;
 #endif
     SplitMix64 rng{777};
-    std::vector<float> slides, sinks;
+    std::vector<float> slides, sinks, ankle_gaps;
     int stepped = 0, fell = 0;
     float worst_w = 0.0f, worst_gap = 0.0f;
     for (int k = 0; k < impacts; ++k) {
@@ -334,6 +337,7 @@ TEST_SUITE("stance") {
       fell += r.final_state == StanceState::kFallen ? 1 : 0;
       slides.push_back(r.worst_slide);
       sinks.push_back(r.worst_penetration);
+      ankle_gaps.push_back(r.worst_planted_ankle_gap);
       worst_w = std::max(worst_w, r.worst_angular_speed);
       worst_gap = std::max(worst_gap, r.worst_gap);
     }
@@ -346,19 +350,18 @@ TEST_SUITE("stance") {
                     << ", p99 " << mm(slides, 0.99) << ", worst " << mm(slides, 1.0)
                     << "; floor penetration median " << mm(sinks, 0.5) << " mm, p90 "
                     << mm(sinks, 0.9) << ", p99 " << mm(sinks, 0.99) << ", worst " << mm(sinks, 1.0)
+                    << "; planted ankle gap median " << mm(ankle_gaps, 0.5) << " mm, p99 "
+                    << mm(ankle_gaps, 0.99) << ", worst " << mm(ankle_gaps, 1.0)
                     << "; body angular speed worst " << worst_w << " rad/s; joint gap worst "
                     << 1000.0f * worst_gap << " mm");
-    // The bounds (docs/decisions.md, "The pushable body"): an unstruck planted foot
-    // slides no more than 2 mm in 99 hits of 100 (measured 1.7, the worst 3.9), no body shows
-    // below the floor by more than 5 mm (the floor is kept after each step:
-    // Ragdoll::keep_above_floor), and no body outruns 250 rad/s. The sanitized build's hundred
-    // hits hold nine in ten to it.
-    CHECK(mm(slides, 0.5) <= 2.0f);
-#if defined(FLINCH_SANITIZED_TESTS)
-    CHECK(mm(slides, 0.9) <= 2.0f);
-#else
-    CHECK(mm(slides, 0.99) <= 2.0f);
-#endif
+    // The bounds (docs/decisions.md, "The pushable body"): no unstruck planted foot
+    // slides more than 2 mm (the weld is kept after each step: Ragdoll::keep_planted_feet; the
+    // weld alone let the worst slide 3.6 mm), no body shows below the floor by more than 5 mm
+    // (Ragdoll::keep_above_floor), and no body outruns 250 rad/s. What the kept foot gives up
+    // goes into its ankle: the pivots part no more than they did before the weld was kept
+    // (median 3.1 mm, p99 16.6, worst 42 mm), held here to 25 mm in 99 hits of 100.
+    CHECK(mm(slides, 1.0) <= 2.0f);
+    CHECK(mm(ankle_gaps, 0.99) <= 25.0f);
     CHECK(mm(sinks, 1.0) <= 5.0f);
     CHECK(worst_w <= 250.0f);
     CHECK(stepped > 0);
