@@ -34,6 +34,12 @@ var player
 var events = []
 var frame = 0
 var idle_pose = []
+# Flinch's idle over one whole cycle (every IDLE_SAMPLE_EVERY frames from frame 20), for a
+# character that plays it: after a response the idle goes on at another phase than the clock's,
+# so the end of a throw is compared with the nearest phase of it, not with frame 20's pose.
+var idle_cycle = []
+const IDLE_SECONDS = 8.0
+const IDLE_SAMPLE_EVERY = 4
 var farthest = 0.0
 var back_within = 1e9
 var failures = []
@@ -111,6 +117,8 @@ func _init():
 		player.get_animation("idle").loop = true
 		player.playback_process_mode = AnimationPlayer.ANIMATION_PROCESS_PHYSICS
 		player.play("idle")
+	if not follows_animation() and scenario != "bad_input":
+		first_throw = 20 + int(IDLE_SECONDS * 60.0) + 10  # after one whole idle cycle
 	if scenario == "animation":
 		first_throw = 160
 		var names = player.get_animation_list()
@@ -219,6 +227,12 @@ func _idle(_delta):
 		check(world.reactions == "res://flinch/reactions.flib", "the world keeps its reactions path")
 		for b in range(skeleton.get_bone_count()):
 			idle_pose.append(in_character(bone_origin(b)))
+	if not follows_animation() and frame >= 20 and frame < 20 + int(IDLE_SECONDS * 60.0) \
+			and (frame - 20) % IDLE_SAMPLE_EVERY == 0:
+		var pose = []
+		for b in range(skeleton.get_bone_count()):
+			pose.append(in_character(bone_origin(b)))
+		idle_cycle.append(pose)
 	if scenario == "animation":
 		walk_along()
 	var t = frame - first_throw
@@ -290,32 +304,43 @@ func animated_transform(b, cache):
 # each throw's time. Where a push made the body step, it stands where and as its feet took it:
 # the pose is compared with the pelvis moved over the floor, and turned about it, by as much.
 func measure():
-	var most = 0.0
-	var cache = {}
 	var references = []
-	for b in range(skeleton.get_bone_count()):
-		var reference = idle_pose[b]
-		if follows_animation():
-			reference = in_character(skeleton.global_transform.xform(animated_origin(b, cache).origin))
-		references.append(reference)
-	var pelvis = skeleton.find_bone("Skeleton_torso_joint_1")
-	var hips = [skeleton.find_bone("leg_joint_L_1"), skeleton.find_bone("leg_joint_R_1")]
+	if follows_animation():
+		var cache = {}
+		for b in range(skeleton.get_bone_count()):
+			references.append(in_character(skeleton.global_transform.xform(animated_origin(b, cache).origin)))
+	else:
+		references = idle_pose
 	var now = []
 	for b in range(skeleton.get_bone_count()):
 		now.append(in_character(bone_origin(b)))
-	# Turned about the vertical by as much as the hips' line turned, about the pelvis.
+	var most = farthest_bone(now, references)
+	farthest = max(farthest, most)
+	var t = frame - first_throw
+	if t % FRAMES_PER_THROW == FRAMES_PER_THROW - 1:
+		# A character on Flinch's idle is back when it stands as the idle does at some phase.
+		if not follows_animation():
+			for pose in idle_cycle:
+				most = min(most, farthest_bone(now, pose))
+		back_within = most if back_within >= 1e9 else max(back_within, most)
+
+# The largest distance of a bone of `now` from `references`, the pose compared with the pelvis
+# moved over the floor, and turned about it, by as much as the hips' line turned.
+func farthest_bone(now, references):
+	var pelvis = skeleton.find_bone("skeleton_torso_joint_1")
+	var hips = [skeleton.find_bone("leg_joint_l_1"), skeleton.find_bone("leg_joint_r_1")]
+	# Godot's bone names are case-sensitive; a name not found (-1) would index the last bone.
+	check(pelvis >= 0 and hips[0] >= 0 and hips[1] >= 0, "the pelvis and hip bones are found")
 	var across_now = now[hips[1]] - now[hips[0]]
 	var across_then = references[hips[1]] - references[hips[0]]
 	var turn = atan2(across_now.x, across_now.z) - atan2(across_then.x, across_then.z)
 	var pelvis_floor = Vector3(now[pelvis].x, 0.0, now[pelvis].z)
 	var reference_floor = Vector3(references[pelvis].x, 0.0, references[pelvis].z)
+	var most = 0.0
 	for b in range(skeleton.get_bone_count()):
 		var standing = (now[b] - pelvis_floor).rotated(Vector3.UP, -turn) + reference_floor
 		most = max(most, standing.distance_to(references[b]))
-	farthest = max(farthest, most)
-	var t = frame - first_throw
-	if t % FRAMES_PER_THROW == FRAMES_PER_THROW - 1:
-		back_within = most if back_within >= 1e9 else max(back_within, most)
+	return most
 
 func count(name):
 	return Scene.count_events(events, name)
@@ -338,7 +363,7 @@ func finish():
 		print("bones moved up to ", farthest, " m from the character's own motion; back within ",
 				back_within, " m at the end of each throw")
 		check(farthest > 0.15, "the bones moved away from the character's own motion")
-		check(back_within < 0.05, "the bones came back to the character's own motion")
+		check(back_within < 0.01, "the bones came back to the character's own motion (within 1 cm, at its nearest idle phase)")
 	if failures.empty():
 		print("FLINCH_GODOT_TEST PASS ", scenario)
 	else:
