@@ -34,13 +34,31 @@ btDefaultCollisionConstructionInfo small_pools() {
 
 }  // namespace
 
+// Bullet's solver, counting the iterations it runs. It stops when converged, so a step costs
+// what its iterations cost: a few for a body standing on its motion, all 40 for a heavy ball on a
+// planted foot. Bullet keeps no count of its own.
+class CountingSolver final : public btSequentialImpulseConstraintSolver {
+ public:
+  btScalar solveSingleIteration(int iteration, btCollisionObject** bodies, int body_count,
+                                btPersistentManifold** manifolds, int manifold_count,
+                                btTypedConstraint** constraints, int constraint_count,
+                                const btContactSolverInfo& info, btIDebugDraw* debug) override {
+    ++iterations_run;
+    return btSequentialImpulseConstraintSolver::solveSingleIteration(
+        iteration, bodies, body_count, manifolds, manifold_count, constraints, constraint_count,
+        info, debug);
+  }
+
+  int64_t iterations_run = 0;
+};
+
 PhysicsWorld::PhysicsWorld(float step) : step_(step) {
   WorldArena::install_hook();
   WorldArena::Scope scope(arena_);
   config_ = std::make_unique<btDefaultCollisionConfiguration>(small_pools());
   dispatcher_ = std::make_unique<btCollisionDispatcher>(config_.get());
   broadphase_ = std::make_unique<btDbvtBroadphase>();
-  solver_ = std::make_unique<btSequentialImpulseConstraintSolver>();
+  solver_ = std::make_unique<CountingSolver>();
   world_ = std::make_unique<btDiscreteDynamicsWorld>(dispatcher_.get(), broadphase_.get(),
                                                      solver_.get(), config_.get());
   world_->setGravity(btVector3(0, -9.81f, 0));
@@ -119,6 +137,8 @@ void PhysicsWorld::set_solver_iterations(int iterations) {
 void PhysicsWorld::register_segment_body(btRigidBody* body, int segment) {
   body->setUserIndex(segment);
 }
+
+int64_t PhysicsWorld::solver_iterations_run() const { return solver_->iterations_run; }
 
 void PhysicsWorld::step() {
   WorldArena::Scope scope(arena_);

@@ -6,6 +6,7 @@
 #pragma once
 
 #include <array>
+#include <cstdint>
 #include <memory>
 #include <vector>
 
@@ -20,10 +21,11 @@ class btCollisionDispatcher;
 class btDefaultCollisionConfiguration;
 class btDiscreteDynamicsWorld;
 class btRigidBody;
-class btSequentialImpulseConstraintSolver;
 class btCollisionShape;
 
 namespace flinch {
+
+class CountingSolver;
 
 /// What the threats did to each body segment: impulse received from threat contacts only (never
 /// from the ground, never from the character itself), with the first contact.
@@ -87,6 +89,9 @@ class PhysicsWorld {
 
   /// Solver iterations from the next step on (kSolverIterations unless changed). [Limit: 1..100]
   void set_solver_iterations(int iterations);
+  /// Solver iterations run since the world was made, over all its steps: what its steps cost,
+  /// since the solver stops when converged (the what-if's cost model, WhatIfCost, charges them).
+  int64_t solver_iterations_run() const;
 
   /// Registers a character body so that contacts with it are booked to `segment`.
   void register_segment_body(btRigidBody* body, int segment);
@@ -105,7 +110,7 @@ class PhysicsWorld {
   std::unique_ptr<btDefaultCollisionConfiguration> config_;
   std::unique_ptr<btCollisionDispatcher> dispatcher_;
   std::unique_ptr<btBroadphaseInterface> broadphase_;
-  std::unique_ptr<btSequentialImpulseConstraintSolver> solver_;
+  std::unique_ptr<CountingSolver> solver_;
   std::unique_ptr<btDiscreteDynamicsWorld> world_;
   std::unique_ptr<btCollisionShape> ground_shape_;
   std::unique_ptr<btRigidBody> ground_;

@@ -85,6 +85,8 @@ class PhysicalResponse {
   void apply_host_impulse(Segment segment, const Vec3& point, const Vec3& impulse);
 
   int steps() const { return steps_; }
+  /// Solver iterations run over all steps so far.
+  int64_t solver_iterations_run() const { return world_.solver_iterations_run(); }
   float elapsed() const { return world_.time(); }  ///< Since begin(). [Units: s]
   const Ragdoll& ragdoll() const { return *ragdoll_; }
   /// Whether the body stands, steps or has fallen, and where its steps took it.

@@ -217,7 +217,8 @@ struct WhatIfRun::State {
   std::unique_ptr<PhysicalResponse> response;
   std::optional<Result<WhatIfResult>> outcome;
   int64_t spent = 0;
-  int64_t sweep_steps = 0;  // swept so far, for the cost model
+  int64_t sweep_steps = 0;        // swept so far, for the cost model
+  int64_t solver_iterations = 0;  // run by the physics so far, for the cost model
   // The frames the physics' contact check will look at, synthesised a few at a time before it
   // runs (kPrefetch), so that no one unit of work synthesises a whole flight's worth.
   int prefetch_step = 0;
@@ -324,7 +325,9 @@ void WhatIfRun::State::physics_step() {
   clock.lap(r.times.physics_s);
   const std::span<const Transform> target = motion->frame(k);
   clock.lap(r.times.synthesis_s);
+  const int64_t iterations_before = response->solver_iterations_run();
   response->step(target);
+  solver_iterations += response->solver_iterations_run() - iterations_before;
   if (!options.fast_path || k < first_step + context.model.lead_steps()) {
     if (k >= steps) report();
     return;
@@ -407,6 +410,7 @@ int64_t WhatIfRun::advance(int64_t budget) {
   while (st.phase != State::Phase::kDone && used < budget) {
     const int frames = st.motion ? st.motion->frames_made() : 0;
     const int64_t swept = st.sweep_steps;
+    const int64_t iterations = st.solver_iterations;
     int64_t fixed = 0;
     switch (st.phase) {
       case State::Phase::kPlan:
@@ -430,7 +434,8 @@ int64_t WhatIfRun::advance(int64_t budget) {
       case State::Phase::kDone:
         break;
     }
-    used += fixed + st.cost_since(frames, swept);
+    used += fixed + st.cost_since(frames, swept) +
+            (st.solver_iterations - iterations) * WhatIfCost::kSolverIteration;
   }
   st.spent += used;
   return used;
@@ -438,6 +443,7 @@ int64_t WhatIfRun::advance(int64_t budget) {
 
 bool WhatIfRun::done() const { return state_->phase == State::Phase::kDone; }
 int64_t WhatIfRun::spent() const { return state_->spent; }
+int64_t WhatIfRun::solver_iterations() const { return state_->solver_iterations; }
 const Result<WhatIfResult>& WhatIfRun::outcome() const { return *state_->outcome; }
 const Candidate& WhatIfRun::candidate() const { return state_->candidate; }
 

@@ -123,13 +123,19 @@ struct WhatIfCost {
   static constexpr int64_t kFrame = 1'700;          ///< One synthesised frame with its capsules.
   static constexpr int64_t kSweepStep = 51;         ///< One step of a flight swept.
   static constexpr int64_t kPhysicsBegin = 51'000;  ///< The ragdoll's world built.
-  static constexpr int64_t kPhysicsStep = 59'500;   ///< One tracked physics step.
+  /// One tracked physics step without its solver: the collision, the tracking, the stance and
+  /// setting the solver's rows up.
+  static constexpr int64_t kPhysicsStep = 25'500;
+  /// One iteration of the solver, counted as it runs: the solver stops when converged, so the
+  /// iterations are most of what a step costs and differ from a few to kSolverIterations.
+  static constexpr int64_t kSolverIteration = 2'550;
   /// Steps of the fast path's flight swept in one slice.
   static constexpr int kSweepChunk = 8;
   /// The most a slice can spend past its budget: it stops only between units of work, and the
   /// largest is a physics step with the frames it synthesises (its target and up to 8 for the
   /// contact check) and the check's sweep over the rest of the longest scenario (10 s).
-  static constexpr int64_t kMaxOverrun = kPhysicsStep + 10 * kFrame + 2400 * kSweepStep;
+  static constexpr int64_t kMaxOverrun =
+      kPhysicsStep + kSolverIterations * kSolverIteration + 10 * kFrame + 2400 * kSweepStep;
 };
 
 /// A what-if run in slices, for a caller that spreads it over frames (the runtime's
@@ -151,6 +157,8 @@ class WhatIfRun {
   bool done() const;
   /// Modelled nanoseconds spent so far.
   int64_t spent() const;
+  /// Solver iterations its physics ran so far (charged at WhatIfCost::kSolverIteration).
+  int64_t solver_iterations() const;
   /// The outcome, once done(): the result, or the error simulate() would have returned.
   const Result<WhatIfResult>& outcome() const;
   const Candidate& candidate() const;

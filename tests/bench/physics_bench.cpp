@@ -162,5 +162,54 @@ void BM_WhatIfSlices(benchmark::State& state) {
 }
 BENCHMARK(BM_WhatIfSlices)->Arg(1)->Arg(100)->Arg(1000)->Unit(benchmark::kMillisecond);
 
+// What WhatIfCost's physics constants are measured by: every what-if of the set advanced one
+// unit of work at a time, each physics step timed with the solver iterations it ran. Counters: a
+// least-squares fit of a step's real CPU (less its frames' and sweeps' modelled share) over its
+// iterations, the step's fixed part and the price of an iteration; the iterations per step
+// (median, 95th percentile, largest); and the real CPU of the units with no physics over their
+// modelled cost (median), which says whether the synthesis' constants still hold.
+void BM_WhatIfStepCost(benchmark::State& state) {
+  const Setup& s = setup();
+  std::vector<double> iterations, non_physics_ratio;
+  double sx = 0.0, sy = 0.0, sxx = 0.0, sxy = 0.0, n = 0.0;
+  for (auto _ : state) {
+    for (size_t i = 0; i < s.scenarios.size(); ++i) {
+      auto run = WhatIfRun::start(s.context, s.scenarios[i], s.candidates[i]);
+      while (!run->done()) {
+        const int64_t iterations_before = run->solver_iterations();
+        const auto t0 = std::chrono::steady_clock::now();
+        const int64_t modelled = run->advance(1);
+        const double real =
+            std::chrono::duration<double, std::nano>(std::chrono::steady_clock::now() - t0).count();
+        const auto x = static_cast<double>(run->solver_iterations() - iterations_before);
+        if (x == 0.0) {
+          if (modelled > 0) non_physics_ratio.push_back(real / static_cast<double>(modelled));
+          continue;
+        }
+        const double y =
+            real - static_cast<double>(modelled - WhatIfCost::kPhysicsStep -
+                                       static_cast<int64_t>(x) * WhatIfCost::kSolverIteration);
+        iterations.push_back(x);
+        sx += x;
+        sy += y;
+        sxx += x * x;
+        sxy += x * y;
+        n += 1.0;
+      }
+    }
+  }
+  const double slope = (n * sxy - sx * sy) / (n * sxx - sx * sx);
+  state.counters["fit_step_ns"] = (sy - slope * sx) / n;
+  state.counters["fit_iteration_ns"] = slope;
+  std::sort(iterations.begin(), iterations.end());
+  state.counters["iterations_p50"] = iterations[iterations.size() / 2];
+  state.counters["iterations_p95"] = iterations[iterations.size() * 95 / 100];
+  state.counters["iterations_max"] = iterations.back();
+  std::sort(non_physics_ratio.begin(), non_physics_ratio.end());
+  state.counters["non_physics_real_over_model_p50"] =
+      non_physics_ratio[non_physics_ratio.size() / 2];
+}
+BENCHMARK(BM_WhatIfStepCost)->Unit(benchmark::kMillisecond);
+
 }  // namespace
 }  // namespace flinch
