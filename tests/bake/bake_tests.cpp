@@ -117,6 +117,42 @@ TEST_SUITE("bake") {
               .ok());
   }
 
+  TEST_CASE("config: an azimuth range may wrap through 0, written either way") {
+    // The front half as [-90, 90] and as [270, 90]: the same throws, from in front only, from
+    // both sides. No aim error, so that the ball starts straight out along its azimuth.
+    const std::string rest = R"(, "aim_offset_m": [0, 0], "miss_share": 0})";
+    auto below_zero = parse_bake_config(R"({"azimuth_deg": [-90, 90])" + rest, "b");
+    auto wrapped = parse_bake_config(R"({"azimuth_deg": [270, 90])" + rest, "b");
+    REQUIRE_OK(below_zero);
+    REQUIRE_OK(wrapped);
+    int left = 0, right = 0;
+    for (int k = 0; k < 1000; ++k) {
+      const Scenario a = sample_scenario(*below_zero, k, 8.0f);
+      const Scenario b = sample_scenario(*wrapped, k, 8.0f);
+      CHECK(a.ball.position.z() >= -1e-4f);  // never from behind
+      CHECK((a.ball.position - b.ball.position).norm() <= 1e-4f);
+      (a.ball.position.x() > 0.0f ? left : right) += 1;
+    }
+    CHECK(left > 400);
+    CHECK(right > 400);
+    // More than a full turn, or an end out of range, is an error naming the key.
+    for (const char* bad : {R"({"azimuth_deg": [0, 400]})", R"({"azimuth_deg": [90, 91.5e3]})",
+                            R"({"azimuth_deg": [-400, 0]})"}) {
+      CAPTURE(bad);
+      auto c = parse_bake_config(bad, "bake.json");
+      REQUIRE(!c.ok());
+      CHECK(c.error().message.find("azimuth_deg") != std::string::npos);
+      CHECK(c.error().message.find("bake.json") != std::string::npos);
+    }
+    CHECK(parse_bake_config(R"({"azimuth_deg": [10, 5]})", "b").ok());  // 10 up through 360 to 5
+    // The whole turn draws as it always did.
+    auto full = parse_bake_config(R"({"azimuth_deg": [0, 360]})", "b");
+    REQUIRE_OK(full);
+    const Scenario s0 = sample_scenario(*full, 7, 8.0f);
+    const Scenario s1 = sample_scenario(BakeConfig{}, 7, 8.0f);
+    CHECK(s0.ball.position == s1.ball.position);
+  }
+
   TEST_CASE("config: vulnerability tables and the brawn are data") {
     auto c = parse_bake_config(
         R"({"brawn": 0.2, "vulnerability": {"threat_type": "rock", "head": 2.5, "hand_l": 0.05}})",

@@ -35,6 +35,33 @@ Status read_range(const nlohmann::json& j, const char* key, double min, double m
   return {};
 }
 
+// An angle's range in degrees, which may wrap through 0: [-90, 90] and [270, 90] are both the
+// front half (a range whose lo is above its hi goes up from lo through 360). Kept as lo <= hi,
+// at most a full turn apart, so that drawing from it is drawing from any other range;
+// [0, 360] draws exactly as before.
+Status read_angle_range(const nlohmann::json& j, const char* key, Range& out,
+                        const std::string& where) {
+  if (!j.contains(key)) return {};
+  const auto& v = j.at(key);
+  if (!v.is_array() || v.size() != 2 || !v[0].is_number() || !v[1].is_number()) {
+    return config_error(where, std::string(key) + " must be [lo, hi] in degrees");
+  }
+  const double lo = v[0].get<double>();
+  double hi = v[1].get<double>();
+  if (!std::isfinite(lo) || !std::isfinite(hi) || lo < -360.0 || lo > 360.0 || hi < -360.0 ||
+      hi > 720.0) {
+    return config_error(where, std::string(key) + ": lo must lie within [-360, 360] and hi " +
+                                   "within [-360, 720] degrees");
+  }
+  if (lo > hi) hi += 360.0;  // wraps through 360
+  if (hi - lo > 360.0) {
+    return config_error(where, std::string(key) + ": [" + v[0].dump() + ", " + v[1].dump() +
+                                   "] spans more than a full turn (360 degrees)");
+  }
+  out = Range{lo, hi};
+  return {};
+}
+
 // A share (a number within [0, 1]), left as it is when the key is absent.
 Status read_share(const nlohmann::json& j, const char* key, double& out, const std::string& where) {
   if (!j.contains(key)) return {};
@@ -80,8 +107,10 @@ Result<BakeConfig> parse_bake_config(const std::string& text, const std::string&
     }
     c.count = j["count"].get<int64_t>();
   }
-  for (auto [key, min, max, out] : {std::tuple{"azimuth_deg", 0.0, 360.0, &c.azimuth_deg},
-                                    std::tuple{"distance_m", 0.5, 30.0, &c.distance_m},
+  if (Status s = read_angle_range(j, "azimuth_deg", c.azimuth_deg, where); !s.ok()) {
+    return s.error();
+  }
+  for (auto [key, min, max, out] : {std::tuple{"distance_m", 0.5, 30.0, &c.distance_m},
                                     std::tuple{"height_m", 0.0, 2.5, &c.height_m},
                                     std::tuple{"speed_m_s", 1.0, 80.0, &c.speed_m_s},
                                     std::tuple{"mass_kg", 0.01, 20.0, &c.mass_kg},

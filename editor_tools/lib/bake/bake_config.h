@@ -10,7 +10,9 @@
 //     "brawn": 0.1, "vulnerability": { "threat_type": "ball", "head": 1.0 },
 //     "character": { "scale": 0.6 } }
 //
-// Each range is [lo, hi] (lo <= hi); unknown keys and out-of-range values are errors. Instead of
+// Each range is [lo, hi] (lo <= hi); unknown keys and out-of-range values are errors. An angle's
+// range may wrap through 0: "azimuth_deg": [-90, 90] or [270, 90] is the front half (0 is in
+// front, 90 the character's left), at most a full turn. Instead of
 // "height_m", "target": ["head", "legs", ...] aims at body regions (a region per throw, the aim
 // height within its band on the idling character); instead of "speed_m_s",
 // "time_to_impact_s": [lo, hi] sets the flight time (the speed follows from the distance).
@@ -37,7 +39,7 @@ struct Range {
 struct BakeConfig {
   uint64_t seed = 1;
   int64_t count = 8200;
-  Range azimuth_deg{0, 360};
+  Range azimuth_deg{0, 360};  ///< lo <= hi, at most 360 apart; may lie below 0 or above 360.
   Range distance_m{2.0, 6.0};
   Range height_m{0.05, 1.95};  ///< Aim height, from the toes to above the head.
   Range speed_m_s{5.0, 20.0};
