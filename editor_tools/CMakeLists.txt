@@ -15,6 +15,8 @@ add_library(flinch::tools ALIAS flinch_tools)
 target_link_libraries(flinch_tools PUBLIC flinch_runtime nlohmann_json::nlohmann_json
   PRIVATE assimp::assimp PkgConfig::CAIRO ${LIBSVM_LIBRARY})
 target_include_directories(flinch_tools SYSTEM PRIVATE ${LIBSVM_INCLUDE_DIR})
+# --version of every tool (editor_tools/lib/common/cli.h).
+target_compile_definitions(flinch_tools PRIVATE FLINCH_RELEASE_VERSION="${PROJECT_VERSION}")
 flinch_set_warnings(flinch_tools)
 
 # Each tool is editor_tools/<name>/main.cpp and becomes flinch-<name>.

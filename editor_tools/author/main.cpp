@@ -21,6 +21,7 @@
 #include "editor_tools/lib/author/clip_author.h"
 #include "editor_tools/lib/author/library_idle.h"
 #include "editor_tools/lib/author/motion_checks.h"
+#include "editor_tools/lib/common/cli.h"
 #include "editor_tools/lib/common/file_io.h"
 #include "runtime/io/library_archive.h"
 
@@ -28,11 +29,9 @@ namespace {
 
 using namespace flinch;
 using namespace flinch::tools;
+namespace cli = flinch::tools::cli;
 
-int fail(const std::string& message) {
-  std::fprintf(stderr, "flinch-author: %s\n", message.c_str());
-  return 1;
-}
+int fail(const std::string& message) { return cli::fail("flinch-author", message); }
 
 double mm(float m) { return 1000.0 * static_cast<double>(m); }
 double cm(float m) { return 100.0 * static_cast<double>(m); }
@@ -83,19 +82,6 @@ std::vector<std::string> check_library(const AuthoredLibrary& lib, bool report) 
   return failures;
 }
 
-constexpr const char* kUsage =
-    "usage: flinch-author (--library <folder> | --base <file.flib>) -o <file.flib>\n"
-    "                     [--clips <name>] [--idle-from <file.flib>] [--no-mirror] [--report]\n"
-    "  --library <folder>  folder with stance.json, idle.json and clips/*.json\n"
-    "  --clips <name>      read the clips from <folder>/<name>/ instead of clips/ (reactions:\n"
-    "                      the hit reactions)\n"
-    "  --base <file.flib>  a built library to start from instead of sources\n"
-    "  --idle-from <file>  a library whose idle clip (flinch-import, \"idle\": true) replaces the\n"
-    "                      library's idle: a character's own idle\n"
-    "  -o, --output <file> archive to write\n"
-    "  --no-mirror         do not add the mirrored clips\n"
-    "  --report            print the quality measures of every clip\n";
-
 struct Args {
   std::string library;
   std::string base;
@@ -104,40 +90,20 @@ struct Args {
   std::string clips = "clips";
   bool mirror = true;
   bool report = false;
-  bool help = false;
 };
 
-// Seven flags: parsed by hand, which keeps the tool free of an option library.
-Result<Args> parse_args(int argc, char** argv) {
+Args parse_args(const cxxopts::ParseResult& parsed) {
   Args a;
-  for (int i = 1; i < argc; ++i) {
-    const std::string arg = argv[i];
-    const bool has_value = i + 1 < argc;
-    if (arg == "--library" && has_value) {
-      a.library = argv[++i];
-    } else if (arg == "--base" && has_value) {
-      a.base = argv[++i];
-    } else if (arg == "--clips" && has_value) {
-      a.clips = argv[++i];
-    } else if (arg == "--idle-from" && has_value) {
-      a.idle_from = argv[++i];
-    } else if ((arg == "-o" || arg == "--output") && has_value) {
-      a.output = argv[++i];
-    } else if (arg == "--no-mirror") {
-      a.mirror = false;
-    } else if (arg == "--report") {
-      a.report = true;
-    } else if (arg == "-h" || arg == "--help") {
-      a.help = true;
-    } else {
-      return make_error(ErrorCode::kInvalidArgument,
-                        "unknown or incomplete argument '" + arg + "'\n" + kUsage);
-    }
+  if (parsed.count("library")) a.library = parsed["library"].as<std::string>();
+  if (parsed.count("base")) a.base = parsed["base"].as<std::string>();
+  if (a.library.empty() == a.base.empty()) {
+    throw cli::UsageError("give --library (sources) or --base (a built library), one of them");
   }
-  if (!a.help && (a.library.empty() == a.base.empty() || a.output.empty())) {
-    return make_error(ErrorCode::kInvalidArgument,
-                      std::string("needs --library or --base, and -o\n") + kUsage);
-  }
+  a.output = cli::required(parsed, "output");
+  a.clips = parsed["clips"].as<std::string>();
+  if (parsed.count("idle-from")) a.idle_from = parsed["idle-from"].as<std::string>();
+  a.mirror = parsed.count("no-mirror") == 0;
+  a.report = parsed.count("report") > 0;
   return a;
 }
 
@@ -175,29 +141,44 @@ Result<RawLibrary> built_library(const std::string& path) {
   return raw;
 }
 
-}  // namespace
-
-int main(int argc, char** argv) {
-  auto args = parse_args(argc, argv);
-  if (!args.ok()) return fail(args.error().message);
-  if (args->help) {
-    std::fputs(kUsage, stdout);
-    return 0;
-  }
-  auto raw = args->base.empty() ? authored(*args) : built_library(args->base);
+int run(const Args& args) {
+  auto raw = args.base.empty() ? authored(args) : built_library(args.base);
   if (!raw.ok()) return fail(raw.error().message);
-  if (!args->idle_from.empty()) {
-    auto idle = built_library_archive(args->idle_from);
+  if (!args.idle_from.empty()) {
+    auto idle = built_library_archive(args.idle_from);
     if (!idle.ok()) return fail(idle.error().message);
     if (Status s = replace_idle(*raw, *idle); !s) {
-      return fail(args->idle_from + ": " + s.error().message);
+      return fail(args.idle_from + ": " + s.error().message);
     }
   }
   auto built = Library::build(*raw);
   if (!built.ok()) return fail(built.error().message);
   const std::vector<std::byte> bytes = save_library(*built);
-  if (Status s = write_file_bytes(args->output, bytes); !s) return fail(s.error().message);
-  std::printf("flinch-author: wrote %s: %d clips, %zu bytes\n", args->output.c_str(),
+  if (Status s = write_file_bytes(args.output, bytes); !s) return fail(s.error().message);
+  std::printf("flinch-author: wrote %s: %d clips, %zu bytes\n", args.output.c_str(),
               built->clip_count(), bytes.size());
   return 0;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  cxxopts::Options options = cli::make_options(
+      "flinch-author", "Build a clip library (.flib) from key-posed clip sources, checked");
+  // clang-format off
+  options.add_options()
+      ("library", "folder with stance.json, idle.json and clips/*.json",
+       cxxopts::value<std::string>(), "FOLDER")
+      ("clips", "read the clips from FOLDER/NAME/ instead of clips/ (reactions: the hit "
+       "reactions)", cxxopts::value<std::string>()->default_value("clips"), "NAME")
+      ("base", "a built library to start from instead of sources",
+       cxxopts::value<std::string>(), "FILE.flib")
+      ("idle-from", "a library whose idle clip (flinch-import, \"idle\": true) replaces the "
+       "library's idle: a character's own idle", cxxopts::value<std::string>(), "FILE.flib")
+      ("o,output", "archive to write", cxxopts::value<std::string>(), "FILE.flib")
+      ("no-mirror", "do not add the mirrored clips")
+      ("report", "print the quality measures of every clip");
+  // clang-format on
+  return cli::run(options, argc, argv,
+                  [](const cxxopts::ParseResult& parsed) { return run(parse_args(parsed)); });
 }

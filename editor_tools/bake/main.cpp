@@ -22,6 +22,7 @@
 
 #include "editor_tools/bake/mpi.h"
 #include "editor_tools/lib/bake/bake.h"
+#include "editor_tools/lib/common/cli.h"
 #include "editor_tools/lib/common/file_io.h"
 #include "editor_tools/lib/train/selector_training.h"
 #include "runtime/io/classifier_archive.h"
@@ -30,21 +31,9 @@
 namespace flinch::tools {
 namespace {
 
-int fail(const std::string& message) {
-  std::fprintf(stderr, "flinch-bake: %s\n", message.c_str());
-  return 1;
-}
+namespace cli = flinch::tools::cli;
 
-int usage() {
-  std::fprintf(stderr,
-               "usage: flinch-bake --config <bake.json> --library <lib.flib> -o <obs.fobs>\n"
-               "                   [--classifier <out.fcls>] [--threads N] [--shard i/n | --mpi]\n"
-               "                   [--progress] [--progress-file <file>]\n"
-               "       flinch-bake merge -o <all.fobs> <shard.fobs>...\n"
-               "       flinch-bake train --config <bake.json> --library <lib.flib>\n"
-               "                         --observations <all.fobs> -o <out.fcls> [--threads N]\n");
-  return 2;
-}
+int fail(const std::string& message) { return cli::fail("flinch-bake", message); }
 
 struct Loaded {
   std::vector<std::byte> bytes;
@@ -109,21 +98,17 @@ void print_stage_report(const BakeTimings& t) {
                       : 0.0);
 }
 
-int run_merge(int argc, char** argv) {
-  std::string out;
+int run_merge(const cxxopts::ParseResult& args) {
+  const std::string out = cli::required(args, "output");
+  if (!args.count("shards")) throw cli::UsageError("give the shards (.fobs) to merge");
   std::vector<ObservationSet> shards;
-  for (int i = 2; i < argc; ++i) {
-    if (std::strcmp(argv[i], "-o") == 0 && i + 1 < argc) {
-      out = argv[++i];
-      continue;
-    }
-    auto bytes = read_file_bytes(argv[i]);
+  for (const std::string& path : args["shards"].as<std::vector<std::string>>()) {
+    auto bytes = read_file_bytes(path);
     if (!bytes.ok()) return fail(bytes.error().message);
     auto set = load_observations(*bytes);
-    if (!set.ok()) return fail(std::string(argv[i]) + ": " + set.error().message);
+    if (!set.ok()) return fail(path + ": " + set.error().message);
     shards.push_back(std::move(set).value());
   }
-  if (out.empty() || shards.empty()) return usage();
   auto all = merge_observations(shards);
   if (!all.ok()) return fail(all.error().message);
   if (Status s = write_file_bytes(out, save_observations(*all)); !s.ok())
@@ -133,25 +118,12 @@ int run_merge(int argc, char** argv) {
   return 0;
 }
 
-int run_train(int argc, char** argv) {
-  std::string config, library, observations, out;
-  int threads = 1;
-  for (int i = 2; i + 1 < argc; i += 2) {
-    const std::string flag = argv[i];
-    if (flag == "--threads")
-      threads = std::max(1, std::atoi(argv[i + 1]));
-    else if (flag == "--config")
-      config = argv[i + 1];
-    else if (flag == "--library")
-      library = argv[i + 1];
-    else if (flag == "--observations")
-      observations = argv[i + 1];
-    else if (flag == "-o")
-      out = argv[i + 1];
-    else
-      return usage();
-  }
-  if (config.empty() || library.empty() || observations.empty() || out.empty()) return usage();
+int run_train(const cxxopts::ParseResult& args) {
+  const std::string config = cli::required(args, "config");
+  const std::string library = cli::required(args, "library");
+  const std::string observations = cli::required(args, "observations");
+  const std::string out = cli::required(args, "output");
+  const int threads = std::max(1, args["threads"].as<int>());
   auto bake_config = load_bake_config(config);
   if (!bake_config.ok()) return fail(bake_config.error().message);
   auto lib = load(library);
@@ -178,50 +150,34 @@ struct BakeCommand {
   bool mpi = false;
 };
 
-// Parses the bake's flags; an error message, or nothing and `usage` set when it is a usage error.
-std::optional<std::string> parse_bake_command(int argc, char** argv, BakeCommand& cmd,
-                                              bool& usage_error) {
-  bool sharded = false;
-  for (int i = 1; i < argc; ++i) {
-    const std::string flag = argv[i];
-    auto value = [&]() -> const char* { return i + 1 < argc ? argv[++i] : nullptr; };
-    if (flag == "--progress") {
-      cmd.options.progress = true;
-    } else if (flag == "--mpi") {
-      cmd.mpi = true;
-    } else if (flag == "--config" || flag == "--library" || flag == "-o" ||
-               flag == "--classifier" || flag == "--threads" || flag == "--shard" ||
-               flag == "--progress-file") {
-      const char* v = value();
-      if (v == nullptr) {
-        usage_error = true;
-        return std::nullopt;
-      }
-      if (flag == "--config") cmd.config = v;
-      if (flag == "--library") cmd.library = v;
-      if (flag == "-o") cmd.out = v;
-      if (flag == "--classifier") cmd.classifier = v;
-      if (flag == "--progress-file") cmd.options.progress_file = v;
-      if (flag == "--threads") cmd.options.threads = std::atoi(v);
-      if (flag == "--shard") {
-        sharded = true;
-        if (std::sscanf(v, "%d/%d", &cmd.options.shard, &cmd.options.shard_count) != 2) {
-          return "--shard wants i/n, e.g. 0/4";
-        }
-      }
-    } else {
-      return "unknown argument '" + flag + "'";
+// The bake's options; a UsageError for a combination that cannot run.
+BakeCommand parse_bake_command(const cxxopts::ParseResult& args) {
+  BakeCommand cmd;
+  cmd.config = cli::required(args, "config");
+  cmd.library = cli::required(args, "library");
+  cmd.out = cli::required(args, "output");
+  if (args.count("classifier")) cmd.classifier = args["classifier"].as<std::string>();
+  if (args.count("progress-file"))
+    cmd.options.progress_file = args["progress-file"].as<std::string>();
+  cmd.options.progress = args.count("progress") > 0;
+  cmd.options.threads = args["threads"].as<int>();
+  cmd.mpi = args.count("mpi") > 0;
+  const bool sharded = args.count("shard") > 0;
+  if (sharded) {
+    const std::string shard = args["shard"].as<std::string>();
+    if (std::sscanf(shard.c_str(), "%d/%d", &cmd.options.shard, &cmd.options.shard_count) != 2) {
+      throw cli::UsageError("--shard wants i/n, e.g. 0/4, not '" + shard + "'");
     }
   }
-  if (cmd.mpi && sharded) return "--mpi makes each rank a shard: leave out --shard";
+  if (cmd.mpi && sharded) throw cli::UsageError("--mpi makes each rank a shard: leave out --shard");
   if (cmd.mpi && !cmd.options.progress_file.empty()) {
-    return "--progress-file: one process's progress; leave it out with --mpi";
+    throw cli::UsageError("--progress-file: one process's progress; leave it out with --mpi");
   }
   if (cmd.mpi && !MpiSession::available()) {
-    return "--mpi: this flinch-bake was built without MPI (install libopenmpi-dev and rebuild)";
+    throw cli::UsageError(
+        "--mpi: this flinch-bake was built without MPI (install libopenmpi-dev and rebuild)");
   }
-  usage_error = cmd.config.empty() || cmd.library.empty() || cmd.out.empty();
-  return std::nullopt;
+  return cmd;
 }
 
 void print_bake_summary(const BakeTimings& timings, int threads, const std::string& what) {
@@ -235,11 +191,7 @@ void print_bake_summary(const BakeTimings& timings, int threads, const std::stri
   print_stage_report(timings);
 }
 
-int run_bake_command(int argc, char** argv) {
-  BakeCommand cmd;
-  bool usage_error = false;
-  if (auto problem = parse_bake_command(argc, argv, cmd, usage_error)) return fail(*problem);
-  if (usage_error) return usage();
+int run_bake_command(BakeCommand cmd, int argc, char** argv) {
   std::optional<MpiSession> mpi;
   if (cmd.mpi) {
     mpi.emplace(&argc, &argv);
@@ -319,12 +271,70 @@ int run_bake_command(int argc, char** argv) {
   return 0;
 }
 
+// The options each command shares.
+void add_library_options(cxxopts::Options& options, const char* output_help) {
+  // clang-format off
+  options.add_options()
+      ("config", "the bake config", cxxopts::value<std::string>(), "FILE.json")
+      ("library", "the clip library to bake from", cxxopts::value<std::string>(), "FILE.flib")
+      ("o,output", output_help, cxxopts::value<std::string>(), "FILE")
+      ("threads", "worker threads", cxxopts::value<int>()->default_value("1"), "N");
+  // clang-format on
+}
+
+int main_merge(int argc, char** argv) {
+  cxxopts::Options options =
+      cli::make_options("flinch-bake merge", "Merge the shards of a bake into one .fobs");
+  options.add_options()("o,output", "the merged observations", cxxopts::value<std::string>(),
+                        "FILE.fobs")("shards", "the shards",
+                                     cxxopts::value<std::vector<std::string>>());
+  options.parse_positional({"shards"});
+  options.positional_help("SHARD.fobs...");
+  return cli::run(options, argc, argv, run_merge);
+}
+
+int main_train(int argc, char** argv) {
+  cxxopts::Options options =
+      cli::make_options("flinch-bake train", "Train a classifier (.fcls) on a bake's observations");
+  add_library_options(options, "the classifier to write (.fcls)");
+  options.add_options()("observations", "the bake's observations", cxxopts::value<std::string>(),
+                        "FILE.fobs");
+  return cli::run(options, argc, argv, run_train);
+}
+
+int main_bake(int argc, char** argv) {
+  cxxopts::Options options = cli::make_options(
+      "flinch-bake",
+      "Turn a clip library into a classifier: simulate the config's throws against every "
+      "candidate, label, train.\n  flinch-bake merge --help, flinch-bake train --help: the "
+      "other two commands");
+  add_library_options(options, "the observations to write (.fobs)");
+  // clang-format off
+  options.add_options()
+      ("classifier", "also train and write a classifier", cxxopts::value<std::string>(),
+       "FILE.fcls")
+      ("shard", "bake shard i of n (merge them with flinch-bake merge)",
+       cxxopts::value<std::string>(), "I/N")
+      ("mpi", "one shard per MPI rank; rank 0 writes the merge")
+      ("progress", "show the progress on stderr")
+      ("progress-file", "rewrite FILE with \"<done> <total> <stage>\" as the bake goes",
+       cxxopts::value<std::string>(), "FILE");
+  // clang-format on
+  return cli::run(options, argc, argv, [&](const cxxopts::ParseResult& args) {
+    return run_bake_command(parse_bake_command(args), argc, argv);
+  });
+}
+
 }  // namespace
 }  // namespace flinch::tools
 
 int main(int argc, char** argv) {
-  if (argc < 2) return flinch::tools::usage();
-  if (std::strcmp(argv[1], "merge") == 0) return flinch::tools::run_merge(argc, argv);
-  if (std::strcmp(argv[1], "train") == 0) return flinch::tools::run_train(argc, argv);
-  return flinch::tools::run_bake_command(argc, argv);
+  // "merge" and "train" are commands of their own, with their own options and --help.
+  if (argc >= 2 && std::strcmp(argv[1], "merge") == 0) {
+    return flinch::tools::main_merge(argc - 1, argv + 1);
+  }
+  if (argc >= 2 && std::strcmp(argv[1], "train") == 0) {
+    return flinch::tools::main_train(argc - 1, argv + 1);
+  }
+  return flinch::tools::main_bake(argc, argv);
 }

@@ -27,6 +27,7 @@
 #include <string>
 
 #include "editor_tools/lib/bake/bake.h"
+#include "editor_tools/lib/common/cli.h"
 #include "editor_tools/lib/common/file_io.h"
 #include "editor_tools/lib/common/text_format.h"
 #include "editor_tools/lib/eval/evaluation.h"
@@ -41,23 +42,9 @@
 namespace flinch::tools {
 namespace {
 
-int fail(const std::string& message) {
-  std::fprintf(stderr, "flinch-eval: %s\n", message.c_str());
-  return 1;
-}
+namespace cli = flinch::tools::cli;
 
-int usage() {
-  std::fprintf(stderr,
-               "usage: flinch-eval --library <lib.flib> --classifier <model.fcls>\n"
-               "                   --training <train.fobs> --heldout <heldout.fobs> -o <dir>\n"
-               "                   [--size-scale S] [--other-kind <other.fcls>]\n"
-               "                   [--noise-floor <heldout.json> [--noise-scenarios N]\n"
-               "                    [--noise-samples N] [--threads N]]\n"
-               "                   [--verify <heldout.json> [--verify-budgets us,us,...]\n"
-               "                    [--verify-scenarios N] [--verify-candidates N]]\n"
-               "                   [--outside <outside.fobs> [--outside-config <outside.json>]]\n");
-  return 2;
-}
+int fail(const std::string& message) { return cli::fail("flinch-eval", message); }
 
 Result<ObservationSet> read_observations(const std::string& path) {
   auto bytes = read_file_bytes(path);
@@ -172,64 +159,46 @@ std::string outside_description(const std::string& fobs_path, const std::string&
   return "from " + fobs_path;
 }
 
-int run(int argc, char** argv) {
-  std::string library_path, classifier_path, training_path, heldout_path, out, noise_config;
-  std::string other_kind_path, verify_config, outside_path, outside_config;
+int run(const cxxopts::ParseResult& args) {
+  const std::string library_path = cli::required(args, "library");
+  const std::string classifier_path = cli::required(args, "classifier");
+  const std::string training_path = cli::required(args, "training");
+  const std::string heldout_path = cli::required(args, "heldout");
+  const std::string out = cli::required(args, "output");
+  const auto optional = [&](const char* name) {
+    return args.count(name) ? args[name].as<std::string>() : std::string();
+  };
+  const std::string noise_config = optional("noise-floor");
+  const std::string other_kind_path = optional("other-kind");
+  const std::string verify_config = optional("verify");
+  const std::string outside_path = optional("outside");
+  const std::string outside_config = optional("outside-config");
   NoiseFloorOptions noise;
   VerifiedPlayOptions verify;
   EvalOptions eval_options;
-  for (int i = 1; i < argc; i += 2) {
-    if (i + 1 >= argc) return usage();
-    const std::string flag = argv[i];
-    const std::string value = argv[i + 1];
-    if (flag == "--library") {
-      library_path = value;
-    } else if (flag == "--classifier") {
-      classifier_path = value;
-    } else if (flag == "--training") {
-      training_path = value;
-    } else if (flag == "--heldout") {
-      heldout_path = value;
-    } else if (flag == "-o") {
-      out = value;
-    } else if (flag == "--size-scale") {
-      char* end = nullptr;
-      eval_options.size_scale = std::strtof(value.c_str(), &end);
-      if (end == value.c_str() || *end != '\0' || !(eval_options.size_scale >= 0.2f) ||
-          !(eval_options.size_scale <= 5.0f)) {
-        return fail("--size-scale '" + value + "': a number within [0.2, 5]");
-      }
-    } else if (flag == "--other-kind") {
-      other_kind_path = value;
-    } else if (flag == "--noise-floor") {
-      noise_config = value;
-    } else if (flag == "--outside") {
-      outside_path = value;
-    } else if (flag == "--outside-config") {
-      outside_config = value;
-    } else if (flag == "--verify") {
-      verify_config = value;
-    } else if (flag == "--verify-budgets") {
-      auto budgets = parse_budgets(value);
-      if (!budgets.ok()) return fail(budgets.error().message);
-      verify.budgets_us = *budgets;
-    } else if (flag == "--verify-scenarios" || flag == "--verify-candidates") {
-      auto n = parse_count(flag, value);
-      if (!n.ok()) return fail(n.error().message);
-      (flag == "--verify-scenarios" ? verify.scenarios : verify.verify_candidates) = *n;
-    } else if (flag == "--noise-scenarios" || flag == "--noise-samples" || flag == "--threads") {
-      auto n = parse_count(flag, value);
-      if (!n.ok()) return fail(n.error().message);
-      (flag == "--threads"         ? noise.threads
-       : flag == "--noise-samples" ? noise.samples
-                                   : noise.scenarios) = *n;
-    } else {
-      return fail("unknown argument '" + flag + "'");
+  if (args.count("size-scale")) {
+    const std::string value = args["size-scale"].as<std::string>();
+    char* end = nullptr;
+    eval_options.size_scale = std::strtof(value.c_str(), &end);
+    if (end == value.c_str() || *end != '\0' || !(eval_options.size_scale >= 0.2f) ||
+        !(eval_options.size_scale <= 5.0f)) {
+      throw cli::UsageError("--size-scale '" + value + "': a number within [0.2, 5]");
     }
   }
-  if (library_path.empty() || classifier_path.empty() || training_path.empty() ||
-      heldout_path.empty() || out.empty()) {
-    return usage();
+  if (args.count("verify-budgets")) {
+    auto budgets = parse_budgets(args["verify-budgets"].as<std::string>());
+    if (!budgets.ok()) throw cli::UsageError(budgets.error().message);
+    verify.budgets_us = *budgets;
+  }
+  for (auto [name, target] :
+       {std::pair{"verify-scenarios", &verify.scenarios},
+        std::pair{"verify-candidates", &verify.verify_candidates},
+        std::pair{"noise-scenarios", &noise.scenarios}, std::pair{"noise-samples", &noise.samples},
+        std::pair{"threads", &noise.threads}}) {
+    if (!args.count(name)) continue;
+    auto n = parse_count(std::string("--") + name, args[name].as<std::string>());
+    if (!n.ok()) throw cli::UsageError(n.error().message);
+    *target = *n;
   }
   auto library_bytes = read_file_bytes(library_path);
   if (!library_bytes.ok()) return fail(library_bytes.error().message);
@@ -346,4 +315,37 @@ int run(int argc, char** argv) {
 }  // namespace
 }  // namespace flinch::tools
 
-int main(int argc, char** argv) { return flinch::tools::run(argc, argv); }
+int main(int argc, char** argv) {
+  namespace cli = flinch::tools::cli;
+  cxxopts::Options options = cli::make_options(
+      "flinch-eval", "How good a baked selector's choices are, on held-out scenarios");
+  const auto text = [] { return cxxopts::value<std::string>(); };
+  // clang-format off
+  options.add_options()
+      ("library", "the clip library the classifier was baked from", text(), "FILE.flib")
+      ("classifier", "the classifier to evaluate", text(), "FILE.fcls")
+      ("training", "the observations it was trained on", text(), "FILE.fobs")
+      ("heldout", "held-out observations to score it on", text(), "FILE.fobs")
+      ("o,output", "folder for evaluation.md, evaluation.json and the plots", text(), "DIR")
+      ("size-scale", "score a size-blind classifier for a character this much larger, within "
+       "[0.2, 5]", text(), "S")
+      ("other-kind", "another kind of threat's classifier, scored on the same throws", text(),
+       "FILE.fcls");
+  options.add_options("Noise floor")
+      ("noise-floor", "the held-out set's bake config: re-simulate its throws moved by 3 mm, "
+       "1 cm and 3 cm", text(), "FILE.json")
+      ("noise-scenarios", "held-out throws re-simulated (default 200)", text(), "N")
+      ("noise-samples", "moved copies of each (default 8)", text(), "N")
+      ("threads", "threads for the noise floor", text(), "N");
+  options.add_options("Verified selector")
+      ("verify", "the held-out set's bake config: play its throws through a Scene with run-time "
+       "verification", text(), "FILE.json")
+      ("verify-budgets", "verification budgets per world step", text(), "US,US,...")
+      ("verify-scenarios", "held-out throws played", text(), "N")
+      ("verify-candidates", "candidates verified per choice", text(), "N");
+  options.add_options("Outside the training ranges")
+      ("outside", "observations of throws outside the training ranges", text(), "FILE.fobs")
+      ("outside-config", "their bake config", text(), "FILE.json");
+  // clang-format on
+  return cli::run(options, argc, argv, flinch::tools::run);
+}

@@ -9,6 +9,7 @@
 #include <string>
 #include <vector>
 
+#include "editor_tools/lib/common/cli.h"
 #include "editor_tools/lib/common/file_io.h"
 #include "editor_tools/lib/import/importer.h"
 #include "runtime/io/library_archive.h"
@@ -20,10 +21,7 @@ using flinch::tools::ImportedClipReport;
 using flinch::tools::ImportOptions;
 using flinch::tools::UpAxis;
 
-int fail(const std::string& message) {
-  std::fprintf(stderr, "flinch-import: %s\n", message.c_str());
-  return 1;
-}
+int fail(const std::string& message) { return flinch::tools::cli::fail("flinch-import", message); }
 
 void print_report(const std::vector<ImportedClipReport>& reports) {
   for (const ImportedClipReport& r : reports) {
@@ -74,7 +72,8 @@ int run(const cxxopts::ParseResult& args) {
   }
   const bool manifest = args.count("manifest") > 0;
   if (manifest == !files.empty()) {
-    return fail("give either --manifest or input files (not both, not neither); see --help");
+    throw flinch::tools::cli::UsageError(
+        "give either --manifest or input files (not both, not neither)");
   }
   std::vector<ImportedClipReport> reports;
   flinch::Result<flinch::RawLibrary> raw = flinch::make_error(flinch::ErrorCode::kInternal, "");
@@ -83,7 +82,7 @@ int run(const cxxopts::ParseResult& args) {
                                          args.count("mirror") > 0);
   } else {
     auto options = options_from(args);
-    if (!options.ok()) return fail(options.error().message);
+    if (!options.ok()) throw flinch::tools::cli::UsageError(options.error().message);
     raw = flinch::tools::import_files(files, *options, &reports);
   }
   if (!raw.ok()) return fail(raw.error().message);
@@ -100,8 +99,9 @@ int run(const cxxopts::ParseResult& args) {
 }  // namespace
 
 int main(int argc, char** argv) {
-  cxxopts::Options options("flinch-import",
-                           "Import mocap/model files or a manifest into a clip library (.flib)");
+  namespace cli = flinch::tools::cli;
+  cxxopts::Options options = cli::make_options(
+      "flinch-import", "Import mocap/model files or a manifest into a clip library (.flib)");
   // clang-format off
   options.add_options()
       ("o,output", "output library (.flib)", cxxopts::value<std::string>())
@@ -116,20 +116,12 @@ int main(int argc, char** argv) {
       ("fps", "resample rate in Hz (0 = the file's own)",
        cxxopts::value<double>()->default_value("0"))
       ("role-map", "JSON role map {\"pelvis\": \"Hips\", ...}", cxxopts::value<std::string>())
-      ("files", "input files", cxxopts::value<std::vector<std::string>>())
-      ("h,help", "show this help");
+      ("files", "input files", cxxopts::value<std::vector<std::string>>());
   // clang-format on
   options.parse_positional({"files"});
   options.positional_help("[files...]");
-  try {
-    const auto args = options.parse(argc, argv);
-    if (args.count("help")) {
-      std::cout << options.help() << "\n";
-      return 0;
-    }
-    if (!args.count("output")) return fail("-o/--output is required; see --help");
+  return cli::run(options, argc, argv, [](const cxxopts::ParseResult& args) {
+    cli::required(args, "output");
     return run(args);
-  } catch (const cxxopts::exceptions::exception& e) {
-    return fail(e.what());
-  }
+  });
 }

@@ -9,6 +9,7 @@
 #include <set>
 #include <string>
 
+#include "editor_tools/lib/common/cli.h"
 #include "editor_tools/lib/common/file_io.h"
 #include "editor_tools/lib/render/filmstrip.h"
 #include "runtime/anim/humanoid.h"
@@ -119,32 +120,24 @@ int write_sheets(const Library& lib, const cxxopts::ParseResult& args) {
 }  // namespace
 
 int main(int argc, char** argv) {
-  cxxopts::Options options("flinch-inspect", "Print a Flinch clip library (.flib)");
+  namespace cli = flinch::tools::cli;
+  cxxopts::Options options =
+      cli::make_options("flinch-inspect", "Print a Flinch clip library (.flib)");
   options.add_options()("library", "the .flib file", cxxopts::value<std::string>())(
-      "no-work", "skip the per-segment work table")("h,help", "show this help");
+      "no-work", "skip the per-segment work table");
   options.add_options("Contact sheets")("filmstrip", "write a PNG filmstrip of each clip into DIR",
                                         cxxopts::value<std::string>(),
                                         "DIR")("overview", "write a PNG sheet of all clips to FILE",
                                                cxxopts::value<std::string>(), "FILE.png");
   options.parse_positional({"library"});
   options.positional_help("library.flib");
-  try {
-    const auto args = options.parse(argc, argv);
-    if (args.count("help") || !args.count("library")) {
-      std::cout << options.help() << "\n";
-      return args.count("help") ? 0 : 1;
-    }
+  return cli::run(options, argc, argv, [](const cxxopts::ParseResult& args) {
+    if (!args.count("library")) throw cli::UsageError("give the library (.flib) to inspect");
     const std::string path = args["library"].as<std::string>();
     auto bytes = flinch::tools::read_file_bytes(path);
-    if (!bytes.ok()) {
-      std::fprintf(stderr, "flinch-inspect: %s\n", bytes.error().message.c_str());
-      return 1;
-    }
+    if (!bytes.ok()) return cli::fail("flinch-inspect", bytes.error().message);
     auto lib = flinch::load_library(*bytes);
-    if (!lib.ok()) {
-      std::fprintf(stderr, "flinch-inspect: %s: %s\n", path.c_str(), lib.error().message.c_str());
-      return 1;
-    }
+    if (!lib.ok()) return cli::fail("flinch-inspect", path + ": " + lib.error().message);
     std::printf("library: %s (%zu bytes, checksum %016llx)\n", path.c_str(), bytes->size(),
                 static_cast<unsigned long long>(flinch::library_checksum(*bytes).value()));
     print_skeleton(lib->skeleton());
@@ -153,8 +146,5 @@ int main(int argc, char** argv) {
       if (const int rc = print_work(*lib); rc != 0) return rc;
     }
     return write_sheets(*lib, args);
-  } catch (const cxxopts::exceptions::exception& e) {
-    std::fprintf(stderr, "flinch-inspect: %s\n", e.what());
-    return 1;
-  }
+  });
 }

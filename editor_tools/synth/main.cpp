@@ -12,6 +12,7 @@
 #include <string>
 #include <vector>
 
+#include "editor_tools/lib/common/cli.h"
 #include "editor_tools/lib/common/file_io.h"
 #include "editor_tools/lib/import/start_state.h"
 #include "editor_tools/lib/quality/transition_metrics.h"
@@ -22,6 +23,8 @@
 namespace flinch::tools {
 namespace {
 
+namespace cli = flinch::tools::cli;
+
 constexpr float kFps = 60.0f;
 
 struct Args {
@@ -30,48 +33,22 @@ struct Args {
   float apex_at = -1.0f;
 };
 
-int usage(const char* why) {
-  if (why != nullptr) std::fprintf(stderr, "flinch-synth: %s\n", why);
-  std::fprintf(
-      stderr,
-      "usage: flinch-synth --library <file.flib> --clip <name> [--from idle|<mocap file>]\n"
-      "                    [--start <s>] [--apex-at <s>] -o <file.png>\n"
-      "  --from     start state: the library's idle (default) or a captured stance\n"
-      "  --start    time in the start state where the transition begins [s]\n"
-      "  --apex-at  retime the clip so its apex falls this long after the start [s]\n");
-  return 2;
-}
-
-std::optional<float> number(const char* text) {
-  char* end = nullptr;
-  const float v = std::strtof(text, &end);
-  if (end == text || *end != '\0' || !std::isfinite(v)) return std::nullopt;
+// A finite number of seconds from option `name`; a UsageError naming it otherwise.
+float seconds(const cxxopts::ParseResult& args, const std::string& name, float fallback) {
+  if (!args.count(name)) return fallback;
+  const float v = args[name].as<float>();
+  if (!std::isfinite(v)) throw cli::UsageError("--" + name + " must be a finite number of seconds");
   return v;
 }
 
-std::optional<Args> parse(int argc, char** argv) {
+Args parse(const cxxopts::ParseResult& args) {
   Args a;
-  for (int i = 1; i < argc; ++i) {
-    const std::string flag = argv[i];
-    if (i + 1 >= argc) return std::nullopt;
-    const char* value = argv[++i];
-    if (flag == "--library") {
-      a.library = value;
-    } else if (flag == "--clip") {
-      a.clip = value;
-    } else if (flag == "--from") {
-      a.from = value;
-    } else if (flag == "-o" || flag == "--output") {
-      a.output = value;
-    } else if (flag == "--start" || flag == "--apex-at") {
-      const auto v = number(value);
-      if (!v) return std::nullopt;
-      (flag == "--start" ? a.start : a.apex_at) = *v;
-    } else {
-      return std::nullopt;
-    }
-  }
-  if (a.library.empty() || a.clip.empty() || a.output.empty()) return std::nullopt;
+  a.library = cli::required(args, "library");
+  a.clip = cli::required(args, "clip");
+  a.output = cli::required(args, "output");
+  a.from = args["from"].as<std::string>();
+  a.start = seconds(args, "start", 0.0f);
+  a.apex_at = seconds(args, "apex-at", -1.0f);
   return a;
 }
 
@@ -175,7 +152,24 @@ int run(const Args& a) {
 }  // namespace flinch::tools
 
 int main(int argc, char** argv) {
-  const auto args = flinch::tools::parse(argc, argv);
-  if (!args) return flinch::tools::usage(argc > 1 ? "bad arguments" : nullptr);
-  return flinch::tools::run(*args);
+  namespace cli = flinch::tools::cli;
+  cxxopts::Options options = cli::make_options(
+      "flinch-synth",
+      "Synthesise the transition from a start state into one clip and draw it beside the naive "
+      "blend, with the quality measures of both");
+  // clang-format off
+  options.add_options()
+      ("library", "the clip library (.flib)", cxxopts::value<std::string>(), "FILE")
+      ("clip", "the clip to transition into, by name", cxxopts::value<std::string>(), "NAME")
+      ("from", "start state: the library's idle, or a captured stance (a mocap file)",
+       cxxopts::value<std::string>()->default_value("idle"), "idle|FILE")
+      ("start", "time in the start state where the transition begins [s]",
+       cxxopts::value<float>(), "S")
+      ("apex-at", "retime the clip so its apex falls this long after the start [s]",
+       cxxopts::value<float>(), "S")
+      ("o,output", "the filmstrip to write (.png)", cxxopts::value<std::string>(), "FILE");
+  // clang-format on
+  return cli::run(options, argc, argv, [](const cxxopts::ParseResult& args) {
+    return flinch::tools::run(flinch::tools::parse(args));
+  });
 }

@@ -9,9 +9,6 @@ namespace flinch {
 namespace {
 
 constexpr FourCC kMagic("FCLS");
-constexpr std::array<uint32_t, 2> kAcceptedVersions = {
-    static_cast<uint32_t>(ClassifierFormatVersion::kV2),
-    static_cast<uint32_t>(ClassifierFormatVersion::kV3)};
 constexpr FourCC kSchemaTag("SCHM");
 constexpr FourCC kScalingTag("SCAL");
 constexpr FourCC kKernelTag("KERN");
@@ -236,7 +233,7 @@ std::vector<std::byte> save_classifier(const ClassifierArchive& a) {
 }
 
 Result<ClassifierArchive> load_classifier(std::span<const std::byte> bytes) {
-  auto reader = ArchiveReader::open(bytes, kMagic, kAcceptedVersions);
+  auto reader = ArchiveReader::open(bytes, kMagic, kClassifierVersionsRead);
   if (!reader.ok()) {
     if (reader.error().code == ErrorCode::kWrongVersion &&
         stored_version(bytes) == static_cast<uint32_t>(ClassifierFormatVersion::kV1)) {

@@ -7,6 +7,7 @@
 // and the damage scoring a game must play the classifier's choices with.
 #pragma once
 
+#include <array>
 #include <cstdint>
 #include <span>
 #include <string>
@@ -30,6 +31,10 @@ enum class ClassifierFormatVersion : uint32_t {
   kV3 = 3,
   kCurrent = kV3,
 };
+/// The versions load_classifier() reads.
+inline constexpr std::array<uint32_t, 2> kClassifierVersionsRead = {
+    static_cast<uint32_t>(ClassifierFormatVersion::kV2),
+    static_cast<uint32_t>(ClassifierFormatVersion::kV3)};
 
 inline constexpr const char* kKeepIdlingName = "keep_idling";
 

@@ -26,8 +26,6 @@ constexpr FourCC kMagic("FLIB");
 constexpr FourCC kSkeletonTag("SKEL");
 constexpr FourCC kClipTag("CLIP");
 constexpr std::array<FourCC, 2> kKnownTags = {kSkeletonTag, kClipTag};
-constexpr std::array<uint32_t, 1> kAcceptedVersions = {
-    static_cast<uint32_t>(LibraryFormatVersion::kV1)};
 
 constexpr uint32_t kClipLooping = 1u << 0;
 constexpr size_t kVec3Bytes = 12;
@@ -43,7 +41,7 @@ Error with_prefix(const Error& e) {
 }
 
 Result<ArchiveReader> open_archive(std::span<const std::byte> bytes) {
-  auto reader = ArchiveReader::open(bytes, kMagic, kAcceptedVersions);
+  auto reader = ArchiveReader::open(bytes, kMagic, kLibraryVersionsRead);
   if (!reader.ok()) return with_prefix(reader.error());
   return reader;
 }

@@ -4,6 +4,7 @@
 // byte with an error instead of crashing.
 #pragma once
 
+#include <array>
 #include <cstddef>
 #include <cstdint>
 #include <span>
@@ -19,6 +20,9 @@ enum class LibraryFormatVersion : uint32_t {
   kV1 = 1,
   kCurrent = kV1,
 };
+/// The versions load_library() reads.
+inline constexpr std::array<uint32_t, 1> kLibraryVersionsRead = {
+    static_cast<uint32_t>(LibraryFormatVersion::kV1)};
 
 /// Serialises a library (layout: runtime/io/archive.h, chunks: library_archive.cpp). The bytes
 /// are a pure function of the library's contents, always in the current format version.

@@ -11,7 +11,6 @@ namespace flinch::tools {
 namespace {
 
 constexpr FourCC kMagic("FOBS");
-constexpr std::array<uint32_t, 1> kVersions = {1};
 constexpr FourCC kHeadTag("HEAD");
 constexpr FourCC kObservationTag("OBSV");
 
@@ -58,7 +57,7 @@ float Observation::damage_of(int32_t candidate) const {
 float Observation::oracle_damage() const { return damage_of(label); }
 
 std::vector<std::byte> save_observations(const ObservationSet& set) {
-  ArchiveWriter w(kMagic, 1);
+  ArchiveWriter w(kMagic, kObservationVersionWritten);
   w.begin_chunk(kHeadTag);
   w.put_u64(set.library_checksum);
   w.put_u64(set.seed);
@@ -73,7 +72,7 @@ std::vector<std::byte> save_observations(const ObservationSet& set) {
 }
 
 Result<ObservationSet> load_observations(std::span<const std::byte> bytes) {
-  auto reader = ArchiveReader::open(bytes, kMagic, kVersions);
+  auto reader = ArchiveReader::open(bytes, kMagic, kObservationVersionsRead);
   if (!reader.ok()) return prefixed(reader.error());
   const std::array<FourCC, 2> known = {kHeadTag, kObservationTag};
   if (Status s = reader->refuse_unknown_tags(known); !s.ok()) return prefixed(s.error());

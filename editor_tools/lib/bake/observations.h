@@ -5,6 +5,7 @@
 // bake writes the same bytes as a straight one.
 #pragma once
 
+#include <array>
 #include <cstdint>
 #include <filesystem>
 #include <span>
@@ -14,6 +15,10 @@
 #include "runtime/selection/features.h"
 
 namespace flinch::tools {
+
+/// Format versions of .fobs: the ones load_observations() reads, and the one it writes.
+inline constexpr std::array<uint32_t, 1> kObservationVersionsRead = {1};
+inline constexpr uint32_t kObservationVersionWritten = 1;
 
 struct CandidateDamage {
   int32_t candidate = -1;  ///< Clip index, or -1 for keep idling.
