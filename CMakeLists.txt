@@ -15,6 +15,7 @@ option(FLINCH_BUILD_TESTS "Build the tests" ${FLINCH_IS_TOP_LEVEL})
 option(FLINCH_BUILD_SAMPLES "Build the samples" ${FLINCH_IS_TOP_LEVEL})
 option(FLINCH_BUILD_BENCHMARKS "Build the Google Benchmark programs" ${FLINCH_IS_TOP_LEVEL})
 option(FLINCH_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
+option(FLINCH_FUZZ "Build the libFuzzer targets of tests/fuzz (clang; ASan and UBSan on)" OFF)
 
 set(CMAKE_CXX_STANDARD 20)
 set(CMAKE_CXX_STANDARD_REQUIRED ON)
@@ -38,6 +39,15 @@ if(FLINCH_SANITIZE)
   add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=all)
   add_link_options(-fsanitize=address,undefined)
 endif()
+if(FLINCH_FUZZ)
+  if(NOT CMAKE_CXX_COMPILER_ID STREQUAL "Clang")
+    message(FATAL_ERROR "FLINCH_FUZZ needs clang (libFuzzer): -DCMAKE_CXX_COMPILER=clang++")
+  endif()
+  # Every library is instrumented for the fuzzer's coverage; only the targets link its main.
+  add_compile_options(-fsanitize=fuzzer-no-link,address,undefined -fno-omit-frame-pointer
+    -fno-sanitize-recover=all)
+  add_link_options(-fsanitize=address,undefined)
+endif()
 
 # --- dependencies (all from Debian 12 packages; see flinch.sh) -----------------------------------
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)
@@ -56,6 +66,9 @@ add_subdirectory(runtime)
 add_subdirectory(plugin)
 if(FLINCH_BUILD_TOOLS)
   add_subdirectory(editor_tools)
+endif()
+if(FLINCH_FUZZ)
+  include(tests/fuzz/fuzz.cmake)
 endif()
 if(FLINCH_BUILD_TOOLS AND EXISTS ${PROJECT_SOURCE_DIR}/assets/CMakeLists.txt)
   add_subdirectory(assets)  # regenerates the embedded default library from its sources

@@ -13,6 +13,7 @@ export CCACHE_BASEDIR="$ROOT"
 BUILD_DIR="build"
 ASAN_BUILD_DIR="build-asan"
 RUNTIME_BUILD_DIR="build-runtime"
+FUZZ_BUILD_DIR="build-fuzz"
 JOBS="$(nproc)"
 
 # The Debian 12 packages that Flinch needs to build, test and run its tools. This is the only list.
@@ -20,7 +21,7 @@ REQUIRED_PACKAGES=(
   build-essential cmake ninja-build pkgconf
   libbullet-dev libsvm-dev libsvm-tools libeigen3-dev libassimp-dev doctest-dev
   liblbfgspp-dev nlohmann-json3-dev libcxxopts-dev libcairo2-dev libbenchmark-dev libtbb-dev
-  libopenmpi-dev openmpi-bin binutils file ccache clang-format
+  libopenmpi-dev openmpi-bin binutils file ccache clang-format clang
   mono-mcs mono-runtime
   godot3-server python3
   godot3 xvfb xauth libgl1-mesa-dri ffmpeg
@@ -55,6 +56,10 @@ usage: ./flinch.sh <command> [args]
           runtime, libflinch.so, the tests and the samples (failing if any of them was looked up
           or one of their headers included), and run the tests there
   asan    setup, then build build-asan/ with AddressSanitizer + UBSan and run every test there
+  fuzz [seconds]
+          builds build-fuzz/ with clang, libFuzzer, ASan and UBSan, and fuzzes each target of
+          tests/fuzz/ (the .flib/.fcls/.fobs readers, bake configs, role maps, the importer, the
+          C ABI's load calls) for the seconds given (default 60), seeded from tests/data
   bake-default
           setup + build, then bake assets/default.fcls from assets/default.flib with the committed
           config assets/bake/default.json (the same bytes on every run; about 10 minutes on
@@ -265,6 +270,72 @@ cmd_runtime_only() {
   run_ctest "$RUNTIME_BUILD_DIR" "$@"
 }
 
+# --- fuzz -------------------------------------------------------------------------------------------
+
+# libFuzzer targets (tests/fuzz/fuzz.cmake) and the seeds of each: files from tests/data and
+# tests/fuzz/seeds. A seed for fuzz_import and fuzz_capi_load starts with the byte that picks the
+# format or the call (see their sources).
+FUZZ_TARGETS=(fuzz_flib fuzz_fcls fuzz_fobs fuzz_bake_config fuzz_role_map fuzz_import fuzz_capi_load)
+
+# Writes the seeds of target $1 into directory $2.
+fuzz_seeds() {
+  local target="$1" dir="$2" f
+  case "$target" in
+    fuzz_flib) cp tests/data/golden/library_v1.flib "$dir/" ;;
+    fuzz_fcls) cp tests/fuzz/seeds/tiny_v3.fcls tests/data/golden/classifier_v1.fcls "$dir/" ;;
+    fuzz_fobs) cp tests/fuzz/seeds/tiny_v1.fobs "$dir/" ;;
+    fuzz_bake_config) cp assets/bake/*.json "$dir/" ;;
+    fuzz_role_map) cp tests/fuzz/seeds/role_map.json "$dir/" ;;
+    fuzz_import)
+      { printf '\x00'; cat tests/data/mocap/cmu_run_excerpt_75f.bvh; } >"$dir/run_excerpt.bvh"
+      { printf '\x01'; cat tests/data/mocap/pab_idle_fidget.fbx; } >"$dir/idle_fidget.fbx"
+      { printf '\x02'; cat tests/data/models/RobotExpressive.glb; } >"$dir/robot.glb"
+      ;;
+    fuzz_capi_load)
+      { printf '\x00'; cat tests/data/golden/library_v1.flib; } >"$dir/library.flib"
+      { printf '\x01'; cat tests/fuzz/seeds/tiny_v3.fcls; } >"$dir/classifier.fcls"
+      ;;
+  esac
+  for f in tests/fuzz/regressions/"$target"/*; do
+    [[ -f "$f" ]] && cp "$f" "$dir/"
+  done
+  return 0
+}
+
+# Builds build-fuzz/ (clang, ASan + UBSan + libFuzzer), replays every kept crash input of
+# tests/fuzz/regressions/ and fuzzes each target for $1 seconds (default 60) from its seeds and
+# what earlier runs found (out/fuzz/<target>/corpus). A crash stops with the input's path: fix it,
+# then keep the input in tests/fuzz/regressions/<target>/.
+cmd_fuzz() {
+  local seconds="${1:-60}"
+  [[ "$seconds" =~ ^[0-9]+$ ]] || die "fuzz: seconds must be a whole number, not '$seconds'"
+  cmd_setup
+  configure_dir "$FUZZ_BUILD_DIR" -DCMAKE_BUILD_TYPE=RelWithDebInfo -DCMAKE_C_COMPILER=clang \
+    -DCMAKE_CXX_COMPILER=clang++ -DFLINCH_FUZZ=ON -DFLINCH_BUILD_TESTS=OFF \
+    -DFLINCH_BUILD_SAMPLES=OFF -DFLINCH_BUILD_BENCHMARKS=OFF
+  say "building the fuzz targets in $FUZZ_BUILD_DIR/ with $JOBS jobs"
+  cmake --build "$FUZZ_BUILD_DIR" --parallel "$JOBS" --target "${FUZZ_TARGETS[@]}"
+  local target out corpus seeds
+  for target in "${FUZZ_TARGETS[@]}"; do
+    out="out/fuzz/$target"
+    corpus="$out/corpus"
+    seeds="$out/seeds"
+    rm -rf "$seeds"
+    mkdir -p "$corpus" "$seeds"
+    fuzz_seeds "$target" "$seeds"
+    say "fuzzing $target for ${seconds}s (corpus $corpus/, seeds $seeds/)"
+    ASAN_OPTIONS="detect_leaks=1:abort_on_error=1" UBSAN_OPTIONS="print_stacktrace=1" \
+      LSAN_OPTIONS="suppressions=$ROOT/tests/fuzz/lsan.supp" \
+      "$FUZZ_BUILD_DIR/tests/fuzz/$target" "$corpus" "$seeds" -max_total_time="$seconds" \
+      -artifact_prefix="$out/" -print_final_stats=1 -timeout=30 -rss_limit_mb=4096 \
+      >"$out/log.txt" 2>&1 ||
+      die "$target failed: see $out/log.txt; the input is $out/crash-* (or leak-*, timeout-*)"
+    grep -E '^(stat::number_of_executed_units|stat::peak_rss_mb|#[0-9]+ *DONE)' "$out/log.txt" |
+      sed "s/^/  $target: /" || true
+    say "$target: corpus of $(find "$corpus" -type f | wc -l) inputs"
+  done
+}
+
 # --- demo -------------------------------------------------------------------------------------------
 
 # The demo: the idle-character sample. It throws a seeded sequence of balls at an idle CesiumMan
@@ -416,6 +487,7 @@ main() {
     bench) cmd_bench "$@" ;;
     runtime-only) cmd_runtime_only "$@" ;;
     asan) cmd_asan "$@" ;;
+    fuzz) cmd_fuzz "$@" ;;
     bake-default) cmd_bake_default ;;
     bake-rock) cmd_bake_rock ;;
     clean) cmd_clean ;;

@@ -13,8 +13,12 @@ target_include_directories(flinch PUBLIC
 # The runtime is linked in whole and stays private: consumers see the C header only.
 target_link_libraries(flinch PRIVATE $<BUILD_INTERFACE:flinch_runtime>)
 target_compile_definitions(flinch PRIVATE FLINCH_BUILDING_LIBRARY)
-target_link_options(flinch PRIVATE
-  -Wl,--version-script=${CMAKE_CURRENT_SOURCE_DIR}/flinch.map -Wl,--no-undefined)
+target_link_options(flinch PRIVATE -Wl,--version-script=${CMAKE_CURRENT_SOURCE_DIR}/flinch.map)
+# Every symbol resolved at link time, except in the fuzz build: its coverage counters
+# (__sancov_*) come from the fuzz target that loads the library.
+if(NOT FLINCH_FUZZ)
+  target_link_options(flinch PRIVATE -Wl,--no-undefined)
+endif()
 set_target_properties(flinch PROPERTIES
   VERSION ${PROJECT_VERSION} SOVERSION ${PROJECT_VERSION_MAJOR}
   LINK_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/flinch.map)

@@ -26,7 +26,8 @@ target_include_directories(flinch_godot SYSTEM PRIVATE ${FLINCH_GODOT_HEADERS})
 target_link_libraries(flinch_godot PRIVATE flinch m)
 target_link_options(flinch_godot PRIVATE -Wl,--no-undefined)
 # Error messages are cut to their buffers on purpose.
-target_compile_options(flinch_godot PRIVATE -Wall -Wextra -Wpedantic -Werror -Wno-format-truncation)
+target_compile_options(flinch_godot PRIVATE -Wall -Wextra -Wpedantic -Werror
+  $<$<C_COMPILER_ID:GNU>:-Wno-format-truncation>)  # a GCC-only warning
 set_target_properties(flinch_godot PROPERTIES
   C_STANDARD 99 C_STANDARD_REQUIRED ON C_EXTENSIONS OFF
   BUILD_RPATH "$ORIGIN" INSTALL_RPATH "$ORIGIN")

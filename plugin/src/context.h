@@ -54,7 +54,8 @@ class Context {
   flinch_log_fn log_;
   flinch_log_level log_level_;
   void* user_data_;
-  uint32_t caller_api_version_;  // For reading def fields added in later minor versions.
+  // For reading def fields added in later minor versions (none has been added yet).
+  [[maybe_unused]] uint32_t caller_api_version_;
   String last_error_;
   bool last_error_lost_ = false;  // The last error's text could not be stored (out of memory).
   flinch_context handle_{};

@@ -11,8 +11,10 @@ void* default_alloc(void* /*user_data*/, size_t size, size_t alignment) {
   return ::operator new (size, std::align_val_t{alignment}, std::nothrow);
 }
 
-void default_free(void* /*user_data*/, void* ptr, size_t size, size_t alignment) {
-  ::operator delete (ptr, size, std::align_val_t{alignment});
+// Unsized: the sized aligned delete is declared only under -fsized-deallocation, which clang,
+// unlike GCC, leaves off by default.
+void default_free(void* /*user_data*/, void* ptr, size_t /*size*/, size_t alignment) {
+  ::operator delete (ptr, std::align_val_t{alignment});
 }
 
 // Hosts are told that size is never 0: some allocators return NULL for it, which would read as

@@ -7,6 +7,11 @@
 
 namespace flinch::tools {
 
+// The format is the caller's literal, forwarded: clang's -Wformat-security cannot see through the
+// template to it, GCC's does not look.
+#pragma GCC diagnostic push
+#pragma GCC diagnostic ignored "-Wformat-security"
+#pragma GCC diagnostic ignored "-Wformat-nonliteral"
 template <typename... Args>
 void append_format(std::string& out, const char* format, Args... args) {
   const int length = std::snprintf(nullptr, 0, format, args...);
@@ -16,5 +21,6 @@ void append_format(std::string& out, const char* format, Args... args) {
   std::snprintf(out.data() + start, static_cast<size_t>(length) + 1, format, args...);
   out.resize(start + static_cast<size_t>(length));
 }
+#pragma GCC diagnostic pop
 
 }  // namespace flinch::tools

@@ -277,7 +277,6 @@ MeshData unit_sphere(int segments, int rings) {
 
 /// Sides of the figure, in material order.
 enum Side { kLeftSide, kRightSide, kCentre, kSideCount };
-constexpr int kBallMaterial = kSideCount;
 
 Side side_of(const Vec3& rest_position) {
   if (rest_position.x() > 1e-3f) return kLeftSide;  // the character's left is +X
