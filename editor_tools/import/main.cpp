@@ -23,6 +23,30 @@ using flinch::tools::UpAxis;
 
 int fail(const std::string& message) { return flinch::tools::cli::fail("flinch-import", message); }
 
+/// Which roles the names gave, which geometry decided and which were derived; and translation
+/// channels the clips do not carry.
+void print_roles(const flinch::tools::FileReport& f) {
+  int by_name = 0;
+  std::string others;
+  for (const flinch::tools::RoleReport& role : f.roles) {
+    if (role.matched_by == flinch::RoleMatch::kName) {
+      ++by_name;
+      continue;
+    }
+    others += (others.empty() ? "" : ", ") + std::string(flinch::role_name(role.role)) + " " +
+              std::string(flinch::tools::role_match_label(role.matched_by)) +
+              (role.joint.empty() ? "" : " (" + role.joint + ")");
+  }
+  std::printf("  roles: %d by name%s%s\n", by_name, others.empty() ? "" : "; ", others.c_str());
+  const flinch::tools::TranslationReport& t = f.translations;
+  if (t.animated_joints > 0) {
+    std::printf(
+        "  translation channels: %d joint(s) below the root move off their rest offsets, '%s' "
+        "by up to %.1f mm; Flinch keeps bone lengths, so the clips do not carry these moves\n",
+        t.animated_joints, t.worst_joint.c_str(), 1000.0 * t.worst_m);
+  }
+}
+
 void print_report(const std::vector<ImportedClipReport>& reports) {
   for (const ImportedClipReport& r : reports) {
     const auto& f = r.file;
@@ -35,6 +59,7 @@ void print_report(const std::vector<ImportedClipReport>& reports) {
         static_cast<double>(r.duration),
         std::string(flinch::naming_convention_label(f.convention)).c_str(),
         r.mirrored ? ", mirrored" : "");
+    if (&r == &reports.front() || (&r - 1)->file.file != f.file) print_roles(f);
   }
 }
 

@@ -122,10 +122,13 @@ flinch_result map_roles(Call& call, const flinch_character_def& def, const Sourc
   if (any_explicit) {
     for (Role role : all_roles()) {
       const int32_t j = def.role_map[index_of(role)];
-      if (j >= 0) out.joint(role) = j;
+      if (j >= 0) out.set(role, j, RoleMatch::kExplicit);
     }
     out.convention = all_explicit ? "explicit" : out.convention + " + explicit";
   }
+  // A rig without clavicles, toes or hands stands them on its chest, its feet's and forearms'
+  // only children; joints Flinch would add to a file's skeleton cannot be added to a host's.
+  derive_missing_roles(skeleton, out, /*may_add_joints=*/false);
   if (const Status complete = check_role_map_complete(out, "def's skeleton"); !complete.ok()) {
     return call.fail(FLINCH_ERROR_NOT_FOUND, complete.error().message);
   }

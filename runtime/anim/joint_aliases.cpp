@@ -193,28 +193,11 @@ void match_torso(const SkeletonIndex& index, const AliasTable& table, RoleMap& m
   const auto torso_names = split_names(table.roles[static_cast<size_t>(index_of(Role::kSpine))]);
   const auto neck_names = split_names(table.roles[static_cast<size_t>(index_of(Role::kNeck))]);
   const int pelvis = map.joint(Role::kPelvis);
-  std::vector<int> torso, necks;
-  for (int j : torso_path(index, pelvis, map.joint(Role::kHead))) {
-    if (contains(neck_names, index.name(j))) {
-      necks.push_back(j);
-    } else if (necks.empty() && contains(torso_names, index.name(j))) {
-      torso.push_back(j);  // torso joints count only below the first neck joint
-    }
-  }
-  if (!torso.empty()) {
-    // A zero-length first bone (CMU's LowerBack on the hips) would give the canonical pelvis no
-    // length, so the spine is the first torso joint that is off the pelvis.
-    auto spine = std::find_if(torso.begin(), torso.end(),
-                              [&](int j) { return pelvis < 0 || !index.coincide(j, pelvis); });
-    map.joint(Role::kSpine) = spine != torso.end() ? *spine : torso.front();
-    map.joint(Role::kChest) = torso.back();
-  }
-  if (!necks.empty()) {
-    const int chest = map.joint(Role::kChest);
-    auto neck = std::find_if(necks.begin(), necks.end(),
-                             [&](int j) { return chest < 0 || !index.coincide(j, chest); });
-    map.joint(Role::kNeck) = neck != necks.end() ? *neck : necks.front();
-  }
+  pick_torso_chain(
+      torso_path(index, pelvis, map.joint(Role::kHead)), pelvis,
+      [&](int j) { return contains(torso_names, index.name(j)); },
+      [&](int j) { return contains(neck_names, index.name(j)); },
+      [&](int a, int b) { return index.coincide(a, b); }, map);
 }
 
 RoleMap match_table(const SkeletonIndex& index, const AliasTable& table) {
@@ -234,6 +217,7 @@ RoleMap match_table(const SkeletonIndex& index, const AliasTable& table) {
     // Role order puts each parent before its children, so the parent's joint is known here.
     map.joint(r) = index.find(names(r), map.joint(*role_parent(r)));
   }
+  for (Role r : all_roles()) map.set(r, map.joint(r), RoleMatch::kName);
   return map;
 }
 
@@ -309,6 +293,7 @@ std::vector<std::string_view> naming_conventions() {
 }
 
 std::string_view naming_convention_label(std::string_view id) {
+  if (id == "joint_names") return "joint by joint (no one naming convention)";
   const AliasTable* t = find_table(id);
   return t ? t->label : id;
 }
@@ -336,6 +321,9 @@ RoleMap detect_role_map(const SourceSkeleton& skeleton) {
       best_known = known;
     }
   }
+  // A skeleton that follows no one table: each role found on its own.
+  RoleMap by_words = match_joint_words(skeleton);
+  if (by_words.mapped_count() > best.mapped_count()) return by_words;
   return best;
 }
 
@@ -363,7 +351,7 @@ Result<RoleMap> apply_role_assignments(const SourceSkeleton& skeleton, RoleMap b
       return make_error(ErrorCode::kNotFound, where + "role '" + a.role + "' names joint '" +
                                                   a.joint + "', which the skeleton does not have");
     }
-    base.joint(*role) = joint;
+    base.set(*role, joint, RoleMatch::kExplicit);
   }
   if (!assignments.empty()) {
     base.convention =
@@ -388,10 +376,13 @@ Status check_role_map_complete(const RoleMap& map, std::string_view label) {
 }
 
 Result<RoleMap> map_roles(const SourceSkeleton& skeleton,
-                          std::span<const RoleAssignment> assignments, std::string_view label) {
+                          std::span<const RoleAssignment> assignments, std::string_view label,
+                          std::vector<AddedJoint>* added) {
   auto map = apply_role_assignments(skeleton, detect_role_map(skeleton), assignments, label);
   if (!map.ok()) return map.error();
+  std::vector<AddedJoint> derived = derive_missing_roles(skeleton, *map, added != nullptr);
   if (Status s = check_role_map_complete(*map, label); !s) return s.error();
+  if (added != nullptr) *added = std::move(derived);
   return map;
 }
 

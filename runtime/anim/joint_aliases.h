@@ -4,10 +4,13 @@
 // Built-in tables cover the naming conventions we meet: CMU Motionbuilder and 3ds Max BVH,
 // Mixamo, Unreal, Daz/Poser, ProAnimationBank and the glTF sample rigs CesiumMan and
 // RobotExpressive. Names match case-insensitively after namespace prefixes are stripped
-// ("mixamorig:Hips", "Armature|Hips" and "Bip01 Hips" all read "hips"). The convention is detected
-// as the table that maps the most roles (ties: the one that knows the most joint names); an
-// explicit role -> joint list overrides single roles. Runtime code: the C ABI maps host skeletons
-// with it too.
+// ("mixamorig:Hips", "Armature|Hips" and "Bip01 Hips" all read "hips"). Beside the tables, every
+// role is also matched on its own from the words of the joints' names (role_matching.h: side
+// markers, synonyms, the chain's order and the body's sides), which takes skeletons that follow
+// no one convention. The map is the table's that maps the most roles (ties: the one that knows
+// the most joint names), or the joint-by-joint one when that maps more. An explicit role ->
+// joint list overrides single roles; roles the skeleton has no joint for are then derived where
+// they can be (role_matching.h). Runtime code: the C ABI maps host skeletons with it too.
 #pragma once
 
 #include <span>
@@ -17,6 +20,7 @@
 #include <vector>
 
 #include "runtime/anim/retarget.h"
+#include "runtime/anim/role_matching.h"
 #include "runtime/core/result.h"
 
 namespace flinch {
@@ -39,7 +43,8 @@ std::string_view naming_convention_label(std::string_view id);
 RoleMap match_convention(const SourceSkeleton& skeleton, std::string_view convention_id);
 
 /// The convention that maps the most roles; ties go to the one that recognises the most joint
-/// names. Never fails; the result may be incomplete.
+/// names; the joint-by-joint match ("joint_names") when it maps more than any. Nothing derived.
+/// Never fails; the result may be incomplete.
 RoleMap detect_role_map(const SourceSkeleton& skeleton);
 
 /// One explicit assignment: role name ("upper_arm_l") -> joint name (exact, else normalised).
@@ -58,8 +63,13 @@ Result<RoleMap> apply_role_assignments(const SourceSkeleton& skeleton, RoleMap b
 /// missing role by name and the convention that came closest.
 Status check_role_map_complete(const RoleMap& map, std::string_view label);
 
-/// detect_role_map, then the assignments, then the completeness check.
+/// detect_role_map, then the assignments, then the derivation of the missing roles
+/// (derive_missing_roles), then the completeness check. `added` null: a skeleton Flinch cannot
+/// change (a host's), so only derivations onto its own joints; otherwise it receives the joints
+/// to append to the skeleton for the roles placed by proportion (the map already points at
+/// them, from index joint_count()).
 Result<RoleMap> map_roles(const SourceSkeleton& skeleton,
-                          std::span<const RoleAssignment> assignments, std::string_view label);
+                          std::span<const RoleAssignment> assignments, std::string_view label,
+                          std::vector<AddedJoint>* added = nullptr);
 
 }  // namespace flinch

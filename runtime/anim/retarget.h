@@ -42,14 +42,37 @@ struct SourceSkeleton {
 
 /// Which source joint plays each canonical role. Several roles may share a joint (a rig without
 /// clavicles maps them onto its chest joint); a joint of -1 means the role is unmapped.
+/// How a role found its joint, for import reports.
+enum class RoleMatch : uint8_t {
+  kNone,      ///< Unmapped.
+  kName,      ///< The joint's name says the role (a convention's table or its own words).
+  kGeometry,  ///< The name says the limb but not the side, or not which joint of the chain:
+              ///< the side of the body or the chain's order decided.
+  kDerived,   ///< The skeleton has no such joint: another joint stands in (the chest for a
+              ///< clavicle, the foot's End Site for the toe) or Flinch added one.
+  kExplicit,  ///< An explicit role map named it.
+};
+
 struct RoleMap {
   std::array<int, kRoleCount> joints;
-  /// Naming convention the map came from ("cmu_motionbuilder", ..., "explicit"), for reports.
+  std::array<RoleMatch, kRoleCount> matched_by;
+  /// Naming convention the map came from ("cmu_motionbuilder", ..., "joint_names", "explicit"),
+  /// for reports.
   std::string convention;
 
-  RoleMap() { joints.fill(-1); }
+  RoleMap() {
+    joints.fill(-1);
+    matched_by.fill(RoleMatch::kNone);
+  }
   int joint(Role role) const { return joints[static_cast<size_t>(index_of(role))]; }
   int& joint(Role role) { return joints[static_cast<size_t>(index_of(role))]; }
+  RoleMatch how(Role role) const { return matched_by[static_cast<size_t>(index_of(role))]; }
+  /// Maps `role` to `joint`, recording how.
+  void set(Role role, int joint_index, RoleMatch how_found) {
+    joint(role) = joint_index;
+    matched_by[static_cast<size_t>(index_of(role))] =
+        joint_index >= 0 ? how_found : RoleMatch::kNone;
+  }
   int mapped_count() const;
   /// Unmapped roles, in role order.
   std::vector<Role> missing() const;

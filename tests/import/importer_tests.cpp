@@ -198,6 +198,56 @@ const std::vector<FileSpec>& data_files() {
 /// The run excerpt, edited: the smallest real BVH to break in small ways.
 std::string run_excerpt() { return read_text(data_file("mocap/cmu_run_excerpt_75f.bvh")); }
 
+/// The largest angle between the two clips' role rotations over `frames` frames, the roles in
+/// `skip` left out, `offset` frames into `original`. [Units: rad]
+float largest_rotation_difference(const RawClip& edited, const RawClip& original, int offset,
+                                  int frames, const std::vector<Role>& skip) {
+  float worst = 0.0f;
+  for (int f = 0; f < frames; ++f) {
+    for (Role r : flinch::all_roles()) {
+      if (std::find(skip.begin(), skip.end(), r) != skip.end()) continue;
+      const size_t a = static_cast<size_t>(f) * kRoleCount + at(r);
+      const size_t b = static_cast<size_t>(f + offset) * kRoleCount + at(r);
+      worst = std::max(worst, edited.rotations[a].angularDistance(original.rotations[b]));
+    }
+  }
+  return worst;
+}
+
+const flinch::tools::RoleReport& role_in(const ImportedClips& imported, Role r) {
+  return imported.report.roles[at(r)];
+}
+
+/// The text of a BVH with `delta` added to one position channel of `joint` on every frame.
+std::string with_moved_translation(const std::string& text, const std::string& joint, int axis,
+                                   double delta) {
+  // The column: the channels of every joint before it in the hierarchy, plus the axis.
+  size_t column = 0;
+  const size_t joint_at = text.find("JOINT " + joint + "\n");
+  REQUIRE(joint_at != std::string::npos);
+  for (size_t c = text.find("CHANNELS"); c < joint_at; c = text.find("CHANNELS", c + 1)) {
+    column += static_cast<size_t>(std::stoi(text.substr(c + 9)));
+  }
+  column += static_cast<size_t>(axis);
+  std::istringstream in(text);
+  std::string out, line;
+  bool motion = false;
+  while (std::getline(in, line)) {
+    if (motion && !line.empty()) {
+      std::istringstream numbers(line);
+      std::vector<std::string> values{std::istream_iterator<std::string>(numbers),
+                                      std::istream_iterator<std::string>()};
+      REQUIRE(column < values.size());
+      values[column] = std::to_string(std::stod(values[column]) + delta);
+      line.clear();
+      for (const std::string& v : values) line += v + " ";
+    }
+    if (line.starts_with("Frame Time:")) motion = true;
+    out += line + "\n";
+  }
+  return out;
+}
+
 void check_starts_with_path(const flinch::Error& e, const fs::path& file) {
   INFO("message: ", e.message);
   CHECK(e.message.starts_with(file.string()));
@@ -270,6 +320,115 @@ TEST_SUITE("import") {
         CHECK(s.names[static_cast<size_t>(map->joint(role))] == name);
       }
     }
+  }
+
+  TEST_CASE("import: untidy real mocap imports without a role map and keeps its motion") {
+    struct Untidy {
+      const char* file;
+      const char* original;  // the unedited file the edit was made from
+      int original_frame;    // its frame that is the edit's frame 0
+      const char* convention;
+      std::vector<Role> derived;  // the roles the edit left without a joint
+    };
+    const Untidy files[] = {
+        // A boxing-style take whose toes are "LeftToes": no table knows that toe name.
+        {"mocap/cmu_131_03_stand_lefttoes.bvh",
+         "mocap/cmu_131_03_start_hop_stop_3dsmax.bvh",
+         0,
+         "joint_names",
+         {}},
+        // Daz/Poser names whose feet end in End Sites: the toes are derived from them.
+        {"mocap/cmu_131_01_stand_daz_endsites.bvh",
+         "mocap/cmu_131_01_start_walk_stop_3dsmax.bvh",
+         840,
+         "daz_poser",
+         {Role::kToeL, Role::kToeR}},
+        // Blender's .L/.R names and translation channels, no hands and no toes.
+        {"mocap/cmu_131_01_stand_blender.bvh",
+         "mocap/cmu_131_01_start_walk_stop_3dsmax.bvh",
+         870,
+         "joint_names",
+         {Role::kHandL, Role::kHandR, Role::kToeL, Role::kToeR}},
+    };
+    for (const Untidy& u : files) {
+      INFO(u.file);
+      auto edited = import_file(data_file(u.file));
+      REQUIRE_OK(edited);
+      auto original = import_file(data_file(u.original));
+      REQUIRE_OK(original);
+      CHECK(edited->report.convention == u.convention);
+      std::vector<Role> derived;
+      for (Role r : flinch::all_roles()) {
+        const flinch::tools::RoleReport& report = role_in(*edited, r);
+        CHECK(report.role == r);
+        CHECK(report.matched_by != flinch::RoleMatch::kNone);
+        if (report.matched_by == flinch::RoleMatch::kDerived) derived.push_back(r);
+      }
+      CHECK(derived == u.derived);
+      // The same body: the canonical skeleton is the original's (a derived hand or toe stands on
+      // the End Site where the removed joint was).
+      REQUIRE(edited->skeleton.bind_local.size() == original->skeleton.bind_local.size());
+      for (size_t j = 0; j < edited->skeleton.bind_local.size(); ++j) {
+        INFO("role ", flinch::role_name(flinch::role_at(static_cast<int>(j))));
+        CHECK((edited->skeleton.bind_local[j].translation -
+               original->skeleton.bind_local[j].translation)
+                  .norm() < 1e-5f);
+      }
+      // The same motion on every role that kept its joint; a derived hand or toe moves rigidly
+      // with the forearm or the foot.
+      const RawClip& e = edited->clips.front();
+      REQUIRE(e.frame_count() == 120);
+      CHECK(largest_rotation_difference(e, original->clips.front(), u.original_frame, 120,
+                                        u.derived) < 1e-4f);
+      for (int f = 1; f < 120; ++f) {
+        const Vec3 moved = e.root_translations[static_cast<size_t>(f)] - e.root_translations[0];
+        const auto& o = original->clips.front().root_translations;
+        const Vec3 original_moved =
+            o[static_cast<size_t>(f + u.original_frame)] - o[static_cast<size_t>(u.original_frame)];
+        CHECK((moved - original_moved).norm() < 1e-5f);
+      }
+      CHECK(edited->report.translations.animated_joints == 0);
+    }
+
+    // What the report names, file by file.
+    auto toes = import_file(data_file(files[0].file));
+    REQUIRE_OK(toes);
+    CHECK(role_in(*toes, Role::kToeL).joint == "LeftToes");
+    CHECK(role_in(*toes, Role::kClavicleR).joint == "RightShoulder");
+    CHECK(role_in(*toes, Role::kUpperArmR).joint == "RightArm");
+    CHECK(role_in(*toes, Role::kThighL).joint == "LeftUpLeg");  // not LHipJoint
+    auto daz = import_file(data_file(files[1].file));
+    REQUIRE_OK(daz);
+    CHECK(role_in(*daz, Role::kToeL).joint == "EndSite_lFoot");
+    CHECK(role_in(*daz, Role::kThighR).joint == "rThigh");  // not rButtock
+    auto blender = import_file(data_file(files[2].file));
+    REQUIRE_OK(blender);
+    CHECK(role_in(*blender, Role::kPelvis).joint == "pelvis");
+    CHECK(role_in(*blender, Role::kThighL).joint == "thigh.L");  // not pelvis.L
+    CHECK(role_in(*blender, Role::kClavicleL).joint == "shoulder.L");
+    CHECK(role_in(*blender, Role::kUpperArmL).joint == "upper_arm.L");
+    CHECK(role_in(*blender, Role::kChest).joint == "spine.002");
+    CHECK(role_in(*blender, Role::kHandR).joint == "EndSite_forearm.R");
+    CHECK(role_in(*blender, Role::kToeR).joint == "EndSite_foot.R");
+  }
+
+  TEST_CASE("import: a translation channel that moves a joint off its bone is reported") {
+    const TempDir dir;
+    const std::string blender = read_text(data_file("mocap/cmu_131_01_stand_blender.bvh"));
+    // 2 CMU units (11.3 cm) along the shin's Y on every frame: a stretched thigh.
+    const fs::path file =
+        dir.write("stretched.bvh", with_moved_translation(blender, "shin.L", 1, 2.0));
+    auto imported = import_file(file);
+    REQUIRE_OK(imported);
+    const flinch::tools::TranslationReport& t = imported->report.translations;
+    CHECK(t.animated_joints == 1);
+    CHECK(t.worst_joint == "shin.L");
+    CHECK(t.worst_m == doctest::Approx(2.0 * 0.0254 / 0.45).epsilon(1e-3));
+    // The clip keeps Flinch's bone lengths: the same rotations as the unstretched file.
+    auto plain = import_file(data_file("mocap/cmu_131_01_stand_blender.bvh"));
+    REQUIRE_OK(plain);
+    CHECK(largest_rotation_difference(imported->clips.front(), plain->clips.front(), 0, 120, {}) <
+          1e-4f);
   }
 
   TEST_CASE("import: RobotExpressive in declared units is a 4 m robot; the unit option rescales") {
@@ -448,9 +607,9 @@ TEST_SUITE("import") {
     const std::string& m = r.error().message;
     INFO(m);
     check_starts_with_path(r.error(), file);
-    for (const char* role : {"upper_arm_l", "toe_r", "head"})
-      CHECK(m.find(role) != std::string::npos);
+    for (const char* role : {"upper_arm_l", "head"}) CHECK(m.find(role) != std::string::npos);
     CHECK(m.find("upper_arm_r") == std::string::npos);
+    CHECK(m.find("toe_r") == std::string::npos);  // derived: the right foot's only child
   }
 
   TEST_CASE("import error: an explicit role map fixes renamed joints; bad entries are named") {

@@ -512,11 +512,22 @@ TEST_SUITE("import") {
   }
 
   TEST_CASE("aliases: an explicit role map overrides roles; unknown roles and joints are named") {
-    const SourceSkeleton s = build_source(a_pose_humanoid(), 0);
+    // Flinch's own role names are read joint by joint ...
+    const SourceSkeleton canonical = build_source(a_pose_humanoid(), 0);
+    const RoleMap by_words = flinch::detect_role_map(canonical);
+    CHECK(by_words.convention == "joint_names");
+    for (Role r : flinch::all_roles()) {
+      CHECK(canonical.names[static_cast<size_t>(by_words.joint(r))] == flinch::role_name(r));
+    }
+    // ... so here every joint is called "bone<role>x", which no word of the body reads.
+    SourceSkeleton s = canonical;
+    for (std::string& name : s.names) name = "bone" + name + "x";
     const RoleMap detected = flinch::detect_role_map(s);
-    CHECK(detected.mapped_count() < kRoleCount);  // canonical names are no convention's names
+    CHECK(detected.mapped_count() == 0);
     CHECK(!flinch::map_roles(s, {}, "canonical.bvh").ok());
-    auto map = flinch::map_roles(s, by_role_names(), "canonical.bvh");
+    std::vector<flinch::RoleAssignment> renamed = by_role_names();
+    for (flinch::RoleAssignment& a : renamed) a.joint = "bone" + a.joint + "x";
+    auto map = flinch::map_roles(s, renamed, "canonical.bvh");
     REQUIRE(map.ok());
     CHECK(map->convention == "explicit");
     CHECK(map->joint(Role::kHandR) == 12);
@@ -533,6 +544,183 @@ TEST_SUITE("import") {
     CHECK(e2.error().message.find("'pelvis'") != std::string::npos);
   }
 
+  TEST_CASE("aliases: a joint's name is read as words, a side and a helper mark") {
+    struct Case {
+      const char* name;
+      const char* word;
+      int side;
+      bool helper;
+    };
+    const Case cases[] = {
+        {"LeftUpLeg", "upleg", 1, false},
+        {"upper_arm.L", "upperarm", 1, false},
+        {"spine.001", "spine", 0, false},
+        {"lShldrBend", "shldrbend", 1, false},
+        {"LHipJoint", "hipjoint", 1, false},
+        {"RightToes", "toes", -1, false},
+        {"mixamorig:LeftForeArm", "forearm", 1, false},
+        {"Bip01 R Thigh", "thigh", -1, false},
+        {"calf_r", "calf", -1, false},
+        {"lhand", "hand", 1, false},
+        {"Lefthand", "hand", 1, false},
+        {"foot_l", "foot", 1, false},
+        {"FootL", "foot", 1, false},
+        {"EndSite_foot.L", "foot", 1, true},
+        {"upperarm_twist_01_l", "upperarm", 1, true},
+        {"ik_foot_r", "foot", -1, true},
+        {"HeadTop_End", "headtop", 0, true},
+        {"lowerback", "lowerback", 0, false},
+        {"Neck1", "neck", 0, false},
+        {"pelvis", "pelvis", 0, false},
+        {"shoulder.R", "shoulder", -1, false},
+    };
+    for (const Case& c : cases) {
+      INFO(c.name);
+      const flinch::JointName n = flinch::read_joint_name(c.name);
+      CHECK(n.word == c.word);
+      CHECK(n.side == c.side);
+      CHECK(n.helper == c.helper);
+    }
+  }
+
+  TEST_CASE("aliases: a skeleton of no one convention is matched joint by joint") {
+    // Blender's rigify names with CMU's extra hip joints: no table maps it.
+    const std::vector<JointSpec> specs = {
+        {"pelvis", nullptr, {0, 100, 0}},
+        {"pelvis.L", "pelvis", {0, 100, 0}},
+        {"thigh.L", "pelvis.L", {9, 95, 0}},
+        {"shin.L", "thigh.L", {9, 52, 0}},
+        {"foot.L", "shin.L", {9, 8, 0}},
+        {"toe.L", "foot.L", {9, 1, 12}},
+        {"pelvis.R", "pelvis", {0, 100, 0}},
+        {"thigh.R", "pelvis.R", {-9, 95, 0}},
+        {"shin.R", "thigh.R", {-9, 52, 0}},
+        {"foot.R", "shin.R", {-9, 8, 0}},
+        {"toe.R", "foot.R", {-9, 1, 12}},
+        {"spine", "pelvis", {0, 110, 0}},
+        {"spine.001", "spine", {0, 125, 0}},
+        {"spine.002", "spine.001", {0, 138, 0}},
+        {"neck", "spine.002", {0, 150, 0}},
+        {"head", "neck", {0, 160, 0}},
+        {"shoulder.L", "spine.002", {4, 145, 0}},
+        {"upper_arm.L", "shoulder.L", {18, 145, 0}},
+        {"forearm.L", "upper_arm.L", {45, 145, 0}},
+        {"hand.L", "forearm.L", {70, 145, 0}},
+        {"shoulder.R", "spine.002", {-4, 145, 0}},
+        {"upper_arm.R", "shoulder.R", {-18, 145, 0}},
+        {"forearm.R", "upper_arm.R", {-45, 145, 0}},
+        {"hand.R", "forearm.R", {-70, 145, 0}},
+    };
+    const SourceSkeleton s = build_source(specs, 0);
+    auto map = flinch::map_roles(s, {}, "rigify.bvh");
+    REQUIRE_MESSAGE(map.ok(), map.error().message);
+    CHECK(map->convention == "joint_names");
+    auto name = [&](Role r) { return s.names[static_cast<size_t>(map->joint(r))]; };
+    CHECK(name(Role::kPelvis) == "pelvis");
+    CHECK(name(Role::kSpine) == "spine");
+    CHECK(name(Role::kChest) == "spine.002");
+    CHECK(name(Role::kClavicleL) == "shoulder.L");  // a shoulder above an upper arm
+    CHECK(name(Role::kUpperArmR) == "upper_arm.R");
+    CHECK(name(Role::kThighL) == "thigh.L");  // not pelvis.L
+    CHECK(name(Role::kToeR) == "toe.R");
+    for (Role r : flinch::all_roles()) CHECK(map->how(r) == flinch::RoleMatch::kName);
+    CHECK(flinch::Retargeter::build(s, *map).ok());
+  }
+
+  TEST_CASE("aliases: a name without a side takes the side of the body it is on") {
+    // Blender names a duplicated bone "thigh.001": the right leg says no side at all.
+    const std::vector<JointSpec> specs = {
+        {"Hips", nullptr, {0, 100, 0}},
+        {"Spine", "Hips", {0, 115, 0}},
+        {"Chest", "Spine", {0, 130, 0}},
+        {"Neck", "Chest", {0, 150, 0}},
+        {"Head", "Neck", {0, 160, 0}},
+        {"Arm", "Chest", {18, 145, 0}},
+        {"ForeArm", "Arm", {45, 145, 0}},
+        {"Hand", "ForeArm", {70, 145, 0}},
+        {"Arm.001", "Chest", {-18, 145, 0}},
+        {"ForeArm.001", "Arm.001", {-45, 145, 0}},
+        {"Hand.001", "ForeArm.001", {-70, 145, 0}},
+        {"UpLeg", "Hips", {9, 95, 0}},
+        {"Leg", "UpLeg", {9, 52, 0}},
+        {"Foot", "Leg", {9, 8, 0}},
+        {"Toe", "Foot", {9, 1, 12}},
+        {"UpLeg.001", "Hips", {-9, 95, 0}},
+        {"Leg.001", "UpLeg.001", {-9, 52, 0}},
+        {"Foot.001", "Leg.001", {-9, 8, 0}},
+        {"Toe.001", "Foot.001", {-9, 1, 12}},
+    };
+    // Facing +Z with +Y up, +X is the body's left (the feet point to +Z).
+    const SourceSkeleton s = build_source(specs, 0);
+    auto map = flinch::map_roles(s, {}, "sideless.bvh");
+    REQUIRE_MESSAGE(map.ok(), map.error().message);
+    auto name = [&](Role r) { return s.names[static_cast<size_t>(map->joint(r))]; };
+    CHECK(name(Role::kThighL) == "UpLeg");
+    CHECK(name(Role::kThighR) == "UpLeg.001");
+    CHECK(name(Role::kHandR) == "Hand.001");
+    CHECK(name(Role::kToeL) == "Toe");
+    CHECK(map->how(Role::kThighL) == flinch::RoleMatch::kGeometry);
+    CHECK(map->how(Role::kForearmR) == flinch::RoleMatch::kGeometry);
+    CHECK(map->how(Role::kHead) == flinch::RoleMatch::kName);
+    // No clavicles: they stand on the chest.
+    CHECK(name(Role::kClavicleL) == "Chest");
+    CHECK(map->how(Role::kClavicleR) == flinch::RoleMatch::kDerived);
+    CHECK(flinch::Retargeter::build(s, *map).ok());
+  }
+
+  TEST_CASE("aliases: a missing chest, neck, hand or toe is derived; a host's skeleton gets none") {
+    // One spine joint, no neck, no clavicles, forearms and feet without children.
+    const std::vector<JointSpec> specs = {
+        {"hip", nullptr, {0, 100, 0}},         {"abdomen", "hip", {0, 115, 0}},
+        {"head", "abdomen", {0, 160, 0}},      {"lShldr", "abdomen", {18, 145, 0}},
+        {"lForeArm", "lShldr", {45, 145, 0}},  {"rShldr", "abdomen", {-18, 145, 0}},
+        {"rForeArm", "rShldr", {-45, 145, 0}}, {"lThigh", "hip", {9, 95, 0}},
+        {"lShin", "lThigh", {9, 52, 0}},       {"lFoot", "lShin", {9, 8, 0}},
+        {"rThigh", "hip", {-9, 95, 0}},        {"rShin", "rThigh", {-9, 52, 0}},
+        {"rFoot", "rShin", {-9, 8, 0}},
+    };
+    const SourceSkeleton s = build_source(specs, 0);
+    std::vector<flinch::AddedJoint> added;
+    auto map = flinch::map_roles(s, {}, "sparse.bvh", &added);
+    REQUIRE_MESSAGE(map.ok(), map.error().message);
+    std::vector<Role> derived;
+    for (Role r : flinch::all_roles()) {
+      if (map->how(r) == flinch::RoleMatch::kDerived) derived.push_back(r);
+      CHECK(map->how(r) != flinch::RoleMatch::kNone);
+    }
+    const std::vector<Role> expected = {Role::kChest, Role::kNeck,      Role::kClavicleL,
+                                        Role::kHandL, Role::kClavicleR, Role::kHandR,
+                                        Role::kToeL,  Role::kToeR};
+    CHECK(derived == expected);
+    REQUIRE(added.size() == 6);  // chest, neck, two hands, two toes; the clavicles share the chest
+    // Where the added joints stand, in the parent's rest frame (the rest frames are the world's).
+    auto added_for = [&](Role r) -> const flinch::AddedJoint& {
+      for (const flinch::AddedJoint& a : added) {
+        if (a.role == r) return a;
+      }
+      FAIL("no joint added for ", flinch::role_name(r));
+      return added.front();
+    };
+    CHECK(added_for(Role::kChest).parent == 1);  // on the abdomen, halfway up to the head
+    CHECK((added_for(Role::kChest).rest_local.translation - Vec3(0, 22.5f, 0)).norm() < 1e-3f);
+    CHECK(added_for(Role::kNeck).parent == s.joint_count() + 0);  // on the added chest
+    const Vec3 hand = added_for(Role::kHandL).rest_local.translation;
+    CHECK(hand.x() == doctest::Approx(27.0 * 0.146 / 0.186).epsilon(1e-4));  // along the forearm
+    const Vec3 toe = added_for(Role::kToeR).rest_local.translation;
+    CHECK(toe.z() > 8.0f);  // ahead of the ankle
+    CHECK(toe.y() < 0.0f);  // and below it
+    CHECK(std::abs(toe.x()) < 1e-3f);
+    CHECK(map->joint(Role::kClavicleL) == map->joint(Role::kChest));
+    CHECK(added_for(Role::kChest).name == "flinch_derived_chest");
+
+    // A host's skeleton cannot be given joints: the roles that need one stay missing.
+    auto host = flinch::map_roles(s, {}, "host");
+    REQUIRE(!host.ok());
+    CHECK(host.error().message.find("neck") != std::string::npos);
+    CHECK(host.error().message.find("toe_l") != std::string::npos);
+    CHECK(host.error().message.find("clavicle_l") == std::string::npos);
+  }
+
   TEST_CASE("aliases: missing roles are all listed, with the skeleton's name") {
     std::vector<JointSpec> specs = {
         {"Hips", nullptr, {0, 100, 0}},
@@ -547,16 +735,22 @@ TEST_SUITE("import") {
         {"LeftFoot", "LeftLeg", {9, 8, 0}},
     };
     const SourceSkeleton s = build_source(specs, 0);
-    auto map = flinch::map_roles(s, {}, "half.bvh");
+    std::vector<flinch::AddedJoint> added;
+    auto map = flinch::map_roles(s, {}, "half.bvh", &added);
     REQUIRE(!map.ok());
     const std::string& m = map.error().message;
+    INFO(m);
     CHECK(m.starts_with("half.bvh: "));
-    for (const char* role : {"clavicle_l", "hand_l", "clavicle_r", "upper_arm_r", "forearm_r",
-                             "hand_r", "toe_l", "thigh_r", "shin_r", "foot_r", "toe_r"}) {
+    // The right limbs are required; the left hand and toe, the clavicles and the right hand and
+    // toe (which need the right limbs) are what derivation would give.
+    for (const char* role : {"upper_arm_r", "forearm_r", "thigh_r", "shin_r", "foot_r"}) {
       INFO(role);
       CHECK(m.find(role) != std::string::npos);
     }
-    CHECK(m.find("upper_arm_l") == std::string::npos);
+    for (const char* role : {"upper_arm_l", "clavicle_l", "hand_l", "toe_l"}) {
+      INFO(role);
+      CHECK(m.find(role) == std::string::npos);
+    }
   }
 }
 

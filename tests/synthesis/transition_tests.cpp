@@ -280,6 +280,39 @@ TEST_SUITE("synthesis") {
     // The balance step must win: the naive blend's foot errors are a multiple of ours.
     CHECK(naive.foot_error() > 2.0 * ours.foot_error());
   }
+
+  TEST_CASE("stances from untidy mocap (no role map) start every third clip within the limits") {
+    // The three edited CMU takes of tests/data/mocap/SOURCES.md, whose names follow no one
+    // convention (toes "LeftToes"; Daz names without toes; Blender names without hands or toes,
+    // translation channels on every joint): each standing stance is a start state.
+    const Fixture& fx = fixture();
+    const TransitionTiming timing;
+    const float window = timing.balance_time + timing.blend_time + 0.25f;
+    Tally tally;
+    for (const char* file :
+         {"mocap/cmu_131_03_stand_lefttoes.bvh", "mocap/cmu_131_01_stand_daz_endsites.bvh",
+          "mocap/cmu_131_01_stand_blender.bvh"}) {
+      auto raw = tools::import_start_state(std::filesystem::path(FLINCH_TEST_DATA_DIR) / file,
+                                           fx.library.skeleton(), file);
+      REQUIRE_OK(raw);
+      auto stance = Clip::build(*raw, fx.library.skeleton().joint_count());
+      REQUIRE_OK(stance);
+      // 0.8 s in: the takes' own stances are quiet there (earlier, CMU 131's stand is still
+      // settling, and the unedited files miss the limits there by the same amounts).
+      const ClipPlayback from{&*stance, 0.8f, 1.0f, Transform::identity()};
+      for (size_t c = 0; c < fx.library.clips().size(); c += 3) {
+        const Clip& example = fx.library.clips()[c];
+        if (example.tags().is_idle) continue;
+        const Run run = run_transition(fx, from, example, timing, window);
+        tally.add(check_run(fx, run, std::string(example.name()) + " from " + file));
+      }
+    }
+    MESSAGE(tally.runs << " transitions from untidy stances: worst support skate "
+                       << 1000.0 * tally.worst_support << " mm, other foot "
+                       << 1000.0 * tally.worst_other << " mm, penetration "
+                       << 1000.0 * tally.worst_penetration << " mm");
+    CHECK(tally.runs > 100);
+  }
 #endif  // FLINCH_HAVE_TOOLS
 
   TEST_CASE("the same inputs give a bit-identical pose stream, also from two threads") {

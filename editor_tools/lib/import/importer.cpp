@@ -8,6 +8,7 @@
 #include <fstream>
 #include <map>
 #include <nlohmann/json.hpp>
+#include <optional>
 #include <set>
 
 #include "editor_tools/lib/import/source_scene.h"
@@ -268,23 +269,83 @@ Status check_take_timing(const SourceTake& take) {
   return Status::success();
 }
 
-Result<ImportedClips> import_scene(const fs::path& file, const SourceScene& scene,
+/// The scene with the joints Flinch derived appended: each holds its rest transform on every
+/// frame, so it moves rigidly with its parent.
+SourceScene with_added_joints(const SourceScene& scene, std::span<const AddedJoint> added) {
+  SourceScene out = scene;
+  for (const AddedJoint& a : added) out.joints.push_back({a.name, a.parent, a.rest_local});
+  const size_t before = scene.joints.size(), after = out.joints.size();
+  for (SourceTake& take : out.takes) {
+    std::vector<Transform> local;
+    local.reserve(static_cast<size_t>(take.frame_count) * after);
+    for (int f = 0; f < take.frame_count; ++f) {
+      const auto frame = take.local.begin() + static_cast<std::ptrdiff_t>(f * before);
+      local.insert(local.end(), frame, frame + static_cast<std::ptrdiff_t>(before));
+      for (size_t j = before; j < after; ++j) local.push_back(out.joints[j].rest_local);
+    }
+    take.local = std::move(local);
+  }
+  return out;
+}
+
+std::vector<RoleReport> role_report(const SourceScene& scene, const RoleMap& map) {
+  std::vector<RoleReport> out;
+  for (Role r : all_roles()) {
+    const int j = map.joint(r);
+    out.push_back({r, j >= 0 ? scene.joints[static_cast<size_t>(j)].name : "", map.how(r)});
+  }
+  return out;
+}
+
+/// How far the translations of the joints below the root leave their rest offsets.
+TranslationReport translation_report(const SourceScene& scene, double metres_per_unit) {
+  constexpr double kMoved = 1e-4;  // [Units: m]
+  TranslationReport out;
+  const int n = static_cast<int>(scene.joints.size());
+  for (int j = 0; j < n; ++j) {
+    if (scene.joints[static_cast<size_t>(j)].parent < 0) continue;
+    const Vec3& rest = scene.joints[static_cast<size_t>(j)].rest_local.translation;
+    double worst = 0.0;
+    for (const SourceTake& take : scene.takes) {
+      for (int f = 0; f < take.frame_count; ++f) {
+        const double d = static_cast<double>((take.at(f, j, n).translation - rest).norm());
+        worst = std::max(worst, d * metres_per_unit);
+      }
+    }
+    if (worst <= kMoved) continue;
+    ++out.animated_joints;
+    if (worst > out.worst_m) {
+      out.worst_m = worst;
+      out.worst_joint = scene.joints[static_cast<size_t>(j)].name;
+    }
+  }
+  return out;
+}
+
+Result<ImportedClips> import_scene(const fs::path& file, const SourceScene& file_scene,
                                    const ImportOptions& options) {
   ImportedClips out;
   FileReport& report = out.report;
   report.file = file;
-  const SourceSkeleton raw = source_skeleton(scene, Conversion{});
   auto assignments = role_assignments(options);
   if (!assignments.ok()) return assignments.error();
-  auto map = map_roles(raw, *assignments, file.string());
+  std::vector<AddedJoint> added;
+  auto map =
+      map_roles(source_skeleton(file_scene, Conversion{}), *assignments, file.string(), &added);
   if (!map.ok()) return map.error();
+  std::optional<SourceScene> with_added;
+  const SourceScene& scene =
+      added.empty() ? file_scene : with_added.emplace(with_added_joints(file_scene, added));
+  const SourceSkeleton raw = source_skeleton(scene, Conversion{});
   report.convention = map->convention;
+  report.roles = role_report(scene, *map);
   auto axes = choose_axes(raw, *map, options, report);
   if (!axes.ok()) return at_file(file, axes.error());
   Conversion c = *axes;
   auto unit = choose_unit(scene, raw, c.rotation.conjugate() * kUp, options, report);
   if (!unit.ok()) return at_file(file, unit.error());
   report.metres_per_unit = *unit;
+  report.translations = translation_report(file_scene, *unit);
   c.scale = static_cast<float>(*unit);
   auto retargeter = Retargeter::build(source_skeleton(scene, c), *map);
   if (!retargeter.ok()) return at_file(file, retargeter.error());
@@ -671,6 +732,22 @@ Result<RawLibrary> import_manifest(const fs::path& manifest,
   if (reports != nullptr)
     reports->insert(reports->end(), local_reports.begin(), local_reports.end());
   return std::move(builder.library());
+}
+
+std::string_view role_match_label(RoleMatch how) {
+  switch (how) {
+    case RoleMatch::kName:
+      return "by name";
+    case RoleMatch::kGeometry:
+      return "by geometry";
+    case RoleMatch::kDerived:
+      return "derived";
+    case RoleMatch::kExplicit:
+      return "explicit";
+    case RoleMatch::kNone:
+      break;
+  }
+  return "unmapped";
 }
 
 }  // namespace flinch::tools

@@ -43,6 +43,22 @@ struct ImportOptions {
   bool mirror = false;
 };
 
+/// Which joint plays one role and how it was found, for the import report.
+struct RoleReport {
+  Role role = Role::kPelvis;
+  std::string joint;  ///< The file's joint, or "flinch_derived_<role>" for a joint Flinch added.
+  RoleMatch matched_by = RoleMatch::kNone;
+};
+
+/// Translation channels on joints below the root. Flinch's skeleton keeps its bone lengths, so a
+/// translation that moves away from the joint's rest offset is not carried into the clip; a
+/// constant one (Blender writes one on every joint) is the rest offset and loses nothing.
+struct TranslationReport {
+  int animated_joints = 0;  ///< Joints whose translation leaves their rest offset by > 0.1 mm.
+  std::string worst_joint;  ///< The one that leaves it most.
+  double worst_m = 0.0;     ///< By how much. [Units: m]
+};
+
 /// What was decided for one file, for the import report.
 struct FileReport {
   std::filesystem::path file;
@@ -54,7 +70,12 @@ struct FileReport {
   std::string forward_axis;         ///< The file's axis that became +Z.
   std::string axes_source;          ///< "option" or "auto".
   float pelvis_rest_height = 0.0f;  ///< After conversion. [Units: m]
+  std::vector<RoleReport> roles;    ///< One per role, in role order.
+  TranslationReport translations;
 };
+
+/// "by name", "by geometry", "derived", "explicit" or "unmapped".
+std::string_view role_match_label(RoleMatch how);
 
 struct ImportedClipReport {
   std::string clip;  ///< Clip name in the library.
