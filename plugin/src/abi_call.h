@@ -17,13 +17,17 @@
 #include "flinch/flinch.h"
 #include "runtime/core/limits.h"
 #include "runtime/core/result.h"
+#include "runtime/physics/bullet_memory.h"
 
 namespace flinch::capi {
 
 /// One call into the ABI on a valid context: the context, and the function's name for messages.
+/// While it lasts, the physics worlds made on this thread take their memory from the context's
+/// allocator (ArenaMemoryScope).
 class Call {
  public:
-  Call(Context& context, const char* function) : context_(context), function_(function) {}
+  Call(Context& context, const char* function)
+      : context_(context), function_(function), arena_memory_(context.memory()) {}
 
   Context& context() { return context_; }
   const char* function() const { return function_; }
@@ -34,6 +38,7 @@ class Call {
  private:
   Context& context_;
   const char* function_;
+  ArenaMemoryScope arena_memory_;
 };
 
 /// The runtime's error codes in the ABI's terms.

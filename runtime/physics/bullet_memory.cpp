@@ -24,9 +24,9 @@ namespace {
 // through it, a freed arena block links the size class's free list through it.
 struct Header {
   uint64_t magic;
-  WorldArena* arena;  ///< Null: the block came from the C heap.
-  uint32_t size_class;
-  uint32_t unused;
+  WorldArena* arena;    ///< Null: the block came from the C heap.
+  uint32_t size_class;  ///< kOwnBlock: a block of its own from the arena's memory.
+  uint32_t unused;      ///< A block of its own: the bytes taken for it.
   void* raw;
 };
 static_assert(sizeof(Header) == 32);
@@ -40,6 +40,10 @@ constexpr int kStepsPerDoubling = 4;         // then four classes per doubling, 
 constexpr size_t kOwnChunkBytes = 4 * 1024;  // blocks this large get a chunk of their own
 
 thread_local WorldArena* t_current = nullptr;
+thread_local std::pmr::memory_resource* t_arena_memory = nullptr;
+
+// A block header's size_class for a block of its own (from the arena's memory, not a class).
+constexpr uint32_t kOwnBlock = UINT32_MAX;
 
 Header* header_of(void* block) {
   return reinterpret_cast<Header*>(static_cast<char*>(block) - sizeof(Header));
@@ -74,7 +78,7 @@ void* heap_allocate(size_t size, size_t alignment) {
 
 void* hook_allocate(size_t size, int alignment) {
   const size_t a = alignment > 0 ? static_cast<size_t>(alignment) : kAlign;
-  if (t_current != nullptr && a <= kAlign) return t_current->allocate(size, a);
+  if (t_current != nullptr) return t_current->allocate(size, a);
   return heap_allocate(size, a);
 }
 
@@ -86,7 +90,9 @@ void hook_free(void* block) {
     std::free(static_cast<void**>(block)[-1]);
     return;
   }
-  if (h->arena != nullptr) {
+  if (h->arena != nullptr && h->size_class == kOwnBlock) {
+    h->arena->release_own(block);
+  } else if (h->arena != nullptr) {
     h->arena->release(block, h->size_class);
   } else {
     h->magic = 0;
@@ -101,14 +107,24 @@ struct WorldArena::Chunk {
   size_t bytes;
 };
 
-WorldArena::WorldArena() = default;
+ArenaMemoryScope::ArenaMemoryScope(std::pmr::memory_resource* memory) : previous_(t_arena_memory) {
+  t_arena_memory = memory;
+}
+ArenaMemoryScope::~ArenaMemoryScope() { t_arena_memory = previous_; }
+
+WorldArena::WorldArena() : memory_(t_arena_memory) {}
 
 WorldArena::~WorldArena() {
   if (live_ != 0) return;  // a block outlives the world: keep its memory valid (see the header)
   while (chunks_ != nullptr) {
     Chunk* next = chunks_->next;
-    FLINCH_UNPOISON(chunks_, chunks_->bytes);
-    std::free(chunks_);
+    const size_t bytes = chunks_->bytes;
+    FLINCH_UNPOISON(chunks_, bytes);
+    if (memory_ != nullptr) {
+      memory_->deallocate(chunks_, bytes, kAlign);
+    } else {
+      std::free(chunks_);
+    }
     chunks_ = next;
   }
 }
@@ -118,7 +134,8 @@ WorldArena::Scope::~Scope() { t_current = previous_; }
 
 char* WorldArena::new_chunk(size_t bytes) {
   static_assert(sizeof(Chunk) <= kChunkHeader);
-  auto* c = static_cast<Chunk*>(std::malloc(bytes));
+  auto* c = static_cast<Chunk*>(memory_ != nullptr ? memory_->allocate(bytes, kAlign)
+                                                   : std::malloc(bytes));
   if (c == nullptr) return nullptr;
   c->next = chunks_;
   c->bytes = bytes;
@@ -148,9 +165,29 @@ char* WorldArena::carve(size_t bytes) {
   return out;
 }
 
+void* WorldArena::allocate_own(size_t size, size_t alignment) {
+  if (memory_ == nullptr) return heap_allocate(size, alignment);
+  alignment = std::max(alignment, kAlign);
+  const size_t total = size + sizeof(Header) + alignment;
+  if (total > UINT32_MAX) return heap_allocate(size, alignment);  // its size fits no header
+  void* raw = memory_->allocate(total, kAlign);
+  const uintptr_t start = reinterpret_cast<uintptr_t>(raw) + sizeof(Header);
+  void* block = reinterpret_cast<void*>((start + alignment - 1) & ~(uintptr_t{alignment} - 1));
+  *header_of(block) = Header{kMagic, this, kOwnBlock, static_cast<uint32_t>(total), raw};
+  ++live_;
+  return block;
+}
+
+void WorldArena::release_own(void* block) {
+  Header* h = header_of(block);
+  h->magic = 0;
+  memory_->deallocate(h->raw, h->unused, kAlign);
+  --live_;
+}
+
 void* WorldArena::allocate(size_t size, size_t alignment) {
   const int c = class_of(size + sizeof(Header), kClasses);
-  if (c < 0 || alignment > kAlign) return heap_allocate(size, alignment);
+  if (c < 0 || alignment > kAlign) return allocate_own(size, alignment);
   const size_t bytes = class_bytes(c);
   Header* h;
   if (free_[static_cast<size_t>(c)] != nullptr) {

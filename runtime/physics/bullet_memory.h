@@ -18,11 +18,29 @@
 #include <array>
 #include <cstddef>
 #include <cstdint>
+#include <memory_resource>
 
 namespace flinch {
 
+/// Where the arenas made on the calling thread take their memory from while the scope lasts:
+/// the C ABI opens one on the context's allocator for every call, so that each context's Bullet
+/// memory comes from that context's hooks (two contexts, two allocators, side by side). Without
+/// one (the tools, the tests), arenas take it from the C heap.
+class ArenaMemoryScope {
+ public:
+  explicit ArenaMemoryScope(std::pmr::memory_resource* memory);
+  ~ArenaMemoryScope();
+  ArenaMemoryScope(const ArenaMemoryScope&) = delete;
+  ArenaMemoryScope& operator=(const ArenaMemoryScope&) = delete;
+
+ private:
+  std::pmr::memory_resource* previous_;
+};
+
 class WorldArena {
  public:
+  /// Takes its chunks, and its blocks too large or too aligned for a size class, from the
+  /// calling thread's ArenaMemoryScope, else from the C heap.
   WorldArena();
   /// Frees the chunks. A block still allocated (none is expected: the world's owner destroys every
   /// Bullet object first) keeps its chunk alive rather than leave a dangling block.
@@ -50,6 +68,9 @@ class WorldArena {
   // The hook's side (bullet_memory.cpp).
   void* allocate(size_t size, size_t alignment);
   void release(void* block, uint32_t size_class);
+  /// A block of its own from the arena's memory (too large or too aligned for a class).
+  void* allocate_own(size_t size, size_t alignment);
+  void release_own(void* block);
 
   /// Installs the hook; idempotent and thread-safe. PhysicsWorld calls it before building a world.
   static void install_hook();
@@ -60,6 +81,7 @@ class WorldArena {
   char* carve(size_t bytes);
   char* new_chunk(size_t bytes);
 
+  std::pmr::memory_resource* memory_ = nullptr;  ///< Null: the C heap.
   Chunk* chunks_ = nullptr;
   char* cursor_ = nullptr;
   char* end_ = nullptr;

@@ -87,10 +87,41 @@ void hold_feet(const Skeleton& skeleton, const std::array<FootTarget, 2>& feet, 
   }
 }
 
+struct BalanceSolver::State {
+  static LBFGSpp::LBFGSParam<double> parameters() {
+    LBFGSpp::LBFGSParam<double> param;
+    param.epsilon = 1e-9;
+    param.max_iterations = 50;
+    return param;
+  }
+  LBFGSpp::LBFGSParam<double> param = parameters();  // before the solver, which refers to it
+  LBFGSpp::LBFGSSolver<double> solver{param};
+  Eigen::VectorXd x = Eigen::VectorXd::Zero(3);
+
+  State() {
+    // One solve of the problem's size sizes every vector the solver keeps.
+    struct Bowl {
+      double operator()(const Eigen::VectorXd& v, Eigen::VectorXd& grad) const {
+        grad = 2.0 * (v - Eigen::VectorXd::Ones(3));
+        return (v - Eigen::VectorXd::Ones(3)).squaredNorm();
+      }
+    };
+    Bowl bowl;
+    double fx = 0.0;
+    solver.minimize(bowl, x, fx);
+  }
+};
+
+BalanceSolver::BalanceSolver() : state_(std::make_unique<State>()) {}
+BalanceSolver::~BalanceSolver() = default;
+BalanceSolver::BalanceSolver(const BalanceSolver&) : BalanceSolver() {}
+BalanceSolver& BalanceSolver::operator=(const BalanceSolver&) { return *this; }
+
 BalanceResult balance_pelvis(const Skeleton& skeleton, const BodyModel& body,
                              const std::array<FootTarget, 2>& feet,
                              const Eigen::Vector2f& com_goal_xz, Pose& pose,
-                             std::span<Transform> model, const BalanceSettings& settings) {
+                             std::span<Transform> model, BalanceSolver& balance_solver,
+                             const BalanceSettings& settings) {
   BalanceResult result;
   const Vec3 root0 = pose.root_translation;
   PelvisProblem problem;
@@ -101,13 +132,10 @@ BalanceResult balance_pelvis(const Skeleton& skeleton, const BodyModel& body,
   for (int side = 0; side < 2; ++side) {
     problem.ankle[static_cast<size_t>(side)] = feet[static_cast<size_t>(side)].ankle.cast<double>();
   }
-  LBFGSpp::LBFGSParam<double> param;  // outlives the solver, which keeps a reference to it
-  param.epsilon = 1e-9;
-  param.max_iterations = 50;
-  LBFGSpp::LBFGSSolver<double> solver(param);
-
+  LBFGSpp::LBFGSSolver<double>& solver = balance_solver.state().solver;
   const Eigen::Vector2d goal = com_goal_xz.cast<double>();
-  Eigen::VectorXd x = Eigen::VectorXd::Zero(3);
+  Eigen::VectorXd& x = balance_solver.state().x;
+  x.setZero();
   for (int round = 0;; ++round) {
     // Evaluate the offset with the true centre of mass, then linearise around it.
     pose.root_translation = root0 + x.cast<float>();

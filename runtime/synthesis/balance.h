@@ -6,6 +6,7 @@
 #pragma once
 
 #include <array>
+#include <memory>
 #include <span>
 
 #include "runtime/anim/math.h"
@@ -36,15 +37,34 @@ struct BalanceResult {
   int solver_iterations = 0;          ///< L-BFGS iterations over all rounds.
 };
 
+/// L-BFGS's working memory for balance_pelvis. LBFGS++ sizes its vectors on every solve and
+/// keeps them when the size is the same, so one solver that lives with its caller's scratch makes
+/// a balance allocate nothing (a game frame that plans a transition takes no heap memory). Made
+/// ready on construction; a copy is a solver of its own. Each solve starts from a clean state, so
+/// the result does not depend on the solves before it.
+class BalanceSolver {
+ public:
+  BalanceSolver();
+  ~BalanceSolver();
+  BalanceSolver(const BalanceSolver&);
+  BalanceSolver& operator=(const BalanceSolver&);
+
+  struct State;
+  State& state() { return *state_; }
+
+ private:
+  std::unique_ptr<State> state_;
+};
+
 /// Finds the pelvis offset that puts the horizontal centre of mass of `pose` (legs re-solved to
 /// hold `feet`) on `com_goal_xz` (x, z), preferring small moves, keeping both legs within reach.
 /// `pose` is left with the offset applied and its legs solved; `model` (scratch, joint_count
-/// transforms) holds its FK on return. Deterministic; allocates nothing besides LBFGS++'s own
-/// small work vectors.
+/// transforms) holds its FK on return. Deterministic; allocates nothing.
 BalanceResult balance_pelvis(const Skeleton& skeleton, const BodyModel& body,
                              const std::array<FootTarget, 2>& feet,
                              const Eigen::Vector2f& com_goal_xz, Pose& pose,
-                             std::span<Transform> model, const BalanceSettings& settings = {});
+                             std::span<Transform> model, BalanceSolver& solver,
+                             const BalanceSettings& settings = {});
 
 /// Both legs of `pose` solved to `feet` (FK in `model` first computed from `pose`), each knee
 /// kept in the pose's own bending plane or, with `knee_poles`, pointed toward its pole.

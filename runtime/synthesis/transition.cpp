@@ -238,7 +238,8 @@ Result<Transition> Transition::plan(const SynthesisRig& rig, const ClipPlayback&
   const Vec2f goal = ground(com) + fraction * (ground(foot_middle) - ground(com));
   Pose& balanced = scratch.example;  // the example's pose is not needed any more
   balanced = scratch.source;
-  tr.balance_ = balance_pelvis(skeleton, *rig.body, tr.pinned_feet_, goal, balanced, scratch.model);
+  tr.balance_ = balance_pelvis(skeleton, *rig.body, tr.pinned_feet_, goal, balanced, scratch.model,
+                               scratch.balance);
   // A weight shift takes the time its distance needs at a human pelvis speed (the ease's peak
   // speed is 1.875 times its mean), never less than the configured time.
   const float shift = tr.balance_.pelvis_offset.norm();

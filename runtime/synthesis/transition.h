@@ -89,6 +89,7 @@ struct SynthesisScratch {
   explicit SynthesisScratch(int joint_count);
   Pose source, example;
   std::vector<Transform> source_model, example_model, model;
+  BalanceSolver balance;
 };
 
 class Transition {

@@ -315,6 +315,33 @@ TEST_SUITE("synthesis") {
   }
 #endif  // FLINCH_HAVE_TOOLS
 
+  TEST_CASE("a scratch's balance solver gives what a fresh one gives, whatever it solved before") {
+    // The L-BFGS solver lives in the scratch so that a balance allocates nothing; its earlier
+    // solves must leave no trace in the next one, or a game's choices would depend on history
+    // that the bake never had.
+    const Fixture& fx = fixture();
+    const ClipPlayback from{&fx.idle(), 1.3f, 1.0f, Transform::identity()};
+    const TransitionTiming timing;
+    auto plan_pose = [&](SynthesisScratch& scratch, const Clip& example) {
+      auto tr = Transition::plan(fx.rig(), from, example, 0.0f, timing, scratch);
+      REQUIRE(tr.ok());
+      Pose pose(fx.library.skeleton().joint_count());
+      tr->evaluate(timing.balance_time, scratch, pose);
+      return pose;
+    };
+    SynthesisScratch used(fx.library.skeleton().joint_count());
+    for (int c = 0; c < 10; ++c) plan_pose(used, fx.library.clip(c * 7 % fx.library.clip_count()));
+    for (int c = 1; c < fx.library.clip_count(); c += 11) {
+      SynthesisScratch fresh(fx.library.skeleton().joint_count());
+      const Pose a = plan_pose(used, fx.library.clip(c));
+      const Pose b = plan_pose(fresh, fx.library.clip(c));
+      CHECK(a.root_translation == b.root_translation);
+      for (size_t j = 0; j < a.rotations.size(); ++j) {
+        CHECK(a.rotations[j].coeffs() == b.rotations[j].coeffs());
+      }
+    }
+  }
+
   TEST_CASE("the same inputs give a bit-identical pose stream, also from two threads") {
     const Fixture& fx = fixture();
     const Clip& example = fx.library.clip(5);

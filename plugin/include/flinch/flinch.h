@@ -31,9 +31,11 @@
  *   objects in different contexts) on several threads at once is safe.
  * - Callbacks (log, alloc, free) run on the thread that made the call into Flinch.
  * - Bullet: from the first world on, Flinch routes Bullet's allocations through Bullet's
- *   process-wide hook (btAlignedAllocSetCustomAligned), so that each character's physics keeps
- *   its memory together. A host that links the same shared Bullet library must not install its
- *   own Bullet allocator; Bullet objects the host makes itself still work, on the C heap.
+ *   process-wide hook (btAlignedAllocSetCustomAligned) into an arena per physics world, and each
+ *   arena takes its memory from the allocator of the context whose call built it: two contexts
+ *   with two allocators each get their own Bullet memory, side by side. A host that links the
+ *   same shared Bullet library must not install its own Bullet allocator; Bullet objects the
+ *   host makes itself still work, on the C heap.
  *
  * Axes and units: a world declares the host's convention (flinch_world_def.axes). Every position,
  * velocity, impulse, length and rotation passed to or returned by a world, character or threat
@@ -314,11 +316,16 @@ typedef struct flinch_context_def {
    *  [Default: FLINCH_LOG_WARNING] */
   flinch_log_level log_level;
   /** Allocates the memory the context and its objects own: the context, its libraries, the
-   *  handle tables, the worlds and their characters' rigs, events and buffers. Not yet routed
-   *  through it (API 0.2): a classifier's evaluator arrays and the simulation inside a world
-   *  (the anticipation controllers, Bullet, retargeting tables), which use the C++ runtime's
-   *  heap; all of it is still freed when its object is destroyed. Set together with `free`, or
-   *  leave both NULL. [Default: NULL = the C++ runtime's aligned operator new] */
+   *  handle tables, the worlds and their characters' rigs, events and buffers, and all of
+   *  Bullet's memory (every physics world a response or a verification builds). Not yet routed
+   *  through it: the working arrays of the anticipation controllers, the retargeting tables and
+   *  a classifier's evaluator, made when a character is created (about 1,900 blocks, 1.9 MB,
+   *  for a character on the default library), and while a world steps the L-BFGS temporaries of
+   *  the balance solve, a verification's candidate lists and what-if scratch, and a character's
+   *  look-ahead frames the first time a ball comes near it (docs/decisions.md, "Memory through
+   *  the host's hooks"). They use the C++ runtime's heap and are freed with their object. Set
+   *  together with `free`, or leave both NULL.
+   *  [Default: NULL = the C++ runtime's aligned operator new] */
   flinch_alloc_fn alloc;
   /** Frees what `alloc` returned. Set together with `alloc`, or leave both NULL.
    *  [Default: NULL = the C++ runtime's aligned operator delete] */
