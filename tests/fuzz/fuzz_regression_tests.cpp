@@ -5,6 +5,7 @@
 // fuzz targets themselves are tests/fuzz/fuzz_*.cpp, run by ./flinch.sh fuzz.
 #include <doctest/doctest.h>
 
+#include <array>
 #include <cstddef>
 #include <filesystem>
 #include <fstream>
@@ -23,6 +24,8 @@
 #include "editor_tools/lib/bake/bake_config.h"
 #include "editor_tools/lib/bake/observations.h"
 #include "editor_tools/lib/import/importer.h"
+#include "runtime/anim/library.h"
+#include "tests/support/temp_dir.h"
 #endif
 
 namespace flinch {
@@ -69,6 +72,19 @@ std::map<std::string, Replay> replays() {
     const auto j = nlohmann::json::parse(
         std::string(reinterpret_cast<const char*>(b.data()), b.size()), nullptr, false);
     return j.is_discarded() ? "not JSON" : answer(tools::parse_role_map(j, "replay.json"));
+  };
+  // As fuzz_import does: the first byte picks the format, the rest is the file the importer
+  // reads, then the library is built.
+  r["fuzz_import"] = [](std::span<const std::byte> b) -> std::string {
+    if (b.empty()) return "";
+    constexpr std::array<const char*, 5> kExtensions = {".bvh", ".fbx", ".glb", ".gltf", ".dae"};
+    const testing::TempDir dir("flinch_fuzz_replay");
+    const std::string text(reinterpret_cast<const char*>(b.data()) + 1, b.size() - 1);
+    const fs::path files[] = {
+        dir.write(std::string("input") + kExtensions[static_cast<unsigned>(b[0]) % 5], text)};
+    auto raw = tools::import_files(files, tools::ImportOptions{});
+    if (!raw.ok()) return answer(raw);
+    return answer(Library::build(*raw));
   };
 #endif
   return r;
