@@ -44,7 +44,7 @@ struct HeapWatch {
 thread_local HeapWatch* t_watch = nullptr;
 thread_local bool t_in_hook = false;  // backtrace() may allocate: do not count our own calls
 
-void note_allocation(size_t size) {
+[[maybe_unused]] void note_allocation(size_t size) {
   if (t_watch == nullptr || t_in_hook) return;
   t_in_hook = true;
   HeapWatch& w = *t_watch;
@@ -95,7 +95,7 @@ class WatchHeap {
 };
 
 /// The call stacks of the first `count` allocations, symbolised, for a message.
-std::string where(const HeapWatch& w, int count) {
+[[maybe_unused]] std::string where(const HeapWatch& w, int count) {
   std::string out;
   const int kept = static_cast<int>(std::min<size_t>(w.allocations, static_cast<size_t>(count)));
   for (int i = 0; i < kept; ++i) {
