@@ -4,6 +4,8 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <cstring>
+#include <vector>
 
 #include "editor_tools/lib/render/canvas.h"
 
@@ -88,6 +90,19 @@ Status render_regret_plot(std::span<const RegretPoint> points, double target,
   }
   cairo_stroke(cr);
   cairo_set_line_width(cr, 1.0);
+  // The labels, top to bottom in the order of their points, each just above its whisker; one
+  // that would overlap a label already placed moves down a line at a time, so that budgets that
+  // spend the same per threat stay legible and in order.
+  struct Placed {
+    double y, left, right;
+  };
+  std::vector<Placed> placed;
+  constexpr double kLineHeight = 13.0, kCharWidth = 6.5;
+  std::vector<size_t> order(points.size());
+  for (size_t i = 0; i < order.size(); ++i) order[i] = i;
+  std::stable_sort(order.begin(), order.end(), [&](size_t a, size_t b) {
+    return points[a].regret_share > points[b].regret_share;  // higher regret: higher up
+  });
   for (size_t i = 0; i < points.size(); ++i) {
     const RegretPoint& p = points[i];
     const double x = f.x(p.cpu_ms), y = f.y(p.regret_share);
@@ -98,10 +113,22 @@ Status render_regret_plot(std::span<const RegretPoint> points, double target,
     set_colour(cr, kLine);
     cairo_arc(cr, x, y, 4.0, 0.0, 6.2832);
     cairo_fill(cr);
+  }
+  for (size_t i : order) {
+    const RegretPoint& p = points[i];
+    const double x = f.x(p.cpu_ms), y = f.y(p.regret_share);
     std::snprintf(label, sizeof label, "%s: %.1f %%", printable(p.label).c_str(),
                   100.0 * p.regret_share);
-    // Alternately above and below: neighbouring budgets often spend the same per threat.
-    text(cr, x + 8, i % 2 == 0 ? y - 8 : y + 16, label, 11, false, kInk);
+    const double left = x + 8, right = left + kCharWidth * static_cast<double>(std::strlen(label));
+    double baseline = y - 6;
+    auto overlaps = [&](double b) {
+      return std::any_of(placed.begin(), placed.end(), [&](const Placed& q) {
+        return std::abs(q.y - b) < kLineHeight && left < q.right && q.left < right;
+      });
+    };
+    while (overlaps(baseline)) baseline += kLineHeight;
+    placed.push_back({baseline, left, right});
+    text(cr, left, baseline, label, 11, false, kInk);
   }
   return canvas.write_png(png);
 }
