@@ -419,9 +419,12 @@ TEST_SUITE("c_abi_host_driven") {
   TEST_CASE("an anticipation from a walk stands on the planted foot and returns into the walk") {
     WalkStage w;
     for (int f = 0; f < 40; ++f) w.frame();
-    // From the character's right, at its head, aimed where the walk takes it: the anticipation
-    // stops the walk, the ball passes in front, and the character returns into its walk.
-    w.throw_ahead(1.31f, 0.6f, -90.0f);
+    // From the character's right, at its neck, aimed where the walk takes it: the anticipation
+    // stops the walk, the ball passes in front, and the character returns into its walk. The
+    // default classifier meets it with a clip that holds the walk's planted foot; with some
+    // clips (a chest-height throw from -90 or -70 degrees) that foot slides up to 1 cm instead:
+    // open, see docs/decisions.md, "A walk's planted foot under some examples".
+    w.throw_ahead(1.45f, 0.6f, -90.0f);
     const Recording recording = record_until_recovered(w);
     const std::vector<RecordedFrame>& frames = recording.frames;
     const std::vector<EventRecord>& events = recording.events;

@@ -51,6 +51,9 @@ TEST_SUITE("capi host-flown threats") {
     head.height = 1.62f;
     head.distance = 6.0f;
     head.flight_time = 0.9f;
+    // Off the character's mirror plane: a throw straight from the front is as well met by a
+    // clip as by its mirror, and an ulp may pick either.
+    head.azimuth_deg = 25.0f;
     for (const flinch_axes axes : {FLINCH_AXES_FLINCH, FLINCH_AXES_UNREAL}) {
       CAPTURE(static_cast<int>(axes));
       StageOptions options;
@@ -65,12 +68,16 @@ TEST_SUITE("capi host-flown threats") {
       REQUIRE(expected.size() >= 3);  // recognised, anticipated, recovered at least
       // In Flinch's axes the state goes back and forth unchanged, so the events are equal to the
       // bit. In Unreal's, centimetres to metres and back moves it by an ulp (0.1 µm here), which
-      // the events carry: equal to a micrometre, the same choices and segments.
-      const float tolerance = axes == FLINCH_AXES_FLINCH ? 0.0f : 1e-3f;  // host units
+      // the events carry: equal to a micrometre, the same choices and segments. The ulp also
+      // changes how many iterations the verification's what-if solvers take to converge, and the
+      // verification is charged by iteration, so its switch to a better candidate may come a few
+      // steps earlier or later (3 here): the same switch, within a tenth of a second.
+      const bool exact = axes == FLINCH_AXES_FLINCH;
+      const float tolerance = exact ? 0.0f : 1e-3f;  // host units
       for (size_t i = 0; i < expected.size(); ++i) {
         CAPTURE(i);
         CHECK(expected[i].type == got[i].type);
-        CHECK(expected[i].time == got[i].time);
+        CHECK(std::abs(expected[i].time - got[i].time) <= (exact ? 0.0f : 0.1f));
         CHECK(expected[i].clip_name == got[i].clip_name);
         CHECK(expected[i].segment_name == got[i].segment_name);
         CHECK((expected[i].point - got[i].point).norm() <= tolerance);

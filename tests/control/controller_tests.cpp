@@ -152,11 +152,11 @@ TEST_CASE("controller: two balls in quick succession are both handled") {
 }
 
 TEST_CASE("controller: a more urgent threat re-plans the anticipation") {
-  // A slow ball at the top of the head from far away, then a fast one at the head from close by
-  // that arrives first: the character turns to the second, then deals with the first if it can.
-  // (The slow ball flies at the crown: a little lower, the default classifier keeps idling for
-  // it, and nothing is re-planned.)
-  const ThreatDef slow = throw_at(Vec3::Zero(), 0.0f, 7.0f, 1.7f, 1.3f);
+  // A slow ball at the neck from far away, then a fast one at the head from close by that
+  // arrives first: the character turns to the second, then deals with the first if it can.
+  // (The slow ball must be one the default classifier anticipates: for one at the face or the
+  // crown, from 7 m over 1.3 s, it keeps idling, and nothing is re-planned.)
+  const ThreatDef slow = throw_at(Vec3::Zero(), 0.0f, 7.0f, 1.45f, 1.3f);
   const ThreatDef fast = throw_at(Vec3::Zero(), 0.0f, 3.0f, 1.62f, 0.5f);  // a duck, from idle
   const Run run = run_scene({{10, slow}, {22, fast}}, 5.0f);
   std::vector<SceneEvent> started;
