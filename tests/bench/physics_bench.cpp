@@ -107,6 +107,26 @@ void BM_RagdollStepTracking(benchmark::State& state) {
 // The argument: solver iterations (0: the world's kSolverIterations).
 BENCHMARK(BM_RagdollStepTracking)->Arg(0)->Arg(6)->Arg(8)->Arg(10)->Unit(benchmark::kMicrosecond);
 
+// The pushable body standing on both pinned feet, tracking the idle; the argument: 1 puts the
+// pinned feet back after each step (Ragdoll::keep_planted_feet, what a response does), 0 leaves
+// them to the welds alone. The pair is what keeping the feet costs per step.
+void BM_RagdollStepPushable(benchmark::State& state) {
+  const Setup& s = setup();
+  PhysicsWorld world;
+  const std::vector<Transform> pose = idle_fk(s, 0.0f);
+  const std::unique_ptr<Ragdoll> ragdoll =
+      Ragdoll::build(world, s.library.skeleton(), s.body, RagdollDef{}, pose, pose).value();
+  for (int side : {0, 1}) ragdoll->pin_foot(side, true);
+  const std::vector<Transform> target = idle_fk(s, 0.5f);
+  const bool keep_feet = state.range(0) != 0;
+  for (auto _ : state) {
+    ragdoll->track(target);
+    world.step();
+    if (keep_feet) ragdoll->keep_planted_feet();
+  }
+}
+BENCHMARK(BM_RagdollStepPushable)->Arg(0)->Arg(1)->Unit(benchmark::kMicrosecond);
+
 void what_if(benchmark::State& state, bool fast) {
   const Setup& s = setup();
   size_t next = 0;
