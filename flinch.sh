@@ -6,14 +6,17 @@ set -euo pipefail
 
 ROOT="$(cd "$(dirname "${BASH_SOURCE[0]}")" && pwd)"
 cd "$ROOT"
-# ccache rewrites paths under the root as relative ones, so a clone in another folder hits the
-# same cache.
+# ccache rewrites paths under the root as relative ones, and leaves the build folder out of the
+# key of objects with debug information (the sanitizer builds), so a clone in another folder hits
+# the same cache.
 export CCACHE_BASEDIR="$ROOT"
+export CCACHE_NOHASHDIR=true
 
 BUILD_DIR="build"
 ASAN_BUILD_DIR="build-asan"
 RUNTIME_BUILD_DIR="build-runtime"
 FUZZ_BUILD_DIR="build-fuzz"
+TSAN_BUILD_DIR="build-tsan"
 JOBS="$(nproc)"
 
 # The Debian 12 packages that Flinch needs to build, test and run its tools. This is the only list.
@@ -21,7 +24,7 @@ REQUIRED_PACKAGES=(
   build-essential cmake ninja-build pkgconf
   libbullet-dev libsvm-dev libsvm-tools libeigen3-dev libassimp-dev doctest-dev
   liblbfgspp-dev nlohmann-json3-dev libcxxopts-dev libcairo2-dev libbenchmark-dev libtbb-dev
-  libopenmpi-dev openmpi-bin binutils file ccache clang-format clang
+  libopenmpi-dev openmpi-bin binutils file ccache clang-format clang libtsan2
   mono-mcs mono-runtime
   godot3-server python3
   godot3 xvfb xauth libgl1-mesa-dri ffmpeg
@@ -56,6 +59,9 @@ usage: ./flinch.sh <command> [args]
           runtime, libflinch.so, the tests and the samples (failing if any of them was looked up
           or one of their headers included), and run the tests there
   asan    setup, then build build-asan/ with AddressSanitizer + UBSan and run every test there
+  tsan    setup, then build build-tsan/ (runtime, libflinch.so and their tests, no tools) with
+          ThreadSanitizer and run the tests that use threads (contexts and worlds on several
+          threads, arenas per thread, the synthesis and what-ifs on two threads)
   fuzz [seconds]
           builds build-fuzz/ with clang, libFuzzer, ASan and UBSan, and fuzzes each target of
           tests/fuzz/ (the .flib/.fcls/.fobs readers, bake configs, role maps, the importer, the
@@ -71,7 +77,7 @@ usage: ./flinch.sh <command> [args]
           the same throws into out/bake/evaluation_rock/ (about 12 minutes on 2 cores)
   format  format every C and C++ file git tracks with .clang-format (Debian 12's clang-format);
           with --check, change nothing and fail, naming the files, if any is not formatted
-  clean   remove build/, build-asan/, build-runtime/ and out/
+  clean   remove build/, build-asan/, build-runtime/, build-tsan/ and out/
   help    show this text
 EOF
 }
@@ -237,6 +243,32 @@ cmd_asan() {
     run_ctest "$ASAN_BUILD_DIR" "$@"
 }
 
+# --- tsan -------------------------------------------------------------------------------------------
+
+# The test cases that run Flinch on more than one thread; flinch.h's threading contract is what
+# they exercise. Built without the editor tools (the threads are the runtime's and the C ABI's).
+TSAN_UNIT_CASES='*two threads*,*own arena*,*calling thread*'
+TSAN_CAPI_CASES='*several threads*,*different threads*'
+
+cmd_tsan() {
+  cmd_setup
+  configure_dir "$TSAN_BUILD_DIR" -DFLINCH_TSAN=ON -DCMAKE_BUILD_TYPE=RelWithDebInfo \
+    -DFLINCH_BUILD_TOOLS=OFF -DFLINCH_BUILD_SAMPLES=OFF -DFLINCH_BUILD_BENCHMARKS=OFF
+  say "building the threaded tests in $TSAN_BUILD_DIR/ with $JOBS jobs"
+  cmake --build "$TSAN_BUILD_DIR" --parallel "$JOBS" --target flinch-tests flinch-capi-tests
+  local run ran
+  export TSAN_OPTIONS="halt_on_error=1:second_deadlock_stack=1"
+  for run in "flinch-tests:$TSAN_UNIT_CASES" "flinch-capi-tests:$TSAN_CAPI_CASES"; do
+    say "ThreadSanitizer: ${run%%:*} -tc='${run#*:}'"
+    ran="$("$TSAN_BUILD_DIR/tests/${run%%:*}" --force-colors=0 -tc="${run#*:}" 2>&1)" ||
+      die "ThreadSanitizer run of ${run%%:*} failed:"$'\n'"$ran"
+    # A filter that matches nothing passes silently: the threaded cases must be there.
+    grep -qE 'test cases: +[1-9][0-9]* \| +[1-9][0-9]* passed \| +0 failed' <<<"$ran" ||
+      die "ThreadSanitizer run of ${run%%:*} ran no test case or failed one:"$'\n'"$ran"
+    grep -E 'test cases:' <<<"$ran" | sed "s/^/  ${run%%:*}: /"
+  done
+}
+
 # --- runtime-only ---------------------------------------------------------------------------------
 
 # What an engine builds: runtime, plugin, tests and samples, no editor tools. The editor tools'
@@ -288,6 +320,7 @@ fuzz_seeds() {
     fuzz_role_map) cp tests/fuzz/seeds/role_map.json "$dir/" ;;
     fuzz_import)
       { printf '\x00'; cat tests/data/mocap/cmu_run_excerpt_75f.bvh; } >"$dir/run_excerpt.bvh"
+      { printf '\x00'; cat tests/data/mocap/cmu_131_01_stand_blender.bvh; } >"$dir/blender.bvh"
       { printf '\x01'; cat tests/data/mocap/pab_idle_fidget.fbx; } >"$dir/idle_fidget.fbx"
       { printf '\x02'; cat tests/data/models/RobotExpressive.glb; } >"$dir/robot.glb"
       ;;
@@ -469,8 +502,8 @@ cmd_format() {
 # --- clean ------------------------------------------------------------------------------------------
 
 cmd_clean() {
-  say "removing $BUILD_DIR/ $ASAN_BUILD_DIR/ $RUNTIME_BUILD_DIR/ out/"
-  rm -rf -- "$BUILD_DIR" "$ASAN_BUILD_DIR" "$RUNTIME_BUILD_DIR" out
+  say "removing $BUILD_DIR/ $ASAN_BUILD_DIR/ $RUNTIME_BUILD_DIR/ $TSAN_BUILD_DIR/ out/"
+  rm -rf -- "$BUILD_DIR" "$ASAN_BUILD_DIR" "$RUNTIME_BUILD_DIR" "$TSAN_BUILD_DIR" out
 }
 
 # --- main -------------------------------------------------------------------------------------------
@@ -487,6 +520,7 @@ main() {
     bench) cmd_bench "$@" ;;
     runtime-only) cmd_runtime_only "$@" ;;
     asan) cmd_asan "$@" ;;
+    tsan) cmd_tsan "$@" ;;
     fuzz) cmd_fuzz "$@" ;;
     bake-default) cmd_bake_default ;;
     bake-rock) cmd_bake_rock ;;

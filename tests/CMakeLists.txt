@@ -27,7 +27,7 @@ target_compile_definitions(flinch-tests PRIVATE
   FLINCH_TEST_DATA_DIR="${CMAKE_CURRENT_SOURCE_DIR}/data"
   FLINCH_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
   FLINCH_BINARY_DIR="${PROJECT_BINARY_DIR}")
-if(FLINCH_SANITIZE)
+if(FLINCH_SANITIZE OR FLINCH_TSAN)
   # Long randomised suites run a shorter sample under the ~20x slower sanitizer build.
   target_compile_definitions(flinch-tests PRIVATE FLINCH_SANITIZED_TESTS=1)
 endif()

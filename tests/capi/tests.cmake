@@ -23,7 +23,7 @@ if(TARGET flinch)
   # The committed assets (assets/default.flib and .fcls) are found from the source tree, as
   # tests/support/default_library.h does for flinch-tests.
   target_compile_definitions(flinch-capi-tests PRIVATE FLINCH_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
-  if(FLINCH_SANITIZE)
+  if(FLINCH_SANITIZE OR FLINCH_TSAN)
     # As for flinch-tests: long randomised suites may run a shorter sample under the sanitizers.
     target_compile_definitions(flinch-capi-tests PRIVATE FLINCH_SANITIZED_TESTS=1)
   endif()

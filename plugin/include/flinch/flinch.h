@@ -30,6 +30,8 @@
  *   handle generations come from one atomic counter, so creating and destroying contexts (and
  *   objects in different contexts) on several threads at once is safe.
  * - Callbacks (log, alloc, free) run on the thread that made the call into Flinch.
+ * - Flinch starts no thread of its own. The tests that run contexts and worlds on several threads
+ *   at once run under ThreadSanitizer in CI (./flinch.sh tsan).
  * - Bullet: from the first world on, Flinch routes Bullet's allocations through Bullet's
  *   process-wide hook (btAlignedAllocSetCustomAligned) into an arena per physics world, and each
  *   arena takes its memory from the allocator of the context whose call built it: two contexts
