@@ -120,33 +120,15 @@ std::vector<std::string> split_names(std::string_view list) {
 // Name lookups and geometry of one skeleton, shared by every table.
 class SkeletonIndex {
  public:
-  explicit SkeletonIndex(const SourceSkeleton& s) : skeleton_(s) {
+  explicit SkeletonIndex(const SourceSkeleton& s) : geometry_(s) {
     for (const std::string& n : s.names) normalized_.push_back(normalize_joint_name(n));
-    Vec3 lo = Vec3::Constant(1e30f), hi = Vec3::Constant(-1e30f);
-    for (const Transform& t : s.rest_global) {
-      lo = lo.cwiseMin(t.translation);
-      hi = hi.cwiseMax(t.translation);
-    }
-    const float extent = s.rest_global.empty() ? 0.0f : (hi - lo).maxCoeff();
-    coincident_ = 0.01f * extent;
   }
 
   int count() const { return static_cast<int>(normalized_.size()); }
   const std::string& name(int j) const { return normalized_[static_cast<size_t>(j)]; }
-  int parent(int j) const { return skeleton_.parents[static_cast<size_t>(j)]; }
-
-  bool descends_from(int j, int ancestor) const {
-    for (int a = parent(j); a >= 0; a = parent(a)) {
-      if (a == ancestor) return true;
-    }
-    return false;
-  }
-  // True when the two joints are "on" each other at rest (within 1% of the skeleton's size).
-  bool coincide(int a, int b) const {
-    const Vec3 d = skeleton_.rest_global[static_cast<size_t>(a)].translation -
-                   skeleton_.rest_global[static_cast<size_t>(b)].translation;
-    return d.norm() <= coincident_;
-  }
+  int parent(int j) const { return geometry_.parent(j); }
+  bool descends_from(int j, int ancestor) const { return geometry_.descends_from(j, ancestor); }
+  bool coincide(int a, int b) const { return geometry_.coincide(a, b); }
 
   // First candidate name that exists; among joints with that name, one below `preferred`
   // (glTF repeats a joint's name on its mesh node), else the first.
@@ -155,7 +137,7 @@ class SkeletonIndex {
       int first = -1;
       for (int j = 0; j < count(); ++j) {
         if (name(j) != c) continue;
-        if (preferred < 0 || descends_from(j, preferred)) return j;
+        if (descends_from(j, preferred)) return j;
         if (first < 0) first = j;
       }
       if (first >= 0) return first;
@@ -164,9 +146,8 @@ class SkeletonIndex {
   }
 
  private:
-  const SourceSkeleton& skeleton_;
+  SkeletonGeometry geometry_;
   std::vector<std::string> normalized_;
-  float coincident_ = 0.0f;
 };
 
 bool contains(const std::vector<std::string>& names, const std::string& n) {

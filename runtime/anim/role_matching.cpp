@@ -69,8 +69,8 @@ struct PartWord {
 };
 
 // clang-format off
-constexpr std::array<PartWord, 56> kPartWords = {{
-    {"hips", Part::kPelvis}, {"pelvis", Part::kPelvis}, {"root", Part::kNone},
+constexpr std::array<PartWord, 55> kPartWords = {{
+    {"hips", Part::kPelvis}, {"pelvis", Part::kPelvis},
     {"spine", Part::kTorso}, {"back", Part::kTorso}, {"lowerback", Part::kTorso},
     {"upperback", Part::kTorso}, {"ab", Part::kTorso}, {"abs", Part::kTorso},
     {"abdomen", Part::kTorso}, {"abdomenlower", Part::kTorso}, {"abdomenupper", Part::kTorso},
@@ -167,7 +167,7 @@ namespace {
 
 class WordIndex {
  public:
-  explicit WordIndex(const SourceSkeleton& s) : s_(s) {
+  explicit WordIndex(const SourceSkeleton& s) : geometry_(s) {
     const int n = s.joint_count();
     names_.reserve(static_cast<size_t>(n));
     for (const std::string& name : s.names) names_.push_back(read_joint_name(name));
@@ -175,18 +175,11 @@ class WordIndex {
     sided_by_geometry_.assign(static_cast<size_t>(n), false);
     for (int j = 0; j < n; ++j)
       sides_[static_cast<size_t>(j)] = names_[static_cast<size_t>(j)].side;
-    Vec3 lo = Vec3::Constant(1e30f), hi = Vec3::Constant(-1e30f);
-    for (const Transform& t : s.rest_global) {
-      lo = lo.cwiseMin(t.translation);
-      hi = hi.cwiseMax(t.translation);
-    }
-    extent_ = s.rest_global.empty() ? 0.0f : (hi - lo).maxCoeff();
   }
 
-  int count() const { return s_.joint_count(); }
-  int parent(int j) const { return s_.parents[static_cast<size_t>(j)]; }
-  Vec3 position(int j) const { return s_.rest_global[static_cast<size_t>(j)].translation; }
-  float extent() const { return extent_; }
+  int count() const { return geometry_.count(); }
+  int parent(int j) const { return geometry_.parent(j); }
+  Vec3 position(int j) const { return geometry_.position(j); }
   int side(int j) const { return sides_[static_cast<size_t>(j)]; }
   bool sided_by_geometry(int j) const { return sided_by_geometry_[static_cast<size_t>(j)]; }
 
@@ -202,16 +195,8 @@ class WordIndex {
   }
   bool centred(int j) const { return side(j) == 0; }
 
-  bool descends_from(int j, int ancestor) const {
-    if (ancestor < 0) return true;
-    for (int a = parent(j); a >= 0; a = parent(a)) {
-      if (a == ancestor) return true;
-    }
-    return false;
-  }
-  bool coincide(int a, int b) const {
-    return (position(a) - position(b)).norm() <= 0.01f * extent_;
-  }
+  bool descends_from(int j, int ancestor) const { return geometry_.descends_from(j, ancestor); }
+  bool coincide(int a, int b) const { return geometry_.coincide(a, b); }
 
   // The first joint (parents come first, so the one nearest the root) of `part` on `side`
   // below `under`; side 0 asks for a joint without a side.
@@ -238,7 +223,7 @@ class WordIndex {
     for (int j = 0; j < count(); ++j) {
       if (side(j) != 0 || !is_limb(j)) continue;
       const float across = (position(j) - position(pelvis)).dot(*left);
-      if (std::abs(across) <= 0.01f * extent_) continue;  // on the mid-plane: no side
+      if (std::abs(across) <= geometry_.near()) continue;  // on the mid-plane: no side
       sides_[static_cast<size_t>(j)] = across > 0.0f ? 1 : -1;
       sided_by_geometry_[static_cast<size_t>(j)] = true;
     }
@@ -249,7 +234,7 @@ class WordIndex {
     const JointName& n = names_[static_cast<size_t>(j)];
     if (n.helper) return false;
     const Part p = part_of(n.word, 1);
-    return p >= Part::kClavicle && p != Part::kNone;
+    return p >= Part::kClavicle;
   }
 
   std::optional<Vec3> body_left(int pelvis, int head) const {
@@ -263,7 +248,7 @@ class WordIndex {
     if (lefts > 0 && rights > 0) {
       const Vec3 left =
           left_sum / static_cast<float>(lefts) - right_sum / static_cast<float>(rights);
-      if (left.norm() > 0.01f * extent_) return left.normalized();
+      if (left.norm() > geometry_.near()) return left.normalized();
     }
     if (pelvis < 0 || head < 0) return std::nullopt;
     const Vec3 up = (position(head) - position(pelvis)).normalized();
@@ -274,15 +259,14 @@ class WordIndex {
       const Vec3 d = position(j) - position(foot);
       forward += d - d.dot(up) * up;
     }
-    if (forward.norm() <= 0.01f * extent_) return std::nullopt;
+    if (forward.norm() <= geometry_.near()) return std::nullopt;
     return up.cross(forward.normalized()).normalized();
   }
 
-  const SourceSkeleton& s_;
+  SkeletonGeometry geometry_;
   std::vector<JointName> names_;
   std::vector<int> sides_;
   std::vector<bool> sided_by_geometry_;
-  float extent_ = 0.0f;
 };
 
 // Maps `role` to `joint` (-1: leaves it unmapped): by name, or by geometry when the joint's side
@@ -486,6 +470,23 @@ class Deriver {
 };
 
 }  // namespace
+
+SkeletonGeometry::SkeletonGeometry(const SourceSkeleton& skeleton) : skeleton_(skeleton) {
+  Vec3 lo = Vec3::Constant(1e30f), hi = Vec3::Constant(-1e30f);
+  for (const Transform& t : skeleton.rest_global) {
+    lo = lo.cwiseMin(t.translation);
+    hi = hi.cwiseMax(t.translation);
+  }
+  extent_ = skeleton.rest_global.empty() ? 0.0f : (hi - lo).maxCoeff();
+}
+
+bool SkeletonGeometry::descends_from(int j, int ancestor) const {
+  if (ancestor < 0) return true;
+  for (int a = parent(j); a >= 0; a = parent(a)) {
+    if (a == ancestor) return true;
+  }
+  return false;
+}
 
 void pick_torso_chain(std::span<const int> path, int pelvis,
                       const std::function<bool(int)>& is_torso,

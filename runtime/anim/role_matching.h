@@ -31,6 +31,30 @@ struct JointName {
 /// Reads a joint name (namespace prefixes as in normalize_joint_name are dropped first).
 JointName read_joint_name(std::string_view name);
 
+/// The rest-pose geometry both joint matchers read (the convention tables and the words): a
+/// skeleton's hierarchy and joint positions, and what "on each other" means for its size.
+class SkeletonGeometry {
+ public:
+  explicit SkeletonGeometry(const SourceSkeleton& skeleton);
+
+  int count() const { return skeleton_.joint_count(); }
+  int parent(int j) const { return skeleton_.parents[static_cast<size_t>(j)]; }
+  Vec3 position(int j) const { return skeleton_.rest_global[static_cast<size_t>(j)].translation; }
+  /// The largest side of the rest pose's bounding box.
+  float extent() const { return extent_; }
+  /// Within 1% of the skeleton's extent: small enough for two joints to be "on" each other.
+  float near() const { return 0.01f * extent_; }
+
+  /// True when `ancestor` is above `j` (a strict ancestor); every joint descends from -1.
+  bool descends_from(int j, int ancestor) const;
+  /// True when the two joints are "on" each other at rest.
+  bool coincide(int a, int b) const { return (position(a) - position(b)).norm() <= near(); }
+
+ private:
+  const SourceSkeleton& skeleton_;
+  float extent_ = 0.0f;
+};
+
 /// Sets the spine, chest and neck from `path`, the joints from the pelvis to the head (both
 /// excluded, root first). Neck joints are those `is_neck` accepts; torso joints those `is_torso`
 /// accepts below the first neck joint. The spine is the first torso joint off the pelvis (a
