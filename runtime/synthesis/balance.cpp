@@ -1,13 +1,12 @@
 // SPDX-License-Identifier: MIT
 #include "runtime/synthesis/balance.h"
 
-#include <LBFGS.h>
-
 #include <algorithm>
 #include <cmath>
 
 #include "runtime/anim/leg_ik.h"
 #include "runtime/anim/skeleton.h"
+#include "runtime/synthesis/lbfgs_in_place.h"
 
 namespace flinch {
 namespace {
@@ -94,22 +93,10 @@ struct BalanceSolver::State {
     param.max_iterations = 50;
     return param;
   }
-  LBFGSpp::LBFGSParam<double> param = parameters();  // before the solver, which refers to it
-  LBFGSpp::LBFGSSolver<double> solver{param};
+  InPlaceLbfgs solver{parameters()};
   Eigen::VectorXd x = Eigen::VectorXd::Zero(3);
 
-  State() {
-    // One solve of the problem's size sizes every vector the solver keeps.
-    struct Bowl {
-      double operator()(const Eigen::VectorXd& v, Eigen::VectorXd& grad) const {
-        grad = 2.0 * (v - Eigen::VectorXd::Ones(3));
-        return (v - Eigen::VectorXd::Ones(3)).squaredNorm();
-      }
-    };
-    Bowl bowl;
-    double fx = 0.0;
-    solver.minimize(bowl, x, fx);
-  }
+  State() { solver.prepare(3); }
 };
 
 BalanceSolver::BalanceSolver() : state_(std::make_unique<State>()) {}
@@ -132,7 +119,7 @@ BalanceResult balance_pelvis(const Skeleton& skeleton, const BodyModel& body,
   for (int side = 0; side < 2; ++side) {
     problem.ankle[static_cast<size_t>(side)] = feet[static_cast<size_t>(side)].ankle.cast<double>();
   }
-  LBFGSpp::LBFGSSolver<double>& solver = balance_solver.state().solver;
+  InPlaceLbfgs& solver = balance_solver.state().solver;
   const Eigen::Vector2d goal = com_goal_xz.cast<double>();
   Eigen::VectorXd& x = balance_solver.state().x;
   x.setZero();

@@ -37,11 +37,11 @@ struct BalanceResult {
   int solver_iterations = 0;          ///< L-BFGS iterations over all rounds.
 };
 
-/// L-BFGS's working memory for balance_pelvis. LBFGS++ sizes its vectors on every solve and
-/// keeps them when the size is the same, so one solver that lives with its caller's scratch makes
-/// a balance allocate nothing (a game frame that plans a transition takes no heap memory). Made
-/// ready on construction; a copy is a solver of its own. Each solve starts from a clean state, so
-/// the result does not depend on the solves before it.
+/// L-BFGS's working memory for balance_pelvis (lbfgs_in_place.h: LBFGS++'s iteration on kept
+/// vectors), so one solver that lives with its caller's scratch makes a balance allocate nothing
+/// (a game frame that plans a transition takes no heap memory). Made ready on construction; a
+/// copy is a solver of its own. Each solve starts from a clean state, so the result does not
+/// depend on the solves before it.
 class BalanceSolver {
  public:
   BalanceSolver();
