@@ -192,6 +192,9 @@ CharacterController::CharacterController(SlotId id, const CharacterAssets& asset
       previous_model_(static_cast<size_t>(assets.library->skeleton().joint_count())) {
   const Library& lib = *assets.library;
   idle_ = ClipPlayback{&lib.clip(lib.idle_index()), idle_phase, 1.0f, Transform::identity()};
+  for (int r = 0; r < kRegionCount; ++r) {
+    region_candidates_[static_cast<size_t>(r)] = masked_candidates(lib, static_cast<Region>(r));
+  }
   animate(0, pose_);
 }
 
@@ -542,7 +545,7 @@ bool CharacterController::act_on(int64_t now_step, Tracked& tracked, const Scene
     clip =
         kind->classifier->predict(features, classifier_scratch_->for_classifier(*kind->classifier));
     if (noisy) {
-      const std::vector<int> mask = masked_candidates(*assets_.library, p.region);
+      const std::vector<int>& mask = region_candidates_[static_cast<size_t>(p.region)];
       clip = mask[static_cast<size_t>(pick % mask.size())];
     }
   }
@@ -634,6 +637,9 @@ std::array<double, kFeatureCount> CharacterController::choice_features(const Thr
 void CharacterController::enable_verification(bool on) {
   verify_enabled_ = on;
   if (!on) verifying_.reset();
+  if (on && !what_if_scratch_) {
+    what_if_scratch_ = std::make_unique<SynthesisScratch>(rig_.skeleton->joint_count());
+  }
 }
 
 // The shortlist: the classifier's own choice first (what plays if nothing better is found), then
@@ -644,14 +650,15 @@ void CharacterController::start_verification(const Decision& decision, const Wha
                                              float impact_at, uint32_t path) {
   ranked_.resize(static_cast<size_t>(classifier.class_count()));
   classifier.rank(features, classifier_scratch_->for_classifier(classifier), ranked_);
-  const std::vector<int> mask = masked_candidates(*assets_.library, region);
-  std::vector<int32_t> shortlist{decision.candidate.clip};
+  const std::vector<int>& mask = region_candidates_[static_cast<size_t>(region)];
+  shortlist_.assign(1, decision.candidate.clip);
   for (int32_t label : ranked_) {
-    if (static_cast<int>(shortlist.size()) >= def_.verify_candidates) break;
+    if (static_cast<int>(shortlist_.size()) >= def_.verify_candidates) break;
     const bool masked = std::find(mask.begin(), mask.end(), label) != mask.end();
-    if (masked && label != decision.candidate.clip) shortlist.push_back(label);
+    if (masked && label != decision.candidate.clip) shortlist_.push_back(label);
   }
-  auto started = Verification::start(what_if, decision.scenario, shortlist);
+  auto started =
+      Verification::start(what_if, decision.scenario, shortlist_, what_if_scratch_.get());
   if (!started.ok()) return;  // the scenario is the decision's, which the what-if takes
   verifying_.emplace(Verifying{std::move(started).value(), decision.threat, path, impact_at,
                                decision.candidate.clip});

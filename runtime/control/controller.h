@@ -455,7 +455,14 @@ class CharacterController {
   bool verify_enabled_ = false;
   std::optional<Verifying> verifying_;
   int64_t verify_spent_ = 0;
-  std::vector<int32_t> ranked_;  ///< Working memory of the shortlist.
+  std::vector<int32_t> ranked_;     ///< Working memory of the shortlist.
+  std::vector<int32_t> shortlist_;  ///< The shortlist being built.
+  /// The verification's what-ifs synthesise here, one after another (enable_verification makes
+  /// it). On the heap so that its address outlives a move of the controller.
+  std::unique_ptr<SynthesisScratch> what_if_scratch_;
+  /// masked_candidates() of each region, worked out once: the choice's noise and the shortlist
+  /// read them at every decision.
+  std::array<std::vector<int>, kRegionCount> region_candidates_;
 
   // Crossfade from a frozen pose (the ragdoll's, or the motion before a re-plan).
   Pose fade_from_;

@@ -188,13 +188,17 @@ Result<WhatIfContext> make_what_if_context(const Library& library, const BodyMod
 
 // The state of a run. Heap-allocated and never moved: the motion stream holds the scratch.
 struct WhatIfRun::State {
-  State(const WhatIfContext& c, const Scenario& s, const Candidate& cand, const WhatIfOptions& o)
+  State(const WhatIfContext& c, const Scenario& s, const Candidate& cand, const WhatIfOptions& o,
+        SynthesisScratch* given_scratch)
       : context(c),
         scenario(s),
         candidate(cand),
         options(o),
         steps(static_cast<int>(std::lround(s.duration / c.model.step))),
-        scratch(c.library->skeleton().joint_count()),
+        own_scratch(given_scratch != nullptr
+                        ? nullptr
+                        : std::make_unique<SynthesisScratch>(c.library->skeleton().joint_count())),
+        scratch(given_scratch != nullptr ? *given_scratch : *own_scratch),
         sweep_flight(BallFlight::of(s.ball)) {}
 
   enum class Phase : uint8_t { kPlan, kSweep, kBegin, kPhysics, kPrefetch, kDone };
@@ -204,7 +208,8 @@ struct WhatIfRun::State {
   Candidate candidate;
   WhatIfOptions options;
   int steps;
-  SynthesisScratch scratch;
+  std::unique_ptr<SynthesisScratch> own_scratch;  // when the caller gave none
+  SynthesisScratch& scratch;
   std::optional<MotionStream> motion;
   WhatIfResult r;
   StageClock clock;
@@ -399,9 +404,10 @@ WhatIfRun& WhatIfRun::operator=(WhatIfRun&&) noexcept = default;
 WhatIfRun::~WhatIfRun() = default;
 
 Result<WhatIfRun> WhatIfRun::start(const WhatIfContext& c, const Scenario& s,
-                                   const Candidate& candidate, const WhatIfOptions& options) {
+                                   const Candidate& candidate, const WhatIfOptions& options,
+                                   SynthesisScratch* scratch) {
   if (Status st = validate_what_if(c, s, candidate); !st.ok()) return st.error();
-  return WhatIfRun(std::make_unique<State>(c, s, candidate, options));
+  return WhatIfRun(std::make_unique<State>(c, s, candidate, options, scratch));
 }
 
 int64_t WhatIfRun::advance(int64_t budget) {

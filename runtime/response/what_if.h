@@ -144,9 +144,13 @@ struct WhatIfCost {
 class WhatIfRun {
  public:
   /// Fails on an invalid scenario or candidate, as simulate() does. `context` must outlive the
-  /// run.
+  /// run. With `scratch`, the run synthesises in it (it must outlive the run, and serve one run
+  /// at a time) instead of in a scratch of its own: a caller that runs what-ifs one after another
+  /// (the runtime's verification) allocates its working poses and balance solver once. The
+  /// result is the same either way.
   static Result<WhatIfRun> start(const WhatIfContext& context, const Scenario& scenario,
-                                 const Candidate& candidate, const WhatIfOptions& options = {});
+                                 const Candidate& candidate, const WhatIfOptions& options = {},
+                                 SynthesisScratch* scratch = nullptr);
   WhatIfRun(WhatIfRun&&) noexcept;
   WhatIfRun& operator=(WhatIfRun&&) noexcept;
   ~WhatIfRun();

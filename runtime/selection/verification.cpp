@@ -8,11 +8,15 @@
 namespace flinch {
 
 Verification::Verification(const WhatIfContext& context, const Scenario& scenario,
-                           std::vector<VerifiedCandidate> candidates)
-    : context_(&context), scenario_(scenario), candidates_(std::move(candidates)) {}
+                           std::vector<VerifiedCandidate> candidates, SynthesisScratch* scratch)
+    : context_(&context),
+      scenario_(scenario),
+      candidates_(std::move(candidates)),
+      scratch_(scratch) {}
 
 Result<Verification> Verification::start(const WhatIfContext& context, const Scenario& scenario,
-                                         std::span<const int32_t> shortlist) {
+                                         std::span<const int32_t> shortlist,
+                                         SynthesisScratch* scratch) {
   if (shortlist.empty()) {
     return Error{ErrorCode::kInvalidArgument, "verification: the shortlist is empty"};
   }
@@ -24,7 +28,7 @@ Result<Verification> Verification::start(const WhatIfContext& context, const Sce
     }
     candidates.push_back({Candidate{clip}, false, 0.0f});
   }
-  return Verification(context, scenario, std::move(candidates));
+  return Verification(context, scenario, std::move(candidates), scratch);
 }
 
 int64_t Verification::advance(int64_t budget) {
@@ -37,8 +41,9 @@ int64_t Verification::advance(int64_t budget) {
     }
     if (!run_) {
       // Validated in start(): the scenario and candidates do not change.
-      run_.emplace(
-          std::move(WhatIfRun::start(*context_, scenario_, candidates_[next_].candidate)).value());
+      run_.emplace(std::move(WhatIfRun::start(*context_, scenario_, candidates_[next_].candidate,
+                                              {}, scratch_))
+                       .value());
     }
     used += run_->advance(budget - used);
     if (!run_->done()) break;

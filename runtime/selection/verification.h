@@ -28,9 +28,12 @@ struct VerifiedCandidate {
 class Verification {
  public:
   /// The shortlist's candidates (library clips, or Candidate::kKeepIdling), best ranked first,
-  /// against `scenario`. Fails on an empty shortlist or an invalid scenario or candidate.
+  /// against `scenario`. Fails on an empty shortlist or an invalid scenario or candidate. The
+  /// what-ifs synthesise in `scratch` when given (see WhatIfRun::start): it must outlive the
+  /// verification, and serve no other run meanwhile.
   static Result<Verification> start(const WhatIfContext& context, const Scenario& scenario,
-                                    std::span<const int32_t> shortlist);
+                                    std::span<const int32_t> shortlist,
+                                    SynthesisScratch* scratch = nullptr);
 
   /// Simulates for up to `budget` modelled nanoseconds (one unit of work more at most: see
   /// WhatIfCost::kMaxOverrun); returns what it spent.
@@ -47,13 +50,14 @@ class Verification {
 
  private:
   Verification(const WhatIfContext& context, const Scenario& scenario,
-               std::vector<VerifiedCandidate> candidates);
+               std::vector<VerifiedCandidate> candidates, SynthesisScratch* scratch);
   bool cannot_beat_best(const Candidate& candidate) const;
   const WhatIfContext* context_;
   Scenario scenario_;
   std::vector<VerifiedCandidate> candidates_;
   size_t next_ = 0;  ///< The candidate being simulated.
   std::optional<WhatIfRun> run_;
+  SynthesisScratch* scratch_ = nullptr;  ///< The caller's, or null: each run has its own.
   int64_t spent_ = 0;
 };
 

@@ -100,9 +100,14 @@ SynthesisScratch::SynthesisScratch(int joint_count)
       model(static_cast<size_t>(joint_count)) {}
 
 SupportChoice choose_support_foot(const SynthesisRig& rig, const Clip& example) {
+  Pose pose(rig.skeleton->joint_count());
+  std::vector<Transform> model(static_cast<size_t>(rig.skeleton->joint_count()));
+  return choose_support_foot(rig, example, pose, model);
+}
+
+SupportChoice choose_support_foot(const SynthesisRig& rig, const Clip& example, Pose& pose,
+                                  std::span<Transform> model) {
   const Skeleton& skeleton = *rig.skeleton;
-  Pose pose(skeleton.joint_count());
-  std::vector<Transform> model(static_cast<size_t>(skeleton.joint_count()));
   const float apex =
       example.tags().apex_time > 0.0f ? example.tags().apex_time : example.duration();
   const int last = std::clamp(static_cast<int>(std::ceil(apex * example.frame_rate())), 0,
@@ -172,7 +177,7 @@ Result<Transition> Transition::plan(const SynthesisRig& rig, const ClipPlayback&
   tr.rig_ = rig;
   tr.source_ = from;
   tr.timing_ = timing;
-  tr.support_ = choose_support_foot(rig, example);
+  tr.support_ = choose_support_foot(rig, example, scratch.example, scratch.example_model);
   const bool example_lifts_planted =
       tr.support_.lifts_other && planted_side == 1 - tr.support_.side;
   if ((planted_side == kLeftLeg || planted_side == kRightLeg) && planted_side != tr.support_.side &&

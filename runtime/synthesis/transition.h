@@ -81,6 +81,10 @@ struct SupportChoice {
   float weight_fraction = 0.5f;  ///< Mean share of the weight on that foot up to the apex.
   bool lifts_other = false;      ///< The example lifts the other foot before its apex.
 };
+/// `pose` and `model` (joint_count transforms) are working memory, so that planning allocates
+/// nothing; the short form makes its own.
+SupportChoice choose_support_foot(const SynthesisRig& rig, const Clip& example, Pose& pose,
+                                  std::span<Transform> model);
 SupportChoice choose_support_foot(const SynthesisRig& rig, const Clip& example);
 
 /// Poses and FK arrays a transition works in. One per character (or per thread); evaluate()

@@ -283,6 +283,48 @@ TEST_SUITE("capi") {
     CHECK(host.mismatched_frees == 0);
   }
 
+  TEST_CASE("an idle world's frames, and a world's once it is idle again, take no heap memory") {
+    // What a frame allocates is what a game feels: the remaining C heap use (flinch.h) is at the
+    // starts of events (a verification, a physical response, a plan), never in the frames between.
+    HostHooks hooks;
+    StageOptions options;
+    options.context_tweak = [&](flinch_context_def& d) { hooks.install(d); };
+    auto stage = make_stage(options);
+    auto allocating_frames = [&](int frames) {
+      int allocating = 0;
+      for (int f = 0; f < frames; ++f) {
+        WatchHeap watch;
+        const flinch_result stepped = flinch_world_step(stage->world, 1.0f / 60.0f);
+        flinch_event e{};
+        int32_t has = 1;
+        while (has == 1 && flinch_world_poll_event(stage->world, &e, &has) == FLINCH_OK) {
+        }
+        const HeapWatch& seen = watch.stop();
+        REQUIRE(stepped == FLINCH_OK);
+        allocating += seen.allocations > 0 ? 1 : 0;
+      }
+      return allocating;
+    };
+    allocating_frames(2);  // the first frames size the event queue and the broadphase
+    const int idle = allocating_frames(240);
+    ThrowSpec t;
+    t.mass = 2.0f;  // anticipation, contact, response, reaction, return
+    t.height = 1.1f;
+    const flinch_threat ball = throw_ball(*stage, t);
+    const int busy = allocating_frames(300);
+    REQUIRE(flinch_threat_destroy(stage->world, ball) == FLINCH_OK);
+    allocating_frames(2);
+    const int idle_again = allocating_frames(240);
+    MESSAGE("frames that took heap memory: " << idle << " of 240 idle, " << busy
+                                             << " of 300 from the throw to the idle, " << idle_again
+                                             << " of 240 idle again");
+#if FLINCH_COUNT_HEAP
+    CHECK(idle == 0);
+    CHECK(idle_again == 0);
+    CHECK(busy > 0);  // the throw's events do allocate: the watch sees them
+#endif
+  }
+
   TEST_CASE("two contexts with two allocators step side by side, each on its own hooks") {
     HostHooks first_hooks, second_hooks;
     auto make = [](HostHooks& hooks) {

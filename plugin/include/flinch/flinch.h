@@ -321,12 +321,12 @@ typedef struct flinch_context_def {
    *  handle tables, the worlds and their characters' rigs, events and buffers, and all of
    *  Bullet's memory (every physics world a response or a verification builds). Not yet routed
    *  through it: the working arrays of the anticipation controllers, the retargeting tables and
-   *  a classifier's evaluator, made when a character is created (about 1,900 blocks, 1.9 MB,
-   *  for a character on the default library), and while a world steps the L-BFGS temporaries of
-   *  the balance solve, a verification's candidate lists and what-if scratch, and a character's
-   *  look-ahead frames the first time a ball comes near it (docs/decisions.md, "Memory through
-   *  the host's hooks"). They use the C++ runtime's heap and are freed with their object. Set
-   *  together with `free`, or leave both NULL.
+   *  a classifier's evaluator, made when a character is created (about 2,000 blocks and 1.9 MB
+   *  for three characters on the default library), and while a world steps, only at the start
+   *  of an event (a verification, a what-if run, a physical response, a character's first
+   *  look-ahead), the arrays that event works in: the frames between events allocate nothing
+   *  (docs/decisions.md, "Memory through the host's hooks"). They use the C++ runtime's heap
+   *  and are freed with their object. Set together with `free`, or leave both NULL.
    *  [Default: NULL = the C++ runtime's aligned operator new] */
   flinch_alloc_fn alloc;
   /** Frees what `alloc` returned. Set together with `alloc`, or leave both NULL.
