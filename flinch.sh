@@ -24,6 +24,7 @@ REQUIRED_PACKAGES=(
   build-essential cmake ninja-build pkgconf
   libbullet-dev libsvm-dev libsvm-tools libeigen3-dev libassimp-dev doctest-dev
   liblbfgspp-dev nlohmann-json3-dev libcxxopts-dev libcairo2-dev libbenchmark-dev libtbb-dev
+  zlib1g-dev
   libopenmpi-dev openmpi-bin binutils file ccache clang-format clang libtsan2
   mono-mcs mono-runtime
   godot3-server python3
@@ -62,10 +63,11 @@ usage: ./flinch.sh <command> [args]
   tsan    setup, then build build-tsan/ (runtime, libflinch.so and their tests, no tools) with
           ThreadSanitizer and run the tests that use threads (contexts and worlds on several
           threads, arenas per thread, the synthesis and what-ifs on two threads)
-  fuzz [seconds]
+  fuzz [seconds] [target...]
           builds build-fuzz/ with clang, libFuzzer, ASan and UBSan, and fuzzes each target of
           tests/fuzz/ (the .flib/.fcls/.fobs readers, bake configs, role maps, the importer, the
-          C ABI's load calls) for the seconds given (default 60), seeded from tests/data
+          C ABI's load calls), or only the targets named, for the seconds given (default 60)
+          each, seeded from tests/data
   bake-default
           setup + build, then bake assets/default.fcls from assets/default.flib with the committed
           config assets/bake/default.json (the same bytes on every run; about 10 minutes on
@@ -336,20 +338,29 @@ fuzz_seeds() {
 }
 
 # Builds build-fuzz/ (clang, ASan + UBSan + libFuzzer), replays every kept crash input of
-# tests/fuzz/regressions/ and fuzzes each target for $1 seconds (default 60) from its seeds and
-# what earlier runs found (out/fuzz/<target>/corpus). A crash stops with the input's path: fix it,
-# then keep the input in tests/fuzz/regressions/<target>/.
+# tests/fuzz/regressions/ and fuzzes each target (or those named after $1) for $1 seconds
+# (default 60) from its seeds and what earlier runs found (out/fuzz/<target>/corpus). A crash
+# stops with the input's path: fix it, then keep the input in tests/fuzz/regressions/<target>/.
 cmd_fuzz() {
   local seconds="${1:-60}"
   [[ "$seconds" =~ ^[0-9]+$ ]] || die "fuzz: seconds must be a whole number, not '$seconds'"
+  shift || true
+  local targets=("${FUZZ_TARGETS[@]}") t
+  if (($# > 0)); then
+    targets=("$@")
+    for t in "${targets[@]}"; do
+      [[ " ${FUZZ_TARGETS[*]} " == *" $t "* ]] ||
+        die "fuzz: unknown target '$t' (the targets: ${FUZZ_TARGETS[*]})"
+    done
+  fi
   cmd_setup
   configure_dir "$FUZZ_BUILD_DIR" -DCMAKE_BUILD_TYPE=RelWithDebInfo -DCMAKE_C_COMPILER=clang \
     -DCMAKE_CXX_COMPILER=clang++ -DFLINCH_FUZZ=ON -DFLINCH_BUILD_TESTS=OFF \
     -DFLINCH_BUILD_SAMPLES=OFF -DFLINCH_BUILD_BENCHMARKS=OFF
   say "building the fuzz targets in $FUZZ_BUILD_DIR/ with $JOBS jobs"
-  cmake --build "$FUZZ_BUILD_DIR" --parallel "$JOBS" --target "${FUZZ_TARGETS[@]}"
+  cmake --build "$FUZZ_BUILD_DIR" --parallel "$JOBS" --target "${targets[@]}"
   local target out corpus seeds
-  for target in "${FUZZ_TARGETS[@]}"; do
+  for target in "${targets[@]}"; do
     out="out/fuzz/$target"
     corpus="$out/corpus"
     seeds="$out/seeds"

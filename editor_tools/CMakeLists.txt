@@ -4,6 +4,7 @@
 # tools (FLINCH_BUILD_TOOLS=OFF) neither needs nor finds them.
 find_package(nlohmann_json 3.10 REQUIRED)
 find_package(assimp REQUIRED)
+find_package(ZLIB REQUIRED)  # the FBX screen inflates compressed curve arrays
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(CAIRO REQUIRED IMPORTED_TARGET cairo)
 find_path(LIBSVM_INCLUDE_DIR libsvm/svm.h REQUIRED)
@@ -13,7 +14,7 @@ file(GLOB_RECURSE FLINCH_TOOLS_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_
 add_library(flinch_tools STATIC ${FLINCH_TOOLS_SOURCES})
 add_library(flinch::tools ALIAS flinch_tools)
 target_link_libraries(flinch_tools PUBLIC flinch_runtime nlohmann_json::nlohmann_json
-  PRIVATE assimp::assimp PkgConfig::CAIRO ${LIBSVM_LIBRARY})
+  PRIVATE assimp::assimp ZLIB::ZLIB PkgConfig::CAIRO ${LIBSVM_LIBRARY})
 target_include_directories(flinch_tools SYSTEM PRIVATE ${LIBSVM_INCLUDE_DIR})
 # --version of every tool (editor_tools/lib/common/cli.h).
 target_compile_definitions(flinch_tools PRIVATE FLINCH_RELEASE_VERSION="${PROJECT_VERSION}")

@@ -18,13 +18,17 @@
 #include <cstdint>
 #include <exception>
 #include <fstream>
+#include <iterator>
 #include <limits>
 #include <new>
 #include <optional>
+#include <span>
 #include <string_view>
 #include <system_error>
 #include <unordered_map>
 #include <utility>
+
+#include "editor_tools/lib/import/fbx_screen.h"
 
 namespace flinch::tools {
 namespace {
@@ -409,6 +413,7 @@ class Loader {
   }
   Status check_input();
   Status read_bvh_timing();
+  Status screen_fbx() const;
   Status read_scene();
   Status check_channels() const;
   Status flatten();
@@ -495,6 +500,18 @@ Status Loader::read_bvh_timing() {
   }
   bvh_frames_ = *frames;
   bvh_rate_ = snap_rate(1.0 / *frame_time);
+  return Status::success();
+}
+
+/// Assimp's FBX converter allocates in proportion to the rotations its curves hold: a corrupt
+/// value is refused before it runs (fbx_screen.h).
+Status Loader::screen_fbx() const {
+  std::ifstream in(file_, std::ios::binary);
+  if (!in) return fail(ErrorCode::kNotFound, "cannot open the file");
+  const std::vector<char> bytes((std::istreambuf_iterator<char>(in)),
+                                std::istreambuf_iterator<char>());
+  const Status screened = screen_fbx_curves(std::as_bytes(std::span(bytes)));
+  if (!screened) return fail(screened.error(), "");
   return Status::success();
 }
 
@@ -937,6 +954,7 @@ double Loader::metres_per_unit() const {
 Result<SourceScene> Loader::run() {
   Status status = check_input();
   if (status && format_ == SourceFormat::kBvh) status = read_bvh_timing();
+  if (status && format_ == SourceFormat::kFbx) status = screen_fbx();
   if (status) status = read_scene();
   if (status) status = check_channels();
   if (status) status = flatten();
