@@ -477,7 +477,7 @@ SkeletonGeometry::SkeletonGeometry(const SourceSkeleton& skeleton) : skeleton_(s
     lo = lo.cwiseMin(t.translation);
     hi = hi.cwiseMax(t.translation);
   }
-  extent_ = skeleton.rest_global.empty() ? 0.0f : (hi - lo).maxCoeff();
+  near_ = skeleton.rest_global.empty() ? 0.0f : 0.01f * (hi - lo).maxCoeff();
 }
 
 bool SkeletonGeometry::descends_from(int j, int ancestor) const {

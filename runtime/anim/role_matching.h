@@ -40,10 +40,9 @@ class SkeletonGeometry {
   int count() const { return skeleton_.joint_count(); }
   int parent(int j) const { return skeleton_.parents[static_cast<size_t>(j)]; }
   Vec3 position(int j) const { return skeleton_.rest_global[static_cast<size_t>(j)].translation; }
-  /// The largest side of the rest pose's bounding box.
-  float extent() const { return extent_; }
-  /// Within 1% of the skeleton's extent: small enough for two joints to be "on" each other.
-  float near() const { return 0.01f * extent_; }
+  /// 1% of the largest side of the rest pose's bounding box: two joints this close are "on"
+  /// each other, and a joint this close to the mid-plane has no side.
+  float near() const { return near_; }
 
   /// True when `ancestor` is above `j` (a strict ancestor); every joint descends from -1.
   bool descends_from(int j, int ancestor) const;
@@ -52,7 +51,7 @@ class SkeletonGeometry {
 
  private:
   const SourceSkeleton& skeleton_;
-  float extent_ = 0.0f;
+  float near_ = 0.0f;
 };
 
 /// Sets the spine, chest and neck from `path`, the joints from the pelvis to the head (both

@@ -11,6 +11,7 @@
 
 #include "runtime/control/scene.h"
 #include "runtime/response/what_if.h"
+#include "runtime/selection/verification.h"
 #include "tests/support/default_character.h"
 #include "tests/support/require_ok.h"
 
@@ -100,6 +101,41 @@ TEST_SUITE("control") {
     CHECK(off.decision->switched_step == -1);
     CHECK(off.decision->candidate.clip == off.decision->classifier_choice.clip);
     for (const VerificationStats& s : off.frames) CHECK(s.spent == 0);
+  }
+
+  TEST_CASE("verification: what-ifs in one reused scratch measure what simulate() measures") {
+    // The controller keeps one synthesis scratch for all its verifications' what-ifs; whatever
+    // the scratch synthesised before, each candidate's damage must be simulate()'s to the bit.
+    const WhatIfContext& what_if = character_assets().what_if;
+    const Library& lib = character_assets().library;
+    SynthesisScratch shared(lib.skeleton().joint_count());
+    int compared = 0;
+    for (uint64_t seed : {121u, 122u, 123u}) {
+      CAPTURE(seed);
+      const Played p = play(testing::seeded_throw(seed), 0.4f, 0.0f);
+      if (!p.decision) continue;
+      std::vector<int32_t> shortlist{Candidate::kKeepIdling};
+      for (int c = 0; c < lib.clip_count() && shortlist.size() < 6; c += 17) {
+        if (!lib.clip(c).tags().is_idle) shortlist.push_back(c);
+      }
+      auto reused = Verification::start(what_if, p.decision->scenario, shortlist, &shared);
+      auto fresh = Verification::start(what_if, p.decision->scenario, shortlist);
+      REQUIRE_OK(reused);
+      REQUIRE_OK(fresh);
+      while (!reused->done()) reused->advance(1'000'000'000);
+      while (!fresh->done()) fresh->advance(1'000'000'000);
+      for (size_t i = 0; i < shortlist.size(); ++i) {
+        const VerifiedCandidate& a = reused->candidates()[i];
+        const VerifiedCandidate& b = fresh->candidates()[i];
+        CHECK(a.simulated == b.simulated);
+        CHECK(a.pruned == b.pruned);
+        CHECK(a.damage == b.damage);
+        if (!a.simulated) continue;
+        ++compared;
+        CHECK(a.damage == damage_of(*p.decision, a.candidate));
+      }
+    }
+    CHECK(compared >= 6);
   }
 
   TEST_CASE("verification: the same throw and budget give the same choices and events") {
